@@ -1,0 +1,93 @@
+#include "milling/forces.hpp"
+
+#include <cmath>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "milling/surface.hpp"
+
+namespace robomill::milling {
+
+Tool make_tool(const ToolGeometry& g, double axial_depth, double max_disc_thickness) {
+  if (!(g.diameter > 0)) throw UserError("tool diameter must be positive");
+  if (g.teeth < 1) throw UserError("tool needs at least one tooth");
+  if (!(axial_depth > 0)) throw UserError("axial depth of cut must be positive");
+  if (!(max_disc_thickness > 0)) throw UserError("maximum disc thickness must be positive");
+  if (!(std::abs(g.helix_angle) < 0.5 * M_PI)) throw UserError("helix angle must be below 90 deg");
+  if (g.runout_offset < 0 || g.runout_offset >= 0.5 * g.diameter)
+    throw UserError("runout offset must be in [0, radius)");
+  Tool t;
+  t.radius = 0.5 * g.diameter;
+  t.teeth = g.teeth;
+  std::vector<double> pitch = g.pitch_angles;
+  if (pitch.empty()) pitch.assign(g.teeth, 2 * M_PI / g.teeth);
+  if (int(pitch.size()) != g.teeth)
+    throw UserError("tool has " + std::to_string(g.teeth) + " teeth but " +
+                    std::to_string(pitch.size()) + " pitch angles");
+  double total = std::accumulate(pitch.begin(), pitch.end(), 0.0);
+  if (std::abs(total - 2 * M_PI) > 1e-6)
+    throw UserError("tool pitch angles must add up to 2*pi rad (they add up to " +
+                    std::to_string(total) + ")");
+  for (double p : pitch)
+    if (!(p > 0)) throw UserError("tool pitch angles must be positive");
+  t.tooth_angle.resize(g.teeth);
+  double a = 0;
+  for (int j = 0; j < g.teeth; ++j) t.tooth_angle[j] = a, a += pitch[j];
+  t.helix_angle = g.helix_angle;
+  t.runout_offset = g.runout_offset;
+  t.runout_angle = g.runout_angle;
+  t.direction = g.rotation == Rotation::counter_clockwise ? 1.0 : -1.0;
+  t.axial_depth = axial_depth;
+  t.discs = std::max(1, int(std::ceil(axial_depth / max_disc_thickness - 1e-12)));
+  t.disc_thickness = axial_depth / t.discs;
+  t.edge_length = t.disc_thickness / std::cos(g.helix_angle);
+  for (int k = 0; k < t.discs; ++k) {
+    double z = (k + 0.5) * t.disc_thickness;
+    t.disc_height.push_back(z);
+    t.disc_lag.push_back(z * std::tan(g.helix_angle) / t.radius);
+  }
+  return t;
+}
+
+ForceWorkspace::ForceWorkspace(const Tool& tool)
+    : chip_thickness(Eigen::MatrixXd::Zero(tool.teeth, tool.discs)),
+      dforce_dcentre(Eigen::Matrix3d::Zero()) {
+  candidates.reserve(4096);
+}
+
+Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Surface& surface,
+                              double theta, const Eigen::Vector3d& tool_centre,
+                              ForceWorkspace& ws) {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  ws.dforce_dcentre.setZero();
+  const double R = tool.radius, db = tool.disc_thickness, dS = tool.edge_length;
+  const Eigen::Vector2d centre = runout_centre(tool, theta, tool_centre.head<2>());
+  const Eigen::Vector2d reach(R, R);
+  for (int k = 0; k < tool.discs; ++k) {
+    ws.candidates.clear();
+    surface.gather(k, centre - reach, centre + reach, ws.candidates);
+    for (int j = 0; j < tool.teeth; ++j) {
+      const double psi = tooth_direction(tool, j, k, theta);
+      const Eigen::Vector2d radial(std::cos(psi), std::sin(psi));
+      const Eigen::Vector2d tangential = tool.direction * Eigen::Vector2d(-radial.y(), radial.x());
+      const ChipHit hit = surface.chip(k, centre, radial, R, ws.candidates);
+      ws.chip_thickness(j, k) = hit.thickness;
+      if (hit.thickness <= 0) continue;
+      const double h = hit.thickness;
+      const double Ft = law.Kte * dS + law.Ktc * h * db;
+      const double Fr = law.Kre * dS + law.Krc * h * db;
+      const double Fa = law.Kae * dS + law.Kac * h * db;
+      // [B] of Eq. 5: the tangential force opposes the cutting velocity, the radial force pushes
+      // the tool away from the material.
+      force.head<2>() += -Ft * tangential - Fr * radial;
+      force.z() += Fa;
+      Eigen::Vector3d dF_dh;
+      dF_dh.head<2>() = (-law.Ktc * tangential - law.Krc * radial) * db;
+      dF_dh.z() = law.Kac * db;
+      ws.dforce_dcentre.leftCols<2>() += dF_dh * hit.dthickness_dcentre.transpose();
+    }
+  }
+  return force;
+}
+
+}  // namespace robomill::milling

@@ -1,0 +1,78 @@
+#pragma once
+// Cutting forces of a milling tool (seed Eqs. 4-5; Altintas, Manufacturing Automation ch. 2;
+// Engin & Altintas 2001). The chip thickness of each tooth on each axial disc comes from the
+// workpiece surface and the actual tool centre, so the feed follows the real tool motion.
+#include <Eigen/Dense>
+#include <vector>
+
+namespace robomill::milling {
+
+class Surface;
+
+// Rotation of the spindle seen from +z (x to the right, y up). Altintas' convention is clockwise.
+enum class Rotation { clockwise, counter_clockwise };
+
+struct ToolGeometry {
+  double diameter = 0.01;             // m
+  std::vector<double> pitch_angles;   // rad, angle from tooth j to tooth j+1; empty: uniform
+  int teeth = 2;
+  double helix_angle = 0.0;           // rad
+  double runout_offset = 0.0;         // m, tool axis offset from the spindle axis
+  double runout_angle = 0.0;          // rad, direction of the offset relative to tooth 0
+  Rotation rotation = Rotation::clockwise;
+};
+
+// Constant description of the tool as discretized for one axial depth of cut.
+struct Tool {
+  double radius = 0;
+  int teeth = 0;
+  std::vector<double> tooth_angle;  // rad, position of tooth j on the bottom disc, tooth 0 at 0
+  double helix_angle = 0;
+  double runout_offset = 0, runout_angle = 0;
+  double direction = -1;  // +1 counter-clockwise, -1 clockwise
+  double axial_depth = 0;
+  int discs = 0;
+  double disc_thickness = 0;        // m (db of Eq. 4)
+  double edge_length = 0;           // m, helical edge length per disc (dS of Eq. 4)
+  std::vector<double> disc_height;  // m, centre of disc k above the tool tip
+  std::vector<double> disc_lag;     // rad, helix lag of disc k behind the bottom disc
+};
+
+// Validates the geometry (throws UserError) and splits the axial depth into discs no thicker than
+// max_disc_thickness.
+Tool make_tool(const ToolGeometry& geometry, double axial_depth, double max_disc_thickness);
+
+// Eq. 4: shear (N/m^2) and edge (N/m) coefficients.
+struct CuttingLaw {
+  double Ktc = 0, Krc = 0, Kac = 0;
+  double Kte = 0, Kre = 0, Kae = 0;
+};
+
+// Angle (ground frame, counter-clockwise from +x) of tooth j on disc k at spindle angle theta
+// (theta grows with time in the direction of rotation).
+inline double tooth_direction(const Tool& tool, int j, int k, double spindle_angle) {
+  return tool.direction * (spindle_angle + tool.tooth_angle[j] - tool.disc_lag[k]);
+}
+
+// Centre of the tool on the workpiece plane once runout is applied.
+inline Eigen::Vector2d runout_centre(const Tool& tool, double spindle_angle,
+                                     const Eigen::Vector2d& spindle_centre) {
+  if (tool.runout_offset == 0) return spindle_centre;
+  double a = tool.direction * (spindle_angle + tool.runout_angle);
+  return spindle_centre + tool.runout_offset * Eigen::Vector2d(std::cos(a), std::sin(a));
+}
+
+struct ForceWorkspace {
+  explicit ForceWorkspace(const Tool& tool);
+  Eigen::MatrixXd chip_thickness;   // teeth x discs, m (0 when the tooth is out of the material)
+  Eigen::Matrix3d dforce_dcentre;   // d(F)/d(tool centre), N/m (z column is zero: 2.5D)
+  std::vector<int> candidates;      // surface edges near the tool
+};
+
+// Force of the workpiece on the tool (N, ground frame) at spindle angle theta with the spindle axis
+// at tool_centre. No side effects on the surface; fills ws.chip_thickness and ws.dforce_dcentre.
+Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Surface& surface,
+                              double spindle_angle, const Eigen::Vector3d& tool_centre,
+                              ForceWorkspace& ws);
+
+}  // namespace robomill::milling

@@ -1,0 +1,453 @@
+#include "milling/surface.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "milling/forces.hpp"
+
+namespace robomill::milling {
+namespace {
+using Eigen::Vector2d;
+
+double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+double signed_area(const std::vector<Vector2d>& poly) {
+  double a = 0;
+  for (size_t i = 0; i < poly.size(); ++i) a += cross(poly[i], poly[(i + 1) % poly.size()]);
+  return 0.5 * a;
+}
+}  // namespace
+
+std::vector<Vector2d> Surface::rectangle(double width, double height) {
+  if (!(width > 0) || !(height > 0))
+    throw UserError("workpiece rectangle needs a positive width and height");
+  return {Vector2d(0, 0), Vector2d(0, -height), Vector2d(width, -height), Vector2d(width, 0)};
+}
+
+Surface::Surface(const std::vector<Vector2d>& polygon_in, int discs, double cell_size) {
+  if (polygon_in.size() < 3) throw UserError("workpiece polygon needs at least 3 points");
+  if (discs < 1) throw UserError("surface needs at least one disc");
+  if (!(cell_size > 0)) throw UserError("surface grid cell size must be positive");
+  std::vector<Vector2d> polygon = polygon_in;
+  double a = signed_area(polygon);
+  if (std::abs(a) <= 0) throw UserError("workpiece polygon has zero area");
+  if (a < 0) std::reverse(polygon.begin(), polygon.end());  // material on the left
+  cell_ = cell_size;
+  Vector2d lo = polygon[0], hi = polygon[0];
+  for (const auto& p : polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  origin_ = lo - Vector2d(2 * cell_, 2 * cell_);
+  nx_ = static_cast<int>(std::ceil((hi.x() - origin_.x()) / cell_)) + 2;
+  ny_ = static_cast<int>(std::ceil((hi.y() - origin_.y()) / cell_)) + 2;
+  if (double(nx_) * ny_ > 5e7)
+    throw UserError("surface grid too fine for the workpiece (" + std::to_string(nx_) + " x " +
+                    std::to_string(ny_) + " cells)");
+  disc_.resize(discs);
+  for (auto& d : disc_) {
+    d.cell.resize(size_t(nx_) * ny_);
+    int first = -1, last = -1;
+    for (size_t i = 0; i < polygon.size(); ++i) {
+      const Vector2d& p0 = polygon[i];
+      const Vector2d& p1 = polygon[(i + 1) % polygon.size()];
+      int pieces = std::max(1, int(std::ceil((p1 - p0).norm() / cell_)));
+      for (int k = 0; k < pieces; ++k) {
+        int n = new_node(d, p0 + (p1 - p0) * (double(k) / pieces));
+        if (last >= 0) d.next[last] = n;
+        if (first < 0) first = n;
+        last = n;
+      }
+    }
+    d.next[last] = first;
+    for (size_t n = 0; n < d.point.size(); ++n) index_edge(d, int(n));
+  }
+}
+
+int Surface::new_node(Disc& d, const Vector2d& p) {
+  if (!d.free_nodes.empty()) {
+    int n = d.free_nodes.back();
+    d.free_nodes.pop_back();
+    d.point[n] = p;
+    d.next[n] = -1;
+    d.alive[n] = 1;
+    return n;
+  }
+  d.point.push_back(p);
+  d.next.push_back(-1);
+  d.alive.push_back(1);
+  return int(d.point.size()) - 1;
+}
+
+void Surface::cell_range(const Vector2d& lo, const Vector2d& hi, int& i0, int& i1, int& j0,
+                         int& j1) const {
+  auto clampi = [](int v, int n) { return std::min(std::max(v, 0), n - 1); };
+  i0 = clampi(int(std::floor((lo.x() - origin_.x()) / cell_)), nx_);
+  i1 = clampi(int(std::floor((hi.x() - origin_.x()) / cell_)), nx_);
+  j0 = clampi(int(std::floor((lo.y() - origin_.y()) / cell_)), ny_);
+  j1 = clampi(int(std::floor((hi.y() - origin_.y()) / cell_)), ny_);
+}
+
+void Surface::index_edge(Disc& d, int a) {
+  const Vector2d& pa = d.point[a];
+  const Vector2d& pb = d.point[d.next[a]];
+  int i0, i1, j0, j1;
+  cell_range(pa.cwiseMin(pb), pa.cwiseMax(pb), i0, i1, j0, j1);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) d.cell[size_t(j) * nx_ + i].push_back(a);
+}
+
+void Surface::unindex_edge(Disc& d, int a) {
+  const Vector2d& pa = d.point[a];
+  const Vector2d& pb = d.point[d.next[a]];
+  int i0, i1, j0, j1;
+  cell_range(pa.cwiseMin(pb), pa.cwiseMax(pb), i0, i1, j0, j1);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      auto& c = d.cell[size_t(j) * nx_ + i];
+      auto it = std::find(c.begin(), c.end(), a);
+      if (it != c.end()) {
+        *it = c.back();
+        c.pop_back();
+      }
+    }
+}
+
+void Surface::delete_chain(Disc& d, int start) {
+  int x = start;
+  do {
+    int n = d.next[x];
+    unindex_edge(d, x);
+    d.alive[x] = 0;
+    d.free_nodes.push_back(x);
+    x = n;
+  } while (x != start && d.alive[x]);
+}
+
+void Surface::gather(int disc, const Vector2d& lo, const Vector2d& hi,
+                     std::vector<int>& out) const {
+  const Disc& d = disc_[disc];
+  int i0, i1, j0, j1;
+  cell_range(lo, hi, i0, i1, j0, j1);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const auto& c = d.cell[size_t(j) * nx_ + i];
+      out.insert(out.end(), c.begin(), c.end());
+    }
+}
+
+ChipHit Surface::chip(int disc, const Vector2d& origin, const Vector2d& dir, double radius,
+                      const std::vector<int>& candidates) const {
+  const Disc& d = disc_[disc];
+  double best = -1;
+  bool entering = false;
+  Vector2d normal(0, 0);
+  for (int a : candidates) {
+    const Vector2d& pa = d.point[a];
+    const Vector2d e = d.point[d.next[a]] - pa;
+    double denom = cross(dir, e);
+    if (denom == 0) continue;
+    Vector2d w = pa - origin;
+    double s = cross(w, e) / denom;
+    if (s < 0 || s > radius || s <= best) continue;
+    double t = cross(w, dir) / denom;
+    if (t < 0 || t >= 1) continue;  // half-open: a ray through a vertex meets one edge
+    best = s;
+    entering = cross(e, dir) > 0;  // material is on the left of every edge
+    normal = Vector2d(-e.y(), e.x());
+  }
+  ChipHit hit;
+  if (best < 0 || !entering) return hit;
+  hit.thickness = radius - best;
+  hit.dthickness_dcentre = normal / normal.dot(dir);
+  return hit;
+}
+
+bool Surface::contains(int disc, const Vector2d& p) const {
+  const Disc& d = disc_[disc];
+  int i0, i1, j0, j1;
+  cell_range(p, p, i0, i1, j0, j1);
+  if (p.x() < origin_.x() || p.y() < origin_.y() || p.x() > origin_.x() + nx_ * cell_ ||
+      p.y() > origin_.y() + ny_ * cell_)
+    return false;
+  std::vector<int> edges;
+  for (int i = i0; i < nx_; ++i) {
+    const auto& c = d.cell[size_t(j0) * nx_ + i];
+    edges.insert(edges.end(), c.begin(), c.end());
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  int count = 0;
+  for (int a : edges) {
+    const Vector2d& pa = d.point[a];
+    const Vector2d& pb = d.point[d.next[a]];
+    if ((pa.y() > p.y()) == (pb.y() > p.y())) continue;
+    double x = pa.x() + (p.y() - pa.y()) * (pb.x() - pa.x()) / (pb.y() - pa.y());
+    if (x > p.x()) ++count;
+  }
+  return count % 2 == 1;
+}
+
+bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws) {
+  Disc& d = disc_[disc];
+  const int n = int(E.size());
+  if (n < 3) return true;
+  Vector2d lo = E[0], hi = E[0];
+  for (const auto& p : E) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  ws.candidates.clear();
+  gather(disc, lo, hi, ws.candidates);
+  std::sort(ws.candidates.begin(), ws.candidates.end());
+  ws.candidates.erase(std::unique(ws.candidates.begin(), ws.candidates.end()),
+                      ws.candidates.end());
+  ws.candidate_inside.assign(ws.candidates.size(), 0);
+  ws.crossings.clear();
+  auto boundary_position = [&](int k, const Vector2d& p) {
+    const Vector2d ex = E[(k + 1) % n] - E[k];
+    double u = std::clamp((p - E[k]).dot(ex) / ex.squaredNorm(), 0.0, 1.0);
+    double s = k + u;
+    return s >= n ? s - n : s;
+  };
+  // Cyrus-Beck clipping of every nearby edge; a point on the eraser boundary counts as outside,
+  // the same test for both edges of a vertex, so entries and exits alternate along each chain.
+  for (size_t ci = 0; ci < ws.candidates.size(); ++ci) {
+    int a = ws.candidates[ci], b = d.next[a];
+    const Vector2d& pa = d.point[a];
+    const Vector2d& pb = d.point[b];
+    double t0 = 0, t1 = 1;
+    int k0 = -1, k1 = -1;
+    bool empty = false, a_inside = true;
+    for (int k = 0; k < n; ++k) {
+      const Vector2d ex = E[(k + 1) % n] - E[k];
+      double oa = cross(ex, pa - E[k]), ob = cross(ex, pb - E[k]);
+      if (oa <= 0) a_inside = false;
+      if (empty) continue;
+      if (oa <= 0 && ob <= 0) {
+        empty = true;
+        continue;
+      }
+      if (oa > 0 && ob > 0) continue;
+      double t = oa / (oa - ob);
+      if (oa <= 0) {
+        if (k0 < 0 || t > t0) t0 = t, k0 = k;
+      } else {
+        if (k1 < 0 || t < t1) t1 = t, k1 = k;
+      }
+    }
+    ws.candidate_inside[ci] = a_inside;
+    if (empty || t0 >= t1) continue;
+    if (k0 >= 0) {
+      Vector2d p = pa + t0 * (pb - pa);
+      ws.crossings.push_back({a, b, t0, boundary_position(k0, p), true, p, -1});
+    }
+    if (k1 >= 0) {
+      Vector2d p = pa + t1 * (pb - pa);
+      ws.crossings.push_back({a, b, t1, boundary_position(k1, p), false, p, -1});
+    }
+  }
+  auto is_inside_candidate = [&](int node) {
+    auto it = std::lower_bound(ws.candidates.begin(), ws.candidates.end(), node);
+    return it != ws.candidates.end() && *it == node &&
+           ws.candidate_inside[it - ws.candidates.begin()];
+  };
+  auto exit_on_edge = [&](int a) {
+    for (const auto& c : ws.crossings)
+      if (!c.entry && c.a == a) return &c;
+    return static_cast<const EraseWorkspace::Crossing*>(nullptr);
+  };
+
+  // Check everything before changing anything.
+  const int nc = int(ws.crossings.size());
+  std::sort(ws.crossings.begin(), ws.crossings.end(),
+            [](const auto& x, const auto& y) { return x.s < y.s; });
+  if (nc % 2) return ++failed_, false;
+  for (int i = 0; i < nc; ++i)
+    if (ws.crossings[i].entry == ws.crossings[(i + 1) % nc].entry) return ++failed_, false;
+  ws.removed.clear();
+  for (const auto& c : ws.crossings) {
+    if (!c.entry) continue;
+    const auto* x = exit_on_edge(c.a);
+    if (x && x->t > c.t) continue;  // the edge passes through the eraser
+    int node = c.b;
+    for (size_t guard = 0;; ++guard) {
+      if (guard > ws.candidates.size() || !is_inside_candidate(node)) return ++failed_, false;
+      ws.removed.push_back(node);
+      if (exit_on_edge(node)) break;
+      node = d.next[node];
+    }
+  }
+  std::sort(ws.removed.begin(), ws.removed.end());
+  if (std::adjacent_find(ws.removed.begin(), ws.removed.end()) != ws.removed.end())
+    return ++failed_, false;
+
+  // Chains lying wholly inside the eraser (no crossing on them) disappear.
+  for (size_t ci = 0; ci < ws.candidates.size(); ++ci) {
+    int a = ws.candidates[ci];
+    if (!ws.candidate_inside[ci] || !d.alive[a]) continue;
+    if (std::binary_search(ws.removed.begin(), ws.removed.end(), a)) continue;
+    delete_chain(d, a);
+  }
+  auto link_to = [&](int from, const Vector2d& to) {  // new nodes from `from` towards `to`
+    const Vector2d p0 = d.point[from];
+    int pieces = std::max(1, int(std::ceil((to - p0).norm() / cell_)));
+    for (int k = 1; k < pieces; ++k) {
+      int m = new_node(d, p0 + (to - p0) * (double(k) / pieces));
+      d.next[from] = m;
+      from = m;
+    }
+    return from;
+  };
+  if (nc == 0) {
+    // Either the eraser is in free space, or wholly inside the material: a new hole.
+    Vector2d centroid = Vector2d::Zero();
+    for (const auto& p : E) centroid += p / n;
+    if (!contains(disc, centroid)) return true;
+    int first = new_node(d, E[n - 1]);
+    int last = first;
+    for (int k = n - 2; k >= 0; --k) {  // clockwise: material stays on the left
+      last = link_to(last, E[k]);
+      int m = new_node(d, E[k]);
+      d.next[last] = m;
+      last = m;
+    }
+    last = link_to(last, E[n - 1]);
+    d.next[last] = first;
+    int x = first;
+    do {
+      index_edge(d, x);
+      x = d.next[x];
+    } while (x != first);
+    return true;
+  }
+
+  for (const auto& c : ws.crossings)
+    if (c.entry) unindex_edge(d, c.a);
+  for (int x : ws.removed) unindex_edge(d, x);
+  for (int x : ws.removed) d.alive[x] = 0, d.free_nodes.push_back(x);
+  for (auto& c : ws.crossings) c.node = new_node(d, c.p);
+  for (int i = 0; i < nc; ++i) {
+    const auto& in = ws.crossings[i];
+    if (!in.entry) continue;
+    const auto& out = ws.crossings[(i - 1 + nc) % nc];  // next crossing clockwise on the eraser
+    d.next[in.a] = in.node;
+    int last = in.node;
+    double s_in = in.s, s_out = out.s;
+    if (s_out >= s_in) s_out -= n;
+    for (int k = int(std::ceil(s_in)) - 1; k > s_out; --k) {
+      const Vector2d& p = E[((k % n) + n) % n];
+      last = link_to(last, p);
+      int m = new_node(d, p);
+      d.next[last] = m;
+      last = m;
+    }
+    last = link_to(last, out.p);
+    d.next[last] = out.node;
+    d.next[out.node] = out.b;
+    index_edge(d, in.a);
+    for (int x = in.node;; x = d.next[x]) {
+      index_edge(d, x);
+      if (x == out.node) break;
+    }
+  }
+  return true;
+}
+
+std::vector<std::vector<Vector2d>> Surface::chains(int disc) const {
+  const Disc& d = disc_[disc];
+  std::vector<char> seen(d.point.size(), 0);
+  std::vector<std::vector<Vector2d>> out;
+  for (size_t s = 0; s < d.point.size(); ++s) {
+    if (!d.alive[s] || seen[s]) continue;
+    out.emplace_back();
+    for (int x = int(s); !seen[x]; x = d.next[x]) {
+      seen[x] = 1;
+      out.back().push_back(d.point[x]);
+    }
+  }
+  return out;
+}
+
+double Surface::area(int disc) const {
+  const Disc& d = disc_[disc];
+  double a = 0;
+  for (size_t s = 0; s < d.point.size(); ++s)
+    if (d.alive[s]) a += cross(d.point[s], d.point[d.next[s]]);
+  return 0.5 * a;
+}
+
+int Surface::edge_count(int disc) const {
+  const Disc& d = disc_[disc];
+  return int(std::count(d.alive.begin(), d.alive.end(), char(1)));
+}
+
+void convex_hull(std::vector<Vector2d>& pts, std::vector<Vector2d>& hull) {
+  std::sort(pts.begin(), pts.end(), [](const Vector2d& a, const Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  hull.clear();
+  if (pts.size() < 3) {
+    hull = pts;
+    return;
+  }
+  auto turn = [](const Vector2d& o, const Vector2d& a, const Vector2d& b) {
+    return cross(a - o, b - o);
+  };
+  for (const auto& p : pts) {  // lower hull
+    while (hull.size() >= 2 && turn(hull[hull.size() - 2], hull.back(), p) <= 0) hull.pop_back();
+    hull.push_back(p);
+  }
+  size_t lower = hull.size() + 1;
+  for (int i = int(pts.size()) - 2; i >= 0; --i) {  // upper hull
+    while (hull.size() >= lower && turn(hull[hull.size() - 2], hull.back(), pts[i]) <= 0)
+      hull.pop_back();
+    hull.push_back(pts[i]);
+  }
+  hull.pop_back();
+}
+
+void erase_swept(const Tool& tool, Surface& surface, double theta0, const Vector2d& centre0,
+                 double theta1, const Vector2d& centre1, double max_angle_step, double overlap,
+                 EraseWorkspace& ws) {
+  const double sweep = theta1 - theta0;
+  if (!(sweep > 0)) return;
+  const int pieces = int(std::ceil(sweep / (0.5 * M_PI)));  // keep each eraser well below pi
+  auto centre_at = [&](double th) {
+    return runout_centre(tool, th, centre0 + (centre1 - centre0) * ((th - theta0) / sweep));
+  };
+  for (int piece = 0; piece < pieces; ++piece) {
+    const double a1 = theta0 + sweep * (piece + 1) / pieces;
+    const double a0 = theta0 + sweep * piece / pieces - overlap;
+    const int steps = std::max(1, int(std::ceil((a1 - a0) / max_angle_step)));
+    for (int k = 0; k < tool.discs; ++k)
+      for (int j = 0; j < tool.teeth; ++j) {
+        ws.points.clear();
+        ws.points.push_back(0.5 * (centre_at(a0) + centre_at(a1)));
+        for (int i = 0; i <= steps; ++i) {
+          double th = a0 + (a1 - a0) * i / steps;
+          double psi = tooth_direction(tool, j, k, th);
+          ws.points.push_back(centre_at(th) +
+                              tool.radius * Vector2d(std::cos(psi), std::sin(psi)));
+        }
+        convex_hull(ws.points, ws.hull);
+        surface.erase(k, ws.hull, ws);
+      }
+  }
+}
+
+void write_surface_csv(const Surface& surface, const std::string& path) {
+  std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw UserError(path + ": cannot write");
+    out << "disc,chain,x_m,y_m\n";
+    out.precision(10);
+    for (int k = 0; k < surface.discs(); ++k) {
+      auto chains = surface.chains(k);
+      for (size_t c = 0; c < chains.size(); ++c)
+        for (const auto& p : chains[c]) out << k << ',' << c << ',' << p.x() << ',' << p.y() << '\n';
+    }
+    if (!out) throw UserError(path + ": write failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw UserError(path + ": cannot rename");
+}
+
+}  // namespace robomill::milling

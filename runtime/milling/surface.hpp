@@ -1,0 +1,106 @@
+#pragma once
+// 2.5D workpiece surface (Peigné, Paris & Brissaud 2003, "eraser of matter"): per axial disc the
+// material boundary is a set of closed chains of linked segments, material on the left of each
+// segment (outer boundaries counter-clockwise, holes clockwise). Material is only ever removed,
+// by convex erasers (the area a tooth swept during one accepted step). A uniform grid indexes the
+// segments so that a step costs the same whatever length has been machined.
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace robomill::milling {
+
+struct Tool;
+
+struct ChipHit {
+  double thickness = 0;                                      // m
+  Eigen::Vector2d dthickness_dcentre = Eigen::Vector2d::Zero();  // d(thickness)/d(ray origin)
+};
+
+struct EraseWorkspace {
+  struct Crossing {
+    int a, b;           // edge a -> b of the surface
+    double t;           // position on the edge
+    double s;           // position on the eraser boundary (edge index + fraction)
+    bool entry;         // the surface chain enters the eraser here
+    Eigen::Vector2d p;
+    int node;
+  };
+  std::vector<int> candidates;
+  std::vector<char> candidate_inside;
+  std::vector<Crossing> crossings;
+  std::vector<int> removed;
+  std::vector<Eigen::Vector2d> points, hull;
+};
+
+class Surface {
+ public:
+  // `polygon`: a simple polygon (either orientation), copied to every disc. `cell_size`: grid cell
+  // (m), a fraction of the tool radius is right. `max_edge`: initial edges are split to this length.
+  Surface(const std::vector<Eigen::Vector2d>& polygon, int discs, double cell_size);
+
+  // The paper's workpiece: upper-left corner at (0, 0), so [0, width] x [-height, 0].
+  static std::vector<Eigen::Vector2d> rectangle(double width, double height);
+
+  int discs() const { return static_cast<int>(disc_.size()); }
+  double cell_size() const { return cell_; }
+
+  // Appends the start nodes of the edges whose grid cells meet the box [lo, hi] (may repeat).
+  void gather(int disc, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+              std::vector<int>& out) const;
+
+  // Material thickness ending at the point origin + radius*direction along the ray from origin
+  // (unit direction), among the candidate edges; 0 when that point is not in the material.
+  ChipHit chip(int disc, const Eigen::Vector2d& origin, const Eigen::Vector2d& direction,
+               double radius, const std::vector<int>& candidates) const;
+
+  // Removes the material inside a convex polygon (counter-clockwise). Returns false (and leaves
+  // the disc unchanged) in the rare case the intersections are numerically inconsistent.
+  bool erase(int disc, const std::vector<Eigen::Vector2d>& convex, EraseWorkspace& ws);
+
+  // Whether a point is inside the material of a disc (cost: one row of grid cells).
+  bool contains(int disc, const Eigen::Vector2d& p) const;
+
+  // Closed chains of a disc (each listed once, without repeating the first point).
+  std::vector<std::vector<Eigen::Vector2d>> chains(int disc) const;
+  double area(int disc) const;  // material area, m^2
+  int edge_count(int disc) const;
+  long failed_erasures() const { return failed_; }
+
+ private:
+  struct Disc {
+    std::vector<Eigen::Vector2d> point;
+    std::vector<int> next;
+    std::vector<char> alive;
+    std::vector<int> free_nodes;
+    std::vector<std::vector<int>> cell;  // start nodes of the edges meeting each cell
+  };
+  int new_node(Disc& d, const Eigen::Vector2d& p);
+  void cell_range(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, int& i0, int& i1, int& j0,
+                  int& j1) const;
+  void index_edge(Disc& d, int a);
+  void unindex_edge(Disc& d, int a);
+  void delete_chain(Disc& d, int start);
+
+  std::vector<Disc> disc_;
+  Eigen::Vector2d origin_;
+  double cell_ = 0;
+  int nx_ = 0, ny_ = 0;
+  long failed_ = 0;
+};
+
+// Convex hull (counter-clockwise, no collinear points) of `points` into `hull`.
+void convex_hull(std::vector<Eigen::Vector2d>& points, std::vector<Eigen::Vector2d>& hull);
+
+// Material removed by every tooth on every disc while the spindle turned from angle theta0 (spindle
+// axis at centre0) to theta1 (centre1): the area swept by each tooth's radial line, its tip path
+// split into arcs of at most max_angle_step, starting `overlap` (rad) early so that consecutive
+// erasers overlap instead of sharing an edge.
+void erase_swept(const Tool& tool, Surface& surface, double theta0, const Eigen::Vector2d& centre0,
+                 double theta1, const Eigen::Vector2d& centre1, double max_angle_step,
+                 double overlap, EraseWorkspace& ws);
+
+// Writes the chains of every disc as CSV (disc,chain,x,y), atomically.
+void write_surface_csv(const Surface& surface, const std::string& path);
+
+}  // namespace robomill::milling
