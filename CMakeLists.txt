@@ -1,0 +1,126 @@
+cmake_minimum_required(VERSION 3.25)
+project(robomill VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(benchmark QUIET)
+
+# Python with matplotlib draws the PNGs (tools/*.py); Debian's interpreter is preferred.
+find_program(ROBOMILL_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT ROBOMILL_PYTHON)
+  find_program(ROBOMILL_PYTHON NAMES python3 REQUIRED)
+endif()
+
+# ---------------------------------------------------------------- generator
+file(GLOB GENERATOR_SOURCES CONFIGURE_DEPENDS generator/*.cpp)
+list(FILTER GENERATOR_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(robomill_generator STATIC ${GENERATOR_SOURCES})
+target_include_directories(robomill_generator PUBLIC generator runtime runtime/include)
+target_link_libraries(robomill_generator PUBLIC PkgConfig::GINAC tomlplusplus::tomlplusplus Eigen3::Eigen)
+target_compile_definitions(robomill_generator PUBLIC ROBOMILL_VERSION="${PROJECT_VERSION}")
+
+add_executable(robomill-gen generator/main.cpp)
+target_link_libraries(robomill-gen PRIVATE robomill_generator)
+
+# ---------------------------------------------------------------- shipped models
+# Every models/*.toml is generated at build time and compiled in; a new model needs no edit here.
+file(GLOB MODEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.toml)
+set(GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+set(GENERATED_SOURCES)
+set(MODEL_NAMES)
+foreach(model_file ${MODEL_FILES})
+  get_filename_component(model_name ${model_file} NAME_WE)
+  list(APPEND MODEL_NAMES ${model_name})
+  set(out ${GENERATED_DIR}/${model_name}.cpp)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND robomill-gen ${model_file} --out ${GENERATED_DIR} --quiet
+    DEPENDS robomill-gen ${model_file}
+    COMMENT "Generating equations of motion of ${model_name}"
+    VERBATIM)
+  list(APPEND GENERATED_SOURCES ${out})
+endforeach()
+set(REGISTRY_SOURCE ${CMAKE_BINARY_DIR}/shipped_models.cpp)
+set(registry_text "// Written by CMake: the models compiled into robomill.\n#include \"robomill/model_abi.h\"\n#include <cstddef>\n")
+foreach(model_name ${MODEL_NAMES})
+  string(APPEND registry_text "extern \"C\" const robomill_model_desc* robomill_model_${model_name}();\n")
+endforeach()
+string(APPEND registry_text "namespace robomill {\nusing DescriptionFunction = const robomill_model_desc* (*)();\nextern const DescriptionFunction shipped_models[] = {\n")
+foreach(model_name ${MODEL_NAMES})
+  string(APPEND registry_text "  robomill_model_${model_name},\n")
+endforeach()
+string(APPEND registry_text "  nullptr};\n")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/robomill/model_abi.h)
+file(READ ${CMAKE_SOURCE_DIR}/runtime/include/robomill/model_abi.h abi_text)
+string(APPEND registry_text "extern const char* const model_abi_header_text = R\"robomill_abi(${abi_text})robomill_abi\";\n")
+string(APPEND registry_text "}  // namespace robomill\n")
+file(CONFIGURE OUTPUT ${REGISTRY_SOURCE} CONTENT "${registry_text}" @ONLY)
+
+add_library(robomill_models STATIC ${GENERATED_SOURCES} ${REGISTRY_SOURCE})
+target_include_directories(robomill_models PUBLIC runtime/include)
+# Generated code gets the same flags as a model compiled by `robomill compile`.
+target_compile_options(robomill_models PRIVATE -O2)
+
+add_custom_target(update-generated
+  COMMAND ${CMAKE_COMMAND} -E copy ${GENERATED_SOURCES} ${CMAKE_SOURCE_DIR}/generated/
+  DEPENDS ${GENERATED_SOURCES}
+  COMMENT "Refreshing the committed copy in generated/")
+
+# ---------------------------------------------------------------- runtime
+file(GLOB_RECURSE RUNTIME_SOURCES CONFIGURE_DEPENDS runtime/*.cpp)
+list(FILTER RUNTIME_SOURCES EXCLUDE REGEX ".*/cli/main\\.cpp$")
+add_library(robomill_runtime STATIC ${RUNTIME_SOURCES})
+target_include_directories(robomill_runtime PUBLIC runtime runtime/include)
+target_link_libraries(robomill_runtime PUBLIC
+  robomill_generator robomill_models Eigen3::Eigen
+  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+  nlohmann_json::nlohmann_json CLI11::CLI11 tomlplusplus::tomlplusplus Threads::Threads ${CMAKE_DL_LIBS})
+target_compile_definitions(robomill_runtime PUBLIC
+  ROBOMILL_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+  ROBOMILL_PYTHON="${ROBOMILL_PYTHON}"
+  ROBOMILL_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools"
+  ROBOMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(robomill runtime/cli/main.cpp)
+target_link_libraries(robomill PRIVATE robomill_runtime)
+
+# ---------------------------------------------------------------- benchmarks
+if(benchmark_FOUND)
+  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+  foreach(src ${BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE robomill_runtime benchmark::benchmark)
+  endforeach()
+endif()
+
+# ---------------------------------------------------------------- tests
+enable_testing()
+include(CTest)
+include(Catch)
+add_library(catch_main OBJECT tests/catch_main.cpp)
+target_link_libraries(catch_main PUBLIC Catch2::Catch2)
+file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cpp)
+add_executable(robomill_tests ${TEST_SOURCES} $<TARGET_OBJECTS:catch_main>)
+target_link_libraries(robomill_tests PRIVATE robomill_runtime Catch2::Catch2)
+target_compile_definitions(robomill_tests PRIVATE
+  ROBOMILL_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  ROBOMILL_CLI="$<TARGET_FILE:robomill>"
+  ROBOMILL_GEN="$<TARGET_FILE:robomill-gen>")
+add_dependencies(robomill_tests robomill robomill-gen)
+catch_discover_tests(robomill_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,78 @@
+#pragma once
+// The expression graph: every non-trivial quantity (a rotation entry, a position, a partial
+// velocity, a trig function) is an intermediate symbol with a small definition in terms of earlier
+// ones. Derivatives are taken by the chain rule through these intermediates and memoized, so the
+// cost grows with the size of the graph, never with the size of the expanded expressions.
+// Identical definitions are merged when defined (value numbering): this is the common-subexpression
+// elimination over all outputs together.
+#include <ginac/ginac.h>
+
+#include <functional>
+#include <map>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace robomill::gen {
+
+enum class VariableKind { coordinate, rate, acceleration, time, input, parameter };
+
+struct ExHash {
+  size_t operator()(const GiNaC::ex& e) const { return e.gethash(); }
+};
+
+class Graph {
+ public:
+  struct Variable {
+    GiNaC::symbol symbol;
+    std::string name;  // as the user wrote it
+    VariableKind kind;
+    int index;         // within its kind
+  };
+  struct Node {
+    GiNaC::symbol symbol;
+    GiNaC::ex definition;
+    std::string name;
+    std::vector<uint64_t> depends;  // bit set over variables
+    bool constant;                  // depends on parameters only
+  };
+
+  // All variables are added before the first definition.
+  GiNaC::symbol add_variable(const std::string& name, VariableKind kind, int index);
+
+  // A symbol standing for e (or e itself when it is a number, a symbol or a scaled symbol).
+  GiNaC::ex define(const GiNaC::ex& e, const std::string& name_hint);
+  // Total partial derivative with respect to variable x, through the intermediates.
+  GiNaC::ex derivative(const GiNaC::ex& e, const GiNaC::symbol& x);
+  // Time derivative along the motion: dq/dt = qd, dqd/dt = 0 (accelerations left out), dt/dt = 1.
+  GiNaC::ex time_derivative(const GiNaC::ex& e);
+  bool depends_on(const GiNaC::ex& e, const GiNaC::symbol& x) const;
+
+  const std::vector<Node>& nodes() const { return nodes_; }
+  const std::vector<Variable>& variables() const { return variables_; }
+  int node_of(const GiNaC::ex& symbol) const;      // -1 if not an intermediate
+  int variable_of(const GiNaC::ex& symbol) const;  // -1 if not a variable
+  void symbols_in(const GiNaC::ex& e, std::vector<GiNaC::ex>& out) const;
+  std::string name_of(const GiNaC::ex& symbol) const;
+
+ private:
+  std::vector<uint64_t> dependencies(const GiNaC::ex& e) const;
+  GiNaC::ex hoist_functions(const GiNaC::ex& e, const std::string& hint);
+  GiNaC::ex node_derivative(int node, int variable);
+  GiNaC::ex node_time_derivative(int node);
+  std::string unique_name(const std::string& hint);
+
+  std::vector<Variable> variables_;
+  std::vector<Node> nodes_;
+  std::map<GiNaC::ex, int, GiNaC::ex_is_less> node_index_, variable_index_;
+  std::unordered_map<GiNaC::ex, int, ExHash, GiNaC::ex_is_equal> by_definition_;
+  std::map<std::pair<int, int>, GiNaC::ex> derivative_memo_;
+  std::map<int, GiNaC::ex> time_derivative_memo_;
+  std::map<std::string, int> name_use_;
+  std::vector<uint64_t> parameter_mask_;
+};
+
+// A name made of letters, digits and underscores from any text.
+std::string sanitize(const std::string& text);
+
+}  // namespace robomill::gen

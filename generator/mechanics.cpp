@@ -1,0 +1,566 @@
+#include "mechanics.hpp"
+
+#include <functional>
+#include <map>
+#include <set>
+
+#include "core/error.hpp"
+
+namespace robomill::gen {
+using GiNaC::ex;
+using Mat3 = std::array<std::array<ex, 3>, 3>;
+using Vec3 = std::array<ex, 3>;
+
+namespace {
+
+const char* const axis_name[3] = {"x", "y", "z"};
+
+// Kinematics of one frame: rotation to ground, origin in ground, angular velocity in own axes.
+struct FrameKinematics {
+  Mat3 R;
+  Vec3 p;
+  Vec3 w;
+};
+
+class Builder {
+ public:
+  Builder(const ModelSpec& spec, Equations& eq) : spec_(spec), eq_(eq), g_(eq.graph) {}
+
+  void run() {
+    declare_symbols();
+    resolve_frames();
+    check_bodies();
+    check_coordinate_use();
+    bodies();
+    efforts();
+    finish();
+  }
+
+ private:
+  [[noreturn]] void fail(int line, const std::string& what) const {
+    throw UserError(spec_.file + ":" + std::to_string(line) + ": " + what);
+  }
+
+  // ------------------------------------------------------------------ symbols and parsing
+  void declare(const std::string& name, int line, const std::string& what) {
+    if (name.empty()) fail(line, what + " has an empty name");
+    for (char c : name)
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
+        fail(line, what + " '" + name + "': names may hold only letters, digits and _");
+    if (std::isdigit(static_cast<unsigned char>(name[0])))
+      fail(line, what + " '" + name + "' must start with a letter");
+    static const std::set<std::string> reserved = {"t", "pi", "sin", "cos", "tan", "exp", "log",
+                                                   "sqrt", "pow", "abs", "ground", "I", "Pi"};
+    if (reserved.count(name)) fail(line, what + " may not be called '" + name + "' (reserved)");
+    if (auto it = declared_.find(name); it != declared_.end())
+      fail(line, what + " '" + name + "' is already defined on line " + std::to_string(it->second));
+    declared_[name] = line;
+  }
+
+  void declare_symbols() {
+    for (const auto& c : spec_.coordinates) declare(c.name, c.line, "coordinate");
+    for (const auto& c : spec_.coordinates) declare(c.name + "_dot", c.line, "rate of coordinate");
+    for (const auto& u : spec_.inputs) declare(u.text, u.line, "input");
+    for (const auto& p : spec_.parameters) declare(p.name, p.line, "parameter");
+    if (spec_.coordinates.empty()) fail(1, "the model has no [[coordinates]]");
+    eq_.n = static_cast<int>(spec_.coordinates.size());
+    for (int i = 0; i < eq_.n; ++i) {
+      const auto& c = spec_.coordinates[i];
+      eq_.q.push_back(g_.add_variable(c.name, VariableKind::coordinate, i));
+      eq_.qd.push_back(g_.add_variable(c.name + "_dot", VariableKind::rate, i));
+      eq_.qdd.push_back(g_.add_variable(c.name + "_ddot", VariableKind::acceleration, i));
+      table_[c.name] = eq_.q.back();
+      table_[c.name + "_dot"] = eq_.qd.back();
+      numeric_[eq_.q.back()] = c.initial;
+      numeric_[eq_.qd.back()] = c.rate;
+      numeric_[eq_.qdd.back()] = 0;
+    }
+    eq_.t = g_.add_variable("t", VariableKind::time, 0);
+    table_["t"] = eq_.t;
+    numeric_[eq_.t] = 0;
+    for (size_t i = 0; i < spec_.inputs.size(); ++i) {
+      eq_.u.push_back(g_.add_variable(spec_.inputs[i].text, VariableKind::input, int(i)));
+      table_[spec_.inputs[i].text] = eq_.u.back();
+      numeric_[eq_.u.back()] = 0;
+    }
+    for (size_t i = 0; i < spec_.parameters.size(); ++i) {
+      eq_.p.push_back(g_.add_variable(spec_.parameters[i].name, VariableKind::parameter, int(i)));
+      table_[spec_.parameters[i].name] = eq_.p.back();
+      numeric_[eq_.p.back()] = spec_.parameters[i].value;
+    }
+    table_["pi"] = GiNaC::Pi;
+  }
+
+  ex parse(const Text& text, const std::string& what) {
+    GiNaC::parser reader(table_, true);
+    try {
+      ex e = reader(text.text);
+      return e;
+    } catch (const std::exception& error) {
+      std::string msg = error.what();
+      fail(text.line, what + ": cannot read '" + text.text + "': " + msg);
+    }
+  }
+
+  // Numeric value at the initial state with default parameters (for checks), if it has one.
+  bool evaluate(const ex& e, double& value) const {
+    GiNaC::exmap values;
+    for (const auto& [s, v] : numeric_) values[s] = v;
+    ex x = GiNaC::evalf(e.subs(values));
+    if (!GiNaC::is_a<GiNaC::numeric>(x) || !GiNaC::ex_to<GiNaC::numeric>(x).is_real()) return false;
+    value = GiNaC::ex_to<GiNaC::numeric>(x).to_double();
+    return true;
+  }
+
+  // ------------------------------------------------------------------ frames
+  struct Elementary {
+    char kind;  // 'x','y','z' rotation, 'd' displacement
+    std::vector<ex> args;
+  };
+
+  static std::vector<std::string> split_top(const std::string& s, char sep) {
+    std::vector<std::string> parts;
+    int depth = 0;
+    std::string cur;
+    for (char c : s) {
+      if (c == '(') ++depth;
+      if (c == ')') --depth;
+      if (c == sep && depth == 0) {
+        parts.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    parts.push_back(cur);
+    return parts;
+  }
+  static std::string trim(const std::string& s) {
+    size_t a = s.find_first_not_of(" \t\n\r"), b = s.find_last_not_of(" \t\n\r");
+    return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+  }
+
+  std::vector<Elementary> parse_chain(const FrameSpec& f) {
+    std::vector<Elementary> chain;
+    const std::string where = "frame '" + f.name + "'";
+    const std::string body = trim(f.transform.text);
+    if (body.empty() || body == "identity") return chain;
+    int depth = 0;
+    for (char c : body) {
+      depth += c == '(' ? 1 : c == ')' ? -1 : 0;
+      if (depth < 0) fail(f.transform.line, where + ": unbalanced parentheses in '" + body + "'");
+    }
+    if (depth != 0) fail(f.transform.line, where + ": unbalanced parentheses in '" + body + "'");
+    for (const auto& raw : split_top(body, '*')) {
+      const std::string factor = trim(raw);
+      const size_t open = factor.find('(');
+      if (open == std::string::npos || factor.back() != ')')
+        fail(f.transform.line, where + ": '" + factor +
+                                   "' is not an elementary transform (rotx(a), roty(a), rotz(a), "
+                                   "disp(x, y, z))");
+      const std::string name = trim(factor.substr(0, open));
+      const std::string inside = factor.substr(open + 1, factor.size() - open - 2);
+      std::vector<std::string> args = split_top(inside, ',');
+      if (args.size() == 1 && trim(args[0]).empty()) args.clear();
+      Elementary e;
+      size_t expected;
+      if (name == "rotx" || name == "roty" || name == "rotz") {
+        e.kind = name[3];
+        expected = 1;
+      } else if (name == "disp") {
+        e.kind = 'd';
+        expected = 3;
+      } else {
+        fail(f.transform.line, where + ": unknown transform '" + name +
+                                   "' (rotx, roty, rotz, disp)");
+      }
+      if (args.size() != expected)
+        fail(f.transform.line, where + ": '" + name + "' takes " + std::to_string(expected) +
+                                   (expected == 1 ? " argument" : " arguments") + ", got " +
+                                   std::to_string(args.size()));
+      for (const auto& a : args) e.args.push_back(parse({trim(a), f.transform.line}, where));
+      chain.push_back(e);
+    }
+    return chain;
+  }
+
+  void resolve_frames() {
+    std::map<std::string, const FrameSpec*> by_name;
+    for (const auto& f : spec_.frames) {
+      if (f.name == "ground") fail(f.line, "'ground' is the fixed frame and cannot be redefined");
+      if (by_name.count(f.name))
+        fail(f.line, "frame '" + f.name + "' is already defined on line " +
+                         std::to_string(by_name[f.name]->line));
+      by_name[f.name] = &f;
+    }
+    FrameKinematics ground;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) ground.R[i][j] = i == j ? 1 : 0;
+      ground.p[i] = 0;
+      ground.w[i] = 0;
+    }
+    frames_["ground"] = ground;
+    std::map<std::string, int> state;  // 1 visiting, 2 done
+    std::function<void(const FrameSpec&)> visit = [&](const FrameSpec& f) {
+      if (state[f.name] == 2) return;
+      if (state[f.name] == 1) fail(f.line, "frame '" + f.name + "' is its own ancestor (a cycle of parents)");
+      state[f.name] = 1;
+      if (f.parent != "ground") {
+        auto it = by_name.find(f.parent);
+        if (it == by_name.end())
+          fail(f.line, "frame '" + f.name + "' has parent '" + f.parent + "', which is not defined");
+        visit(*it->second);
+      }
+      chains_[f.name] = parse_chain(f);
+      frames_[f.name] = build_frame(f.name, frames_.at(f.parent), chains_[f.name]);
+      frame_order_.push_back(f.name);
+      state[f.name] = 2;
+    };
+    for (const auto& f : spec_.frames) visit(f);
+  }
+
+  FrameKinematics build_frame(const std::string& name, FrameKinematics k,
+                              const std::vector<Elementary>& chain) {
+    for (size_t s = 0; s < chain.size(); ++s) {
+      const bool last = s + 1 == chain.size();
+      const std::string tag = last ? name : name + "_" + std::to_string(s + 1);
+      const Elementary& e = chain[s];
+      if (e.kind == 'd') {
+        for (int i = 0; i < 3; ++i)
+          k.p[i] = g_.define(k.p[i] + k.R[i][0] * e.args[0] + k.R[i][1] * e.args[1] +
+                                 k.R[i][2] * e.args[2],
+                             "p_" + tag + "_" + axis_name[i]);
+        continue;
+      }
+      const int a = e.kind - 'x';
+      const ex angle = g_.define(e.args[0], "angle_" + tag);
+      // Trig named after the angle when it is a coordinate (cos_q0), else after the frame.
+      const std::string angle_name = GiNaC::is_a<GiNaC::symbol>(angle) ? g_.name_of(angle) : tag;
+      const ex c = g_.define(GiNaC::cos(angle), "cos_" + angle_name);
+      const ex sn = g_.define(GiNaC::sin(angle), "sin_" + angle_name);
+      Mat3 Re;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) Re[i][j] = i == j ? 1 : 0;
+      const int b = (a + 1) % 3, cc = (a + 2) % 3;
+      Re[b][b] = c;
+      Re[cc][cc] = c;
+      Re[b][cc] = -sn;
+      Re[cc][b] = sn;
+      Mat3 R;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          R[i][j] = g_.define(k.R[i][0] * Re[0][j] + k.R[i][1] * Re[1][j] + k.R[i][2] * Re[2][j],
+                              "R_" + tag + "_" + std::to_string(i) + std::to_string(j));
+      k.R = R;
+      const ex rate = g_.time_derivative(angle);
+      Vec3 w;
+      for (int i = 0; i < 3; ++i)
+        w[i] = g_.define(Re[0][i] * k.w[0] + Re[1][i] * k.w[1] + Re[2][i] * k.w[2] +
+                             (i == a ? rate : ex(0)),
+                         "w_" + tag + "_" + axis_name[i]);
+      k.w = w;
+    }
+    return k;
+  }
+
+  const FrameKinematics& frame(const std::string& name, int line, const std::string& who) {
+    auto it = frames_.find(name);
+    if (it == frames_.end()) fail(line, who + " names frame '" + name + "', which is not defined");
+    return it->second;
+  }
+
+  // ------------------------------------------------------------------ checks
+  void check_bodies() {
+    std::set<std::string> names;
+    for (const auto& b : spec_.bodies) {
+      const std::string who = "body '" + b.name + "'";
+      if (!names.insert(b.name).second) fail(b.line, who + " is defined twice");
+      frame(b.frame, b.line, who);
+      double m;
+      ex mass = parse(b.mass, who + " mass");
+      if (evaluate(mass, m) && m < 0) fail(b.mass.line, who + " has a negative mass (" + std::to_string(m) + " kg)");
+      double I[6];
+      bool known = true;
+      for (int i = 0; i < 6; ++i) known = evaluate(parse(b.inertia[i], who + " inertia"), I[i]) && known;
+      if (known) {
+        const double a = I[0], bb = I[1], c = I[2], xy = I[3], xz = I[4], yz = I[5];
+        const bool zero = a == 0 && bb == 0 && c == 0 && xy == 0 && xz == 0 && yz == 0;
+        const double m2 = a * bb - xy * xy;
+        const double m3 = a * (bb * c - yz * yz) - xy * (xy * c - yz * xz) + xz * (xy * yz - bb * xz);
+        if (!zero && !(a > 0 && m2 > 0 && m3 > 0))
+          fail(b.inertia[0].line, who + ": the inertia tensor is not positive definite "
+                                         "(give all zeros for a point mass)");
+      }
+    }
+  }
+
+  void check_coordinate_use() {
+    std::vector<ex> used;
+    for (const auto& f : spec_.frames)
+      for (const auto& e : chains_[f.name])
+        for (const auto& a : e.args) used.push_back(a);
+    for (const auto& e : spec_.efforts)
+      for (const Text* t : {&e.value, &e.stiffness, &e.damping, &e.rest_length})
+        if (!t->text.empty()) used.push_back(parse(*t, "effort"));
+    for (int i = 0; i < eq_.n; ++i) {
+      bool found = false;
+      for (const auto& e : used) found = found || e.has(eq_.q[i]);
+      if (!found)
+        fail(spec_.coordinates[i].line, "coordinate '" + spec_.coordinates[i].name +
+                                            "' is used by no frame transform or effort");
+    }
+  }
+
+  // ------------------------------------------------------------------ dynamics
+  Vec3 vec(const std::array<Text, 3>& t, const std::string& what) {
+    return {parse(t[0], what), parse(t[1], what), parse(t[2], what)};
+  }
+  Vec3 point_in_ground(const FrameKinematics& k, const Vec3& r, const std::string& tag) {
+    Vec3 x;
+    for (int i = 0; i < 3; ++i)
+      x[i] = g_.define(k.p[i] + k.R[i][0] * r[0] + k.R[i][1] * r[1] + k.R[i][2] * r[2],
+                       tag + "_" + axis_name[i]);
+    return x;
+  }
+  // Partial velocities: d x / d q_j.
+  std::vector<Vec3> partials(const Vec3& x, const std::string& tag) {
+    std::vector<Vec3> d(eq_.n);
+    for (int j = 0; j < eq_.n; ++j)
+      for (int i = 0; i < 3; ++i)
+        d[j][i] = g_.define(g_.derivative(x[i], eq_.q[j]),
+                            "d" + tag + "_" + axis_name[i] + "_d" + spec_.coordinates[j].name);
+    return d;
+  }
+  // Partial angular velocities: d w / d qd_j.
+  std::vector<Vec3> angular_partials(const Vec3& w, const std::string& tag) {
+    std::vector<Vec3> th(eq_.n);
+    for (int j = 0; j < eq_.n; ++j)
+      for (int i = 0; i < 3; ++i)
+        th[j][i] = g_.define(g_.derivative(w[i], eq_.qd[j]),
+                             "th" + tag + "_" + axis_name[i] + "_d" + spec_.coordinates[j].name);
+    return th;
+  }
+  Vec3 time_derivative(const Vec3& x, const std::string& tag) {
+    Vec3 v;
+    for (int i = 0; i < 3; ++i) v[i] = g_.define(g_.time_derivative(x[i]), tag + "_" + axis_name[i]);
+    return v;
+  }
+
+  void bodies() {
+    mass_.assign(eq_.n * eq_.n, ex(0));
+    force_.assign(eq_.n, ex(0));
+    kinetic_ = 0;
+    potential_ = 0;
+    gravity_ = vec(spec_.gravity, "gravity");
+    for (const auto& b : spec_.bodies) {
+      const std::string who = "body '" + b.name + "'";
+      const FrameKinematics& k = frames_.at(b.frame);
+      const ex m = g_.define(parse(b.mass, who), "m_" + b.name);
+      ex I[6];
+      for (int i = 0; i < 6; ++i) I[i] = parse(b.inertia[i], who);
+      const Mat3 Phi = {{{I[0], I[3], I[4]}, {I[3], I[1], I[5]}, {I[4], I[5], I[2]}}};
+      const Vec3 com = vec(b.com, who + " com");
+      const Vec3 xG = point_in_ground(k, com, "xG_" + b.name);
+      const std::vector<Vec3> d = partials(xG, "xG_" + b.name);
+      const Vec3 v = time_derivative(xG, "vG_" + b.name);
+      const Vec3 a_bias = time_derivative(v, "aG_bias_" + b.name);
+      const std::vector<Vec3> th = angular_partials(k.w, "w_" + b.name);
+      const Vec3 wdot_bias = time_derivative(k.w, "wdot_bias_" + b.name);
+      Vec3 Phi_w, F_eff, M_eff;
+      for (int i = 0; i < 3; ++i)
+        Phi_w[i] = g_.define(Phi[i][0] * k.w[0] + Phi[i][1] * k.w[1] + Phi[i][2] * k.w[2],
+                             "H_" + b.name + "_" + axis_name[i]);
+      for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3, l = (i + 2) % 3;
+        F_eff[i] = g_.define(m * (gravity_[i] - a_bias[i]), "F_" + b.name + "_" + axis_name[i]);
+        M_eff[i] = g_.define(-(Phi[i][0] * wdot_bias[0] + Phi[i][1] * wdot_bias[1] +
+                               Phi[i][2] * wdot_bias[2]) -
+                                 (k.w[j] * Phi_w[l] - k.w[l] * Phi_w[j]),
+                             "T_" + b.name + "_" + axis_name[i]);
+      }
+      std::vector<Vec3> Phi_th(eq_.n);
+      for (int j = 0; j < eq_.n; ++j)
+        for (int i = 0; i < 3; ++i)
+          Phi_th[j][i] = g_.define(Phi[i][0] * th[j][0] + Phi[i][1] * th[j][1] + Phi[i][2] * th[j][2],
+                                   "Hth_" + b.name + "_" + axis_name[i] + "_d" + spec_.coordinates[j].name);
+      for (int j = 0; j < eq_.n; ++j) {
+        force_[j] += dot(d[j], F_eff) + dot(th[j], M_eff);
+        for (int l = j; l < eq_.n; ++l) mass_[j + eq_.n * l] += m * dot(d[j], d[l]) + dot(th[j], Phi_th[l]);
+      }
+      kinetic_ += m * dot(v, v) / 2 + dot(k.w, Phi_w) / 2;
+      potential_ -= m * dot(gravity_, xG);
+    }
+  }
+
+  static ex dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+  int coordinate_index(const std::string& name, int line, const std::string& who) const {
+    for (int i = 0; i < eq_.n; ++i)
+      if (spec_.coordinates[i].name == name) return i;
+    fail(line, who + " names coordinate '" + name + "', which is not defined");
+  }
+  const BodySpec* body(const std::string& name, int line, const std::string& who) const {
+    for (const auto& b : spec_.bodies)
+      if (b.name == name) return &b;
+    fail(line, who + " names body '" + name + "', which is not defined");
+  }
+
+  void efforts() {
+    int count = 0;
+    for (const auto& e : spec_.efforts) {
+      const std::string tag = "effort" + std::to_string(++count);
+      switch (e.kind) {
+        case EffortSpec::generalized_force: {
+          const int j = coordinate_index(e.coordinate, e.line, "generalized_force");
+          force_[j] += g_.define(parse(e.value, "generalized_force"), "Q_" + tag);
+          break;
+        }
+        case EffortSpec::torque: {
+          const BodySpec* on = body(e.body, e.line, "torque");
+          const FrameKinematics& kb = frames_.at(on->frame);
+          const FrameKinematics* ka = nullptr;
+          if (e.reaction != "ground") ka = &frames_.at(body(e.reaction, e.line, "torque")->frame);
+          const ex tau = g_.define(parse(e.value, "torque"), "torque_" + tag);
+          const Vec3 axis = vec(e.axis, "torque axis");
+          const std::vector<Vec3> thb = angular_partials(kb.w, "w_" + on->frame);
+          // The axis in the reaction body's axes: R_a^T R_b axis.
+          Vec3 axis_a;
+          std::vector<Vec3> tha;
+          if (ka) {
+            tha = angular_partials(ka->w, "w_" + body(e.reaction, e.line, "torque")->frame);
+            Vec3 axis_ground;
+            for (int i = 0; i < 3; ++i)
+              axis_ground[i] = g_.define(kb.R[i][0] * axis[0] + kb.R[i][1] * axis[1] + kb.R[i][2] * axis[2],
+                                         "axis_" + tag + "_" + axis_name[i]);
+            for (int i = 0; i < 3; ++i)
+              axis_a[i] = g_.define(ka->R[0][i] * axis_ground[0] + ka->R[1][i] * axis_ground[1] +
+                                        ka->R[2][i] * axis_ground[2],
+                                    "axis_reaction_" + tag + "_" + axis_name[i]);
+          }
+          for (int j = 0; j < eq_.n; ++j) {
+            ex arm = dot(axis, thb[j]);
+            if (ka) arm -= dot(axis_a, tha[j]);
+            force_[j] += tau * arm;
+          }
+          break;
+        }
+        case EffortSpec::point_force: {
+          const FrameKinematics& k = frame(e.frame, e.line, "point_force");
+          const Vec3 x = point_in_ground(k, vec(e.point, "point_force point"), "x_" + tag);
+          const std::vector<Vec3> d = partials(x, "x_" + tag);
+          const Vec3 F = vec(e.force, "point_force force");
+          for (int j = 0; j < eq_.n; ++j) force_[j] += dot(d[j], F);
+          break;
+        }
+        case EffortSpec::spring_damper: {
+          const FrameKinematics& k1 = frame(e.frame, e.line, "spring_damper");
+          const FrameKinematics& k2 = frame(e.other, e.line, "spring_damper");
+          const Vec3 x1 = point_in_ground(k1, vec(e.point, "spring_damper point"), "x1_" + tag);
+          const Vec3 x2 = point_in_ground(k2, vec(e.other_point, "spring_damper other_point"), "x2_" + tag);
+          const ex k = parse(e.stiffness, "spring_damper stiffness");
+          const ex c = parse(e.damping, "spring_damper damping");
+          Vec3 delta;
+          for (int i = 0; i < 3; ++i) delta[i] = g_.define(x1[i] - x2[i], "delta_" + tag + "_" + axis_name[i]);
+          if (e.has_direction) {
+            const Vec3 dir = vec(e.direction, "spring_damper direction");
+            const ex s = g_.define(dot(dir, delta) - parse(e.rest_length, "rest_length"), "stretch_" + tag);
+            const ex sdot = g_.define(g_.time_derivative(s), "stretch_" + tag + "_dot");
+            const ex tension = g_.define(-(k * s + c * sdot), "spring_force_" + tag);
+            for (int j = 0; j < eq_.n; ++j) force_[j] += tension * g_.derivative(s, eq_.q[j]);
+            potential_ += k * s * s / 2;
+          } else {
+            const Vec3 ddot = time_derivative(delta, "delta_" + tag + "_dot");
+            const std::vector<Vec3> d = partials(delta, "delta_" + tag);
+            Vec3 F;
+            for (int i = 0; i < 3; ++i)
+              F[i] = g_.define(-(k * delta[i] + c * ddot[i]), "spring_force_" + tag + "_" + axis_name[i]);
+            for (int j = 0; j < eq_.n; ++j) force_[j] += dot(d[j], F);
+            potential_ += k * dot(delta, delta) / 2;
+          }
+          break;
+        }
+      }
+    }
+  }
+
+  void finish() {
+    const int n = eq_.n;
+    eq_.mass_matrix.assign(n * n, ex(0));
+    eq_.forces.assign(n, ex(0));
+    for (int j = 0; j < n; ++j) {
+      for (int l = j; l < n; ++l) {
+        ex mjl = g_.define(mass_[j + n * l], "M_" + std::to_string(j) + "_" + std::to_string(l));
+        eq_.mass_matrix[j + n * l] = mjl;
+        eq_.mass_matrix[l + n * j] = mjl;
+      }
+      eq_.forces[j] = g_.define(force_[j], "f_" + std::to_string(j));
+    }
+    eq_.kinetic_energy = g_.define(kinetic_, "kinetic_energy");
+    eq_.potential_energy = g_.define(potential_, "potential_energy");
+
+    const int nu = static_cast<int>(eq_.u.size());
+    eq_.dforces_dq.assign(n * n, ex(0));
+    eq_.dforces_dqd.assign(n * n, ex(0));
+    eq_.dMqdd_dq.assign(n * n, ex(0));
+    eq_.dforces_du.assign(n * nu, ex(0));
+    for (int j = 0; j < n; ++j) {
+      ex mqdd = 0;
+      for (int l = 0; l < n; ++l) mqdd += eq_.mass_matrix[j + n * l] * eq_.qdd[l];
+      for (int k = 0; k < n; ++k) {
+        const std::string dj = std::to_string(j) + "_d" + spec_.coordinates[k].name;
+        eq_.dforces_dq[j + n * k] = g_.define(g_.derivative(eq_.forces[j], eq_.q[k]), "df_" + dj);
+        eq_.dforces_dqd[j + n * k] = g_.define(g_.derivative(eq_.forces[j], eq_.qd[k]), "df_" + dj + "_dot");
+        eq_.dMqdd_dq[j + n * k] = g_.define(g_.derivative(mqdd, eq_.q[k]), "dMqdd_" + dj);
+      }
+      for (int m = 0; m < nu; ++m)
+        eq_.dforces_du[j + n * m] =
+            g_.define(g_.derivative(eq_.forces[j], eq_.u[m]), "df_" + std::to_string(j) + "_d" + spec_.inputs[m].text);
+    }
+
+    for (const auto& o : spec_.outputs) {
+      const FrameKinematics& k = frame(o.text, o.line, "output");
+      OutputFrame out;
+      out.name = o.text;
+      for (int i = 0; i < 3; ++i) {
+        out.position[i] = k.p[i];
+        for (int j = 0; j < 3; ++j) out.rotation[i + 3 * j] = k.R[i][j];
+      }
+      out.velocity = time_derivative(k.p, "v_" + o.text);
+      for (int i = 0; i < 3; ++i)
+        out.angular_velocity[i] =
+            g_.define(k.R[i][0] * k.w[0] + k.R[i][1] * k.w[1] + k.R[i][2] * k.w[2], "omega_" + o.text + "_" + axis_name[i]);
+      const std::vector<Vec3> d = partials(k.p, "p_" + o.text);
+      const std::vector<Vec3> th = angular_partials(k.w, "w_" + o.text);
+      out.jacobian.assign(6 * n, ex(0));
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < 3; ++i) {
+          out.jacobian[i + 6 * j] = d[j][i];
+          out.jacobian[3 + i + 6 * j] = g_.define(k.R[i][0] * th[j][0] + k.R[i][1] * th[j][1] + k.R[i][2] * th[j][2],
+                                                  "J_" + o.text + "_w" + axis_name[i] + "_d" + spec_.coordinates[j].name);
+        }
+      eq_.outputs.push_back(out);
+    }
+  }
+
+  const ModelSpec& spec_;
+  Equations& eq_;
+  Graph& g_;
+  GiNaC::symtab table_;
+  std::map<GiNaC::ex, double, GiNaC::ex_is_less> numeric_;
+  std::map<std::string, int> declared_;
+  std::map<std::string, FrameKinematics> frames_;
+  std::map<std::string, std::vector<Elementary>> chains_;
+  std::vector<std::string> frame_order_;
+  std::vector<ex> mass_, force_;
+  ex kinetic_, potential_;
+  Vec3 gravity_;
+};
+
+}  // namespace
+
+void build_equations(const ModelSpec& spec, Equations& eq) {
+  eq.spec = spec;
+  Builder(eq.spec, eq).run();
+}
+
+}  // namespace robomill::gen

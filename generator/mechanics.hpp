@@ -1,0 +1,38 @@
+#pragma once
+// From a model file to the equations of motion M(q,t) qdd = f(q, qd, t, u) by d'Alembert's
+// principle (seed Eq. 1), built body by body on the expression graph, with their Jacobians,
+// energies and the output frames' kinematics.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "graph.hpp"
+#include "model_file.hpp"
+
+namespace robomill::gen {
+
+struct OutputFrame {
+  std::string name;
+  std::array<GiNaC::ex, 3> position, velocity, angular_velocity;  // ground axes
+  std::array<GiNaC::ex, 9> rotation;                              // column-major
+  std::vector<GiNaC::ex> jacobian;                                // 6 x n, column-major
+};
+
+struct Equations {
+  ModelSpec spec;
+  Graph graph;
+  int n = 0;
+  std::vector<GiNaC::symbol> q, qd, qdd, u, p;
+  GiNaC::symbol t;
+  std::vector<GiNaC::ex> mass_matrix;  // n x n, column-major
+  std::vector<GiNaC::ex> forces;       // n
+  std::vector<GiNaC::ex> dforces_dq, dforces_dqd, dMqdd_dq, dforces_du;
+  GiNaC::ex kinetic_energy, potential_energy;
+  std::vector<OutputFrame> outputs;
+};
+
+// Checks the model's meaning (symbols, frames, masses, inertias, uses) and builds its equations.
+// Throws robomill::UserError("FILE:LINE: ...").
+void build_equations(const ModelSpec& spec, Equations& eq);
+
+}  // namespace robomill::gen

@@ -1,0 +1,28 @@
+// simulate CASE.toml [--out DIR]
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "cli/verbs.hpp"
+#include "core/error.hpp"
+#include "simulate/simulation.hpp"
+
+namespace robomill::cli {
+
+void add_simulation_verbs(CLI::App& app) {
+  auto* cmd = app.add_subcommand("simulate", "Simulate a case file: DIR/timeseries.csv and DIR/summary.json");
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("results");
+  cmd->add_option("case", *file, "case file (TOML)")->required();
+  cmd->add_option("--out", *out, "output directory (default: results)");
+  cmd->callback([file, out] {
+    const CaseSpec spec = read_case_file(*file);
+    const Model model = load_case_model(spec);  // every name checked before anything is written
+    const SimulationSummary s = run_simulation(spec, model, *out);
+    std::printf("%s: %s, %ld steps to t = %.6g s in %.3f s; %ld rows in %s/timeseries.csv\n", model.name.c_str(),
+                s.status.c_str(), s.steps, s.end_time, s.wall_seconds, s.rows, out->c_str());
+    if (s.status != "complete") throw UserError("simulation stopped early: " + s.message, 3);
+  });
+}
+
+}  // namespace robomill::cli

@@ -1,0 +1,100 @@
+#include "core/model.hpp"
+
+#include "core/error.hpp"
+
+namespace robomill {
+namespace {
+int find(const std::vector<std::string>& names, const std::string& name) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+std::vector<std::string> copy_names(const char* const* names, int n) {
+  std::vector<std::string> out;
+  for (int i = 0; i < n; ++i) out.emplace_back(names[i]);
+  return out;
+}
+}  // namespace
+
+int Model::coordinate_index(const std::string& n) const { return find(coordinate_names, n); }
+int Model::input_index(const std::string& n) const { return find(input_names, n); }
+int Model::parameter_index(const std::string& n) const { return find(parameter_names, n); }
+int Model::output_index(const std::string& n) const { return find(output_names, n); }
+
+Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library) {
+  if (desc.abi_version != ROBOMILL_ABI_VERSION)
+    throw UserError(std::string("model ") + desc.name + " was built for interface version " +
+                    std::to_string(desc.abi_version) + ", this robomill has " +
+                    std::to_string(ROBOMILL_ABI_VERSION) + ": regenerate it");
+  Model m;
+  m.name = desc.name;
+  m.source_hash = desc.source_hash ? desc.source_hash : "";
+  m.generator_version = desc.generator_version ? desc.generator_version : "";
+  m.nq = desc.n_coordinates;
+  m.nu = desc.n_inputs;
+  m.nout = desc.n_outputs;
+  m.coordinate_names = copy_names(desc.coordinate_names, m.nq);
+  m.input_names = copy_names(desc.input_names, m.nu);
+  m.parameter_names = copy_names(desc.parameter_names, desc.n_parameters);
+  m.output_names = copy_names(desc.output_names, m.nout);
+  m.initial_q = Eigen::Map<const Eigen::VectorXd>(desc.initial_q, m.nq);
+  m.initial_qd = Eigen::Map<const Eigen::VectorXd>(desc.initial_qd, m.nq);
+  m.parameter_values.assign(desc.parameter_defaults, desc.parameter_defaults + desc.n_parameters);
+  m.constants.assign(desc.n_constants, 0.0);
+  m.functions = desc;
+  m.functions.name = nullptr;
+  m.library = std::move(library);
+  m.functions.constants(m.parameter_values.data(), m.constants.data());
+  return m;
+}
+
+void set_parameter(Model& model, const std::string& name, double value) {
+  int i = model.parameter_index(name);
+  if (i < 0) throw UserError("model " + model.name + " has no parameter '" + name + "'");
+  model.parameter_values[i] = value;
+  model.functions.constants(model.parameter_values.data(), model.constants.data());
+}
+
+Data::Data(const Model& m)
+    : mass_matrix(m.nq, m.nq),
+      forces(m.nq),
+      dforces_dq(m.nq, m.nq),
+      dforces_dqd(m.nq, m.nq),
+      dMqdd_dq(m.nq, m.nq),
+      dforces_du(m.nq, m.nu),
+      output_position(3, m.nout),
+      output_rotation(3, 3 * m.nout),
+      output_velocity(3, m.nout),
+      output_angular_velocity(3, m.nout),
+      output_jacobian(6, m.nq * m.nout) {}
+
+void compute_dynamics(const Model& m, Data& d, double t, const Eigen::VectorXd& q,
+                      const Eigen::VectorXd& qd, const Eigen::VectorXd& u) {
+  m.functions.dynamics(m.constants.data(), t, q.data(), qd.data(), u.data(), d.mass_matrix.data(),
+                       d.forces.data());
+}
+
+void compute_jacobians(const Model& m, Data& d, double t, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                       const Eigen::VectorXd& u) {
+  m.functions.jacobians(m.constants.data(), t, q.data(), qd.data(), qdd.data(), u.data(),
+                        d.dforces_dq.data(), d.dforces_dqd.data(), d.dMqdd_dq.data(),
+                        d.dforces_du.data());
+}
+
+void compute_energy(const Model& m, Data& d, double t, const Eigen::VectorXd& q,
+                    const Eigen::VectorXd& qd) {
+  double e[2];
+  m.functions.energy(m.constants.data(), t, q.data(), qd.data(), e);
+  d.kinetic_energy = e[0];
+  d.potential_energy = e[1];
+}
+
+void compute_outputs(const Model& m, Data& d, double t, const Eigen::VectorXd& q,
+                     const Eigen::VectorXd& qd) {
+  m.functions.outputs(m.constants.data(), t, q.data(), qd.data(), d.output_position.data(),
+                      d.output_rotation.data(), d.output_velocity.data(),
+                      d.output_angular_velocity.data(), d.output_jacobian.data());
+}
+
+}  // namespace robomill

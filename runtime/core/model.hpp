@@ -1,0 +1,63 @@
+#pragma once
+// Pinocchio-style split: `Model` is the constant description of a mechanical system (sizes, names,
+// parameter values and the functions that evaluate it); `Data` is the workspace one simulation
+// writes into. Algorithms are free functions `algo(model, data, ...)`; none allocates.
+#include <Eigen/Dense>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robomill/model_abi.h"
+
+namespace robomill {
+
+struct Model {
+  std::string name;
+  std::string source_hash;
+  std::string generator_version;
+  int nq = 0;    // configuration parameters
+  int nu = 0;    // inputs
+  int nout = 0;  // output frames
+  std::vector<std::string> coordinate_names, input_names, parameter_names, output_names;
+  Eigen::VectorXd initial_q, initial_qd;
+  std::vector<double> parameter_values;
+  std::vector<double> constants;  // derived from parameter_values by `functions.constants`
+  robomill_model_desc functions{};  // the function table (names/pointers inside are not used)
+  std::shared_ptr<void> library;    // keeps a dlopen'ed model alive while any copy exists
+
+  int coordinate_index(const std::string& name) const;  // -1 if absent
+  int input_index(const std::string& name) const;
+  int parameter_index(const std::string& name) const;
+  int output_index(const std::string& name) const;
+};
+
+// Builds a Model from a function table (copies the names; constants from the default parameters).
+Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library = nullptr);
+
+// Changes one parameter and recomputes the constants. Throws UserError for an unknown name.
+void set_parameter(Model& model, const std::string& name, double value);
+
+struct Data {
+  explicit Data(const Model& model);
+  Eigen::MatrixXd mass_matrix;  // M
+  Eigen::VectorXd forces;       // f, so that M qdd = f
+  Eigen::MatrixXd dforces_dq, dforces_dqd, dMqdd_dq, dforces_du;
+  double kinetic_energy = 0, potential_energy = 0;
+  Eigen::MatrixXd output_position;          // 3 x nout
+  Eigen::MatrixXd output_rotation;          // 3 x 3*nout (block k is frame k's rotation)
+  Eigen::MatrixXd output_velocity;          // 3 x nout
+  Eigen::MatrixXd output_angular_velocity;  // 3 x nout
+  Eigen::MatrixXd output_jacobian;          // 6 x nq*nout (block k)
+};
+
+void compute_dynamics(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
+                      const Eigen::VectorXd& qd, const Eigen::VectorXd& u);
+void compute_jacobians(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                       const Eigen::VectorXd& u);
+void compute_energy(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
+                    const Eigen::VectorXd& qd);
+void compute_outputs(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
+                     const Eigen::VectorXd& qd);
+
+}  // namespace robomill

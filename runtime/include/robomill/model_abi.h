@@ -1,0 +1,62 @@
+/* The interface between generated equations of motion and the runtime.
+ *
+ * A model (generated from a model file, or written by hand such as the modal tool model) is a
+ * table of plain C functions over flat arrays, so that the same table can come from code
+ * compiled into robomill or from a shared library built by `robomill compile`.
+ *
+ * Conventions: SI units; matrices are column-major (Eigen's default); `c` is the model's constant
+ * block, filled once by `constants(p, c)` from the parameter values `p` (its layout belongs to the
+ * model). The equations of motion are  M(q, t) qdd = f(q, qd, t, u).
+ */
+#ifndef ROBOMILL_MODEL_ABI_H
+#define ROBOMILL_MODEL_ABI_H
+
+#define ROBOMILL_ABI_VERSION 1
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct robomill_model_desc {
+  int abi_version;
+  const char* name;
+  const char* source_hash;       /* SHA-256 of the model file */
+  const char* generator_version;
+  int n_coordinates;
+  int n_inputs;
+  int n_parameters;
+  int n_constants;
+  int n_outputs;
+  const char* const* coordinate_names;
+  const double* initial_q;
+  const double* initial_qd;
+  const char* const* input_names;
+  const char* const* parameter_names;
+  const double* parameter_defaults;
+  const char* const* output_names;
+
+  /* c[n_constants] from p[n_parameters] */
+  void (*constants)(const double* p, double* c);
+  /* M[n*n], f[n] */
+  void (*dynamics)(const double* c, double t, const double* q, const double* qd, const double* u,
+                   double* M, double* f);
+  /* df/dq[n*n], df/dqd[n*n], d(M qdd)/dq[n*n], df/du[n*n_inputs] */
+  void (*jacobians)(const double* c, double t, const double* q, const double* qd, const double* qdd,
+                    const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu);
+  /* energy[0] kinetic, energy[1] potential (gravity, springs, elastic) */
+  void (*energy)(const double* c, double t, const double* q, const double* qd, double* energy);
+  /* per output frame k: position[3k..], rotation[9k..] (3x3 column-major, frame axes in ground),
+   * velocity[3k..] and angular_velocity[3k..] in ground axes, jacobian[6n k..] (6 x n column-major:
+   * rows vx vy vz wx wy wz = jacobian * qd + explicit time part) */
+  void (*outputs)(const double* c, double t, const double* q, const double* qd, double* position,
+                  double* rotation, double* velocity, double* angular_velocity, double* jacobian);
+} robomill_model_desc;
+
+/* A shared library built by `robomill compile` exports this one symbol. */
+typedef const robomill_model_desc* (*robomill_model_entry_fn)(void);
+#define ROBOMILL_MODEL_ENTRY "robomill_model_entry"
+
+#ifdef __cplusplus
+}
+#endif
+#endif

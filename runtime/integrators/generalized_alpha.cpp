@@ -1,0 +1,130 @@
+#include "integrators/generalized_alpha.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace robomill {
+namespace {
+std::string describe_state(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  std::ostringstream out;
+  out.precision(6);
+  for (int i = 0; i < model.nq; ++i)
+    out << (i ? ", " : "") << model.coordinate_names[i] << "=" << q[i] << " (rate " << qd[i] << ")";
+  return out.str();
+}
+}  // namespace
+
+GeneralizedAlpha::GeneralizedAlpha(const Model& model, const GeneralizedAlphaSettings& s)
+    : model_(model), data_(model), settings_(s) {
+  const double rho = s.rho_infinity;
+  if (!(rho >= 0 && rho <= 1)) throw std::invalid_argument("rho_infinity must lie in [0, 1]");
+  if (!(s.step > 0)) throw std::invalid_argument("the time step must be positive");
+  // Chung & Hulbert (1993) optimal parameters for a given spectral radius.
+  alpha_m_ = (2 * rho - 1) / (rho + 1);
+  alpha_f_ = rho / (rho + 1);
+  gamma_ = 0.5 - alpha_m_ + alpha_f_;
+  beta_ = 0.25 * (1 - alpha_m_ + alpha_f_) * (1 - alpha_m_ + alpha_f_);
+  const int n = model.nq;
+  for (auto* v : {&q_, &qd_, &qdd_, &acc_, &q_new_, &qd_new_, &qdd_new_, &acc_new_, &residual_, &delta_})
+    v->setZero(n);
+  u_.setZero(model.nu);
+  u_trial_.setZero(model.nu);
+  iteration_matrix_.setZero(n, n);
+  du_dq_.setZero(model.nu, n);
+  du_dqd_.setZero(model.nu, n);
+  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(n);
+}
+
+void GeneralizedAlpha::initialize(double t0, const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0,
+                                  const Eigen::VectorXd& u, InputProvider* inputs) {
+  provider_ = inputs;
+  t_ = t0;
+  q_ = q0;
+  qd_ = qd0;
+  u_ = u;
+  if (provider_) provider_->evaluate(t_, q_, qd_, u_);
+  compute_dynamics(model_, data_, t_, q_, qd_, u_);
+  qdd_ = data_.mass_matrix.ldlt().solve(data_.forces);
+  if (!qdd_.allFinite())
+    throw IntegrationFailure("initial accelerations are not finite at t = " + std::to_string(t_) +
+                                 " s; state: " + describe_state(model_, q_, qd_),
+                             t_);
+  acc_ = qdd_;
+  steps_ = 0;
+  iterations_ = 0;
+}
+
+void GeneralizedAlpha::step(double t_end) {
+  double h = settings_.step;
+  if (provider_) h = std::min(h, provider_->next_event_time(t_) - t_);
+  h = std::min(h, t_end - t_);
+  if (h <= 1e-15 * std::max(1.0, std::abs(t_))) h = settings_.step;  // event already reached
+  const double t_new = t_ + h;
+  const double scale = (1 - alpha_f_) / (1 - alpha_m_);  // d(acc_new)/d(qdd_new)
+  const double dq = h * h * beta_ * scale;                 // d(q_new)/d(qdd_new)
+  const double dqd = h * gamma_ * scale;                   // d(qd_new)/d(qdd_new)
+
+  qdd_new_ = qdd_;  // predictor: constant acceleration
+  bool converged = false;
+  int iteration = 0;
+  for (; iteration < settings_.max_iterations; ++iteration) {
+    acc_new_ = ((1 - alpha_f_) * qdd_new_ + alpha_f_ * qdd_ - alpha_m_ * acc_) / (1 - alpha_m_);
+    q_new_ = q_ + h * qd_ + h * h * ((0.5 - beta_) * acc_ + beta_ * acc_new_);
+    qd_new_ = qd_ + h * ((1 - gamma_) * acc_ + gamma_ * acc_new_);
+    u_trial_ = u_;
+    if (provider_) provider_->evaluate(t_new, q_new_, qd_new_, u_trial_);
+    compute_dynamics(model_, data_, t_new, q_new_, qd_new_, u_trial_);
+    residual_.noalias() = data_.mass_matrix * qdd_new_;
+    const double size = residual_.lpNorm<Eigen::Infinity>() + data_.forces.lpNorm<Eigen::Infinity>();
+    residual_ -= data_.forces;
+    if (!residual_.allFinite()) break;
+    const double r = residual_.lpNorm<Eigen::Infinity>();
+    if (iteration > 0 && (r <= settings_.tolerance * size || r <= 1e-300)) {
+      converged = true;
+      break;
+    }
+    if (iteration % std::max(1, settings_.jacobian_refresh) == 0) {
+      compute_jacobians(model_, data_, t_new, q_new_, qd_new_, qdd_new_, u_trial_);
+      iteration_matrix_ = data_.mass_matrix;
+      iteration_matrix_.noalias() += dq * (data_.dMqdd_dq - data_.dforces_dq);
+      iteration_matrix_.noalias() -= dqd * data_.dforces_dqd;
+      if (provider_ && model_.nu > 0 &&
+          provider_->input_jacobians(t_new, q_new_, qd_new_, du_dq_, du_dqd_)) {
+        iteration_matrix_.noalias() -= dq * (data_.dforces_du * du_dq_);
+        iteration_matrix_.noalias() -= dqd * (data_.dforces_du * du_dqd_);
+      }
+      lu_.compute(iteration_matrix_);
+    }
+    delta_ = lu_.solve(residual_);
+    qdd_new_ -= delta_;
+    // An increment at round-off level of the accelerations ends the iteration too.
+    if (delta_.lpNorm<Eigen::Infinity>() <=
+        1e-14 * (qdd_new_.lpNorm<Eigen::Infinity>() + 1e-300)) {
+      acc_new_ = ((1 - alpha_f_) * qdd_new_ + alpha_f_ * qdd_ - alpha_m_ * acc_) / (1 - alpha_m_);
+      q_new_ = q_ + h * qd_ + h * h * ((0.5 - beta_) * acc_ + beta_ * acc_new_);
+      qd_new_ = qd_ + h * ((1 - gamma_) * acc_ + gamma_ * acc_new_);
+      converged = true;
+      ++iteration;
+      break;
+    }
+  }
+  iterations_ += iteration;
+  if (!converged || !q_new_.allFinite() || !qd_new_.allFinite()) {
+    std::ostringstream msg;
+    msg << (q_new_.allFinite() && qd_new_.allFinite() ? "Newton iteration did not converge"
+                                                      : "state became NaN/Inf")
+        << " in the step from t = " << t_ << " s to " << t_new << " s after " << iteration
+        << " iterations (residual " << residual_.lpNorm<Eigen::Infinity>()
+        << "); last accepted state: " << describe_state(model_, q_, qd_);
+    throw IntegrationFailure(msg.str(), t_);
+  }
+  t_ = t_new;
+  q_.swap(q_new_);
+  qd_.swap(qd_new_);
+  qdd_.swap(qdd_new_);
+  acc_.swap(acc_new_);
+  ++steps_;
+  if (provider_) provider_->accept(t_, q_, qd_);
+}
+
+}  // namespace robomill

@@ -1,0 +1,68 @@
+#pragma once
+// Fixed-step generalized-alpha integrator (Chung & Hulbert 1993) for M(q,t) qdd = f(q, qd, t, u),
+// with a Newton iteration on the accelerations that uses the generated Jacobians. rho_infinity = 1
+// is the undamped trapezoidal rule (Newmark beta = 1/4, gamma = 1/2, as in EasyDyn); lower values
+// damp the spurious high frequencies of stiff flexible links.
+#include <Eigen/Dense>
+#include <stdexcept>
+#include <string>
+
+#include "core/model.hpp"
+#include "integrators/inputs.hpp"
+
+namespace robomill {
+
+struct GeneralizedAlphaSettings {
+  double step = 1e-3;          // s
+  double rho_infinity = 1.0;   // spectral radius at infinite frequency, in [0, 1]
+  int max_iterations = 30;     // Newton iterations per step
+  double tolerance = 1e-10;    // on the residual, relative to the size of M qdd and f
+  int jacobian_refresh = 1;    // re-evaluate the Jacobians every n iterations (1: full Newton)
+};
+
+// Raised when a step fails: Newton does not converge, or the state becomes NaN/Inf.
+class IntegrationFailure : public std::runtime_error {
+ public:
+  IntegrationFailure(const std::string& what, double t) : std::runtime_error(what), time(t) {}
+  double time;
+};
+
+class GeneralizedAlpha {
+ public:
+  GeneralizedAlpha(const Model& model, const GeneralizedAlphaSettings& settings);
+
+  // Sets the state at t0; the accelerations come from M qdd = f. `inputs` may be null; `u` holds the
+  // inputs that no provider sets and is kept for the whole run.
+  void initialize(double t0, const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0,
+                  const Eigen::VectorXd& u, InputProvider* inputs);
+
+  // One step of `settings.step` (or shorter, to end on `t_end`). Throws IntegrationFailure.
+  void step(double t_end = 1e300);
+
+  double time() const { return t_; }
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& qd() const { return qd_; }
+  const Eigen::VectorXd& qdd() const { return qdd_; }
+  // inputs used in the last accepted step
+  const Eigen::VectorXd& inputs() const { return u_trial_; }
+  long steps() const { return steps_; }
+  long iterations() const { return iterations_; }
+  const GeneralizedAlphaSettings& settings() const { return settings_; }
+
+ private:
+  const Model& model_;
+  Data data_;
+  GeneralizedAlphaSettings settings_;
+  InputProvider* provider_ = nullptr;
+  double alpha_m_, alpha_f_, beta_, gamma_;
+  double t_ = 0;
+  long steps_ = 0, iterations_ = 0;
+  Eigen::VectorXd q_, qd_, qdd_, acc_;  // acc_: the algorithmic acceleration "a"
+  Eigen::VectorXd u_, u_trial_;
+  // workspace of a step
+  Eigen::VectorXd q_new_, qd_new_, qdd_new_, acc_new_, residual_, delta_;
+  Eigen::MatrixXd iteration_matrix_, du_dq_, du_dqd_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+};
+
+}  // namespace robomill

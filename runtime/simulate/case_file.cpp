@@ -1,0 +1,151 @@
+#include "simulate/case_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <toml++/toml.h>
+
+#include "core/error.hpp"
+#include "core/registry.hpp"
+
+namespace robomill {
+
+double TimeFunction::operator()(double t) const {
+  switch (kind) {
+    case constant: return value;
+    case step: return t < time ? before : after;
+    case ramp: return value + slope * std::max(0.0, t - start);
+    case sine: return value + amplitude * std::sin(2 * M_PI * frequency * t + phase);
+  }
+  return value;
+}
+
+namespace {
+int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+
+struct CaseReader {
+  std::string file;
+  [[noreturn]] void fail(int line, const std::string& what) const {
+    throw UserError(file + ":" + std::to_string(line) + ": " + what);
+  }
+  double number(const toml::node& n, const std::string& what) const {
+    if (!n.is_number()) fail(line_of(n), what + " must be a number");
+    return *n.value<double>();
+  }
+  void known(const toml::table& t, std::initializer_list<const char*> keys, const std::string& where) const {
+    for (auto&& [k, v] : t) {
+      bool ok = false;
+      for (auto* key : keys) ok = ok || k.str() == key;
+      if (!ok) fail(line_of(v), "unknown key '" + std::string(k.str()) + "' in " + where);
+    }
+  }
+};
+}  // namespace
+
+CaseSpec read_case_file(const std::string& path) {
+  CaseReader r{path};
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    if (!std::filesystem::exists(path)) throw UserError(path + ": no such case file");
+    r.fail(static_cast<int>(e.source().begin.line), std::string(e.description()));
+  }
+  CaseSpec c;
+  c.file = path;
+  r.known(root, {"model", "duration", "output_step", "description", "parameters", "initial", "inputs", "integrator"},
+          "the case file");
+  const toml::node* model = root.get("model");
+  if (!model || !model->is_string()) r.fail(1, "the case needs 'model' (a shipped model name or a model file)");
+  c.model = *model->value<std::string>();
+  if (c.model.find(".toml") != std::string::npos) {
+    std::filesystem::path p(c.model);
+    if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+    c.model = p.lexically_normal().string();
+  }
+  if (const auto* n = root.get("duration")) c.duration = r.number(*n, "'duration'");
+  if (!(c.duration > 0)) r.fail(root.get("duration") ? line_of(*root.get("duration")) : 1, "'duration' must be positive (s)");
+  if (const auto* n = root.get("output_step")) {
+    c.output_step = r.number(*n, "'output_step'");
+    if (!(c.output_step > 0)) r.fail(line_of(*n), "'output_step' must be positive (s)");
+  }
+  if (const auto* t = root["parameters"].as_table())
+    for (auto&& [k, v] : *t) c.parameters.emplace_back(std::string(k.str()), r.number(v, "parameter '" + std::string(k.str()) + "'"));
+  if (const auto* t = root["initial"].as_table())
+    for (auto&& [k, v] : *t) c.initial[std::string(k.str())] = r.number(v, "initial value '" + std::string(k.str()) + "'");
+  if (const auto* t = root["inputs"].as_table()) {
+    for (auto&& [k, v] : *t) {
+      const std::string name(k.str());
+      TimeFunction f;
+      if (v.is_number()) {
+        f.value = *v.value<double>();
+      } else if (const auto* ft = v.as_table()) {
+        const std::string where = "input '" + name + "'";
+        r.known(*ft, {"function", "value", "offset", "time", "before", "after", "start", "slope", "amplitude", "frequency", "phase"}, where);
+        const auto kind = (*ft)["function"].value<std::string>();
+        if (!kind) r.fail(line_of(v), where + " needs 'function' (constant, step, ramp or sine)");
+        auto get = [&](const char* key, double fallback) {
+          const toml::node* n = ft->get(key);
+          return n ? r.number(*n, where + " '" + key + "'") : fallback;
+        };
+        f.value = get("value", get("offset", 0));
+        if (*kind == "constant") f.kind = TimeFunction::constant;
+        else if (*kind == "step") { f.kind = TimeFunction::step; f.time = get("time", 0); f.before = get("before", 0); f.after = get("after", 0); }
+        else if (*kind == "ramp") { f.kind = TimeFunction::ramp; f.start = get("start", 0); f.slope = get("slope", 0); }
+        else if (*kind == "sine") { f.kind = TimeFunction::sine; f.amplitude = get("amplitude", 0); f.frequency = get("frequency", 0); f.phase = get("phase", 0); }
+        else r.fail(line_of(*ft->get("function")), where + ": unknown function '" + *kind + "' (constant, step, ramp, sine)");
+      } else {
+        r.fail(line_of(v), "input '" + name + "' must be a number or a table with 'function'");
+      }
+      c.inputs.emplace_back(name, f);
+    }
+  }
+  if (const auto* t = root["integrator"].as_table()) {
+    r.known(*t, {"method", "step", "rho_infinity", "tolerance", "max_iterations", "relative_tolerance", "absolute_tolerance", "max_steps"}, "[integrator]");
+    auto& s = c.integrator;
+    if (const auto* n = t->get("method")) {
+      if (!n->is_string()) r.fail(line_of(*n), "'method' must be a string");
+      s.method = *n->value<std::string>();
+      if (s.method != "generalized-alpha" && s.method != "trapezoidal" && s.method != "cvode")
+        r.fail(line_of(*n), "unknown integrator '" + s.method + "' (generalized-alpha, trapezoidal, cvode)");
+    }
+    if (const auto* n = t->get("step")) { s.step = r.number(*n, "'step'"); if (!(s.step > 0)) r.fail(line_of(*n), "'step' must be positive (s)"); }
+    if (const auto* n = t->get("rho_infinity")) { s.rho_infinity = r.number(*n, "'rho_infinity'"); if (s.rho_infinity < 0 || s.rho_infinity > 1) r.fail(line_of(*n), "'rho_infinity' must lie in [0, 1]"); }
+    if (const auto* n = t->get("tolerance")) s.tolerance = r.number(*n, "'tolerance'");
+    if (const auto* n = t->get("max_iterations")) s.max_iterations = static_cast<int>(r.number(*n, "'max_iterations'"));
+    if (const auto* n = t->get("relative_tolerance")) s.relative_tolerance = r.number(*n, "'relative_tolerance'");
+    if (const auto* n = t->get("absolute_tolerance")) s.absolute_tolerance = r.number(*n, "'absolute_tolerance'");
+    if (const auto* n = t->get("max_steps")) s.max_steps = static_cast<long>(r.number(*n, "'max_steps'"));
+    if (s.method == "trapezoidal") s.rho_infinity = 1.0;
+  }
+  return c;
+}
+
+Model load_case_model(const CaseSpec& spec) {
+  Model model = load_model(spec.model);
+  auto line_of_key = [&](const std::string&) { return std::string(spec.file); };
+  for (const auto& [name, value] : spec.parameters) {
+    if (model.parameter_index(name) < 0)
+      throw UserError(line_of_key(name) + ": model " + model.name + " has no parameter '" + name + "'");
+    set_parameter(model, name, value);
+  }
+  for (const auto& [name, value] : spec.initial) {
+    const bool rate = name.size() > 4 && name.substr(name.size() - 4) == "_dot";
+    const std::string coord = rate ? name.substr(0, name.size() - 4) : name;
+    if (model.coordinate_index(coord) < 0)
+      throw UserError(spec.file + ": [initial] '" + name + "': model " + model.name + " has no coordinate '" + coord + "'");
+  }
+  for (const auto& [name, f] : spec.inputs)
+    if (model.input_index(name) < 0)
+      throw UserError(spec.file + ": [inputs] '" + name + "': model " + model.name + " has no input '" + name + "'");
+  return model;
+}
+
+TimeFunctionInputs::TimeFunctionInputs(const Model& model, const CaseSpec& spec) {
+  for (const auto& [name, f] : spec.inputs) functions_.emplace_back(model.input_index(name), f);
+}
+
+void TimeFunctionInputs::evaluate(double t, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd& u) {
+  for (const auto& [i, f] : functions_) u[i] = f(t);
+}
+
+}  // namespace robomill

@@ -1,0 +1,58 @@
+#pragma once
+// A simulation case (TOML): which model, its parameters and initial state, the inputs as
+// functions of time, the integrator and the output rate. See docs/case-file.md.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/model.hpp"
+#include "integrators/inputs.hpp"
+
+namespace robomill {
+
+struct TimeFunction {
+  enum Kind { constant, step, ramp, sine } kind = constant;
+  double value = 0;                                   // constant / offset
+  double time = 0, before = 0, after = 0;             // step
+  double start = 0, slope = 0;                        // ramp: value + slope * max(0, t - start)
+  double amplitude = 0, frequency = 0, phase = 0;     // sine: value + amplitude sin(2 pi f t + phase)
+  double operator()(double t) const;
+};
+
+struct IntegratorSettings {
+  std::string method = "generalized-alpha";  // generalized-alpha | trapezoidal | cvode
+  double step = 1e-3;                        // s (fixed-step methods)
+  double rho_infinity = 1.0;
+  double tolerance = 1e-10;
+  int max_iterations = 30;
+  double relative_tolerance = 1e-8, absolute_tolerance = 1e-10;  // cvode
+  long max_steps = 1000000;                                       // cvode, per output interval
+};
+
+struct CaseSpec {
+  std::string file;
+  std::string model;  // shipped name or resolved path of a model file
+  double duration = 1.0, output_step = 0.01;
+  std::vector<std::pair<std::string, double>> parameters;
+  std::map<std::string, double> initial;  // coordinate or coordinate_dot → value
+  std::vector<std::pair<std::string, TimeFunction>> inputs;
+  IntegratorSettings integrator;
+};
+
+// Reads a case file; throws UserError("FILE:LINE: ...").
+CaseSpec read_case_file(const std::string& path);
+
+// Loads the case's model, applies its parameters, and checks every name against it.
+Model load_case_model(const CaseSpec& spec);
+
+// The inputs of a case as a provider (functions of time only).
+class TimeFunctionInputs : public InputProvider {
+ public:
+  TimeFunctionInputs(const Model& model, const CaseSpec& spec);
+  void evaluate(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::VectorXd& u) override;
+
+ private:
+  std::vector<std::pair<int, TimeFunction>> functions_;
+};
+
+}  // namespace robomill

@@ -1,0 +1,157 @@
+#include "simulate/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "generate.hpp"
+#include "integrators/cvode.hpp"
+#include "integrators/generalized_alpha.hpp"
+
+namespace robomill {
+namespace {
+
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const Model& model) : out_(path) {
+    if (!out_) throw UserError(path + ": cannot write");
+    out_ << "t";
+    for (const auto& c : model.coordinate_names) out_ << "," << c;
+    for (const auto& c : model.coordinate_names) out_ << "," << c << "_dot";
+    for (const auto& o : model.output_names) out_ << "," << o << "_x," << o << "_y," << o << "_z";
+    for (const auto& u : model.input_names) out_ << "," << u;
+    out_ << "\n";
+  }
+  void row(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Data& data,
+           const Eigen::VectorXd& u) {
+    char buf[32];
+    auto put = [&](double v) {
+      std::snprintf(buf, sizeof buf, ",%.10g", v);
+      out_ << buf;
+    };
+    std::snprintf(buf, sizeof buf, "%.10g", t);
+    out_ << buf;
+    for (int i = 0; i < q.size(); ++i) put(q[i]);
+    for (int i = 0; i < qd.size(); ++i) put(qd[i]);
+    for (int k = 0; k < data.output_position.cols(); ++k)
+      for (int i = 0; i < 3; ++i) put(data.output_position(i, k));
+    for (int i = 0; i < u.size(); ++i) put(u[i]);
+    out_ << "\n";
+    // Keep what we have on disk, so a run that fails later still leaves its rows.
+    if (++rows_ % 256 == 0) out_.flush();
+  }
+  long rows() const { return rows_; }
+
+ private:
+  std::ofstream out_;
+  long rows_ = 0;
+};
+
+}  // namespace
+
+SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const std::string& out_dir,
+                                 InputProvider* extra) {
+  namespace fs = std::filesystem;
+  Eigen::VectorXd q = model.initial_q, qd = model.initial_qd;
+  for (const auto& [name, value] : spec.initial) {
+    const bool rate = name.size() > 4 && name.substr(name.size() - 4) == "_dot";
+    const int i = model.coordinate_index(rate ? name.substr(0, name.size() - 4) : name);
+    (rate ? qd : q)[i] = value;
+  }
+  TimeFunctionInputs case_inputs(model, spec);
+  InputStack inputs;
+  inputs.add(&case_inputs);
+  if (extra) inputs.add(extra);
+  const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(model.nu);
+
+  fs::create_directories(out_dir);
+  CsvWriter csv((fs::path(out_dir) / "timeseries.csv").string(), model);
+  Data data(model);
+  SimulationSummary summary;
+  const auto start = std::chrono::steady_clock::now();
+  const long n_rows = static_cast<long>(std::floor(spec.duration / spec.output_step + 1e-9));
+
+  std::unique_ptr<GeneralizedAlpha> alpha;
+  std::unique_ptr<Cvode> cvode;
+  double t = 0;
+  const Eigen::VectorXd* qs = &q;
+  const Eigen::VectorXd* qds = &qd;
+  const Eigen::VectorXd* us = &u0;
+  try {
+    if (spec.integrator.method == "cvode") {
+      cvode = std::make_unique<Cvode>(model, CvodeSettings{spec.integrator.relative_tolerance,
+                                                            spec.integrator.absolute_tolerance,
+                                                            spec.integrator.max_steps});
+      cvode->initialize(0, q, qd, u0, &inputs);
+    } else {
+      GeneralizedAlphaSettings s;
+      s.step = spec.integrator.step;
+      s.rho_infinity = spec.integrator.rho_infinity;
+      s.tolerance = spec.integrator.tolerance;
+      s.max_iterations = spec.integrator.max_iterations;
+      alpha = std::make_unique<GeneralizedAlpha>(model, s);
+      alpha->initialize(0, q, qd, u0, &inputs);
+      qs = &alpha->q();
+      qds = &alpha->qd();
+      us = &alpha->inputs();
+    }
+    Eigen::VectorXd u_now = u0;
+    inputs.evaluate(0, q, qd, u_now);
+    compute_outputs(model, data, 0, q, qd);
+    csv.row(0, q, qd, data, u_now);
+    for (long k = 1; k <= n_rows; ++k) {
+      const double t_out = k * spec.output_step;
+      if (cvode) {
+        cvode->advance(t_out);
+        t = cvode->time();
+        qs = &cvode->q();
+        qds = &cvode->qd();
+        us = &cvode->inputs();
+      } else {
+        while (alpha->time() < t_out - 1e-12 * std::max(1.0, t_out)) alpha->step(t_out);
+        t = alpha->time();
+      }
+      compute_outputs(model, data, t, *qs, *qds);
+      csv.row(t, *qs, *qds, data, *us);
+    }
+    summary.status = "complete";
+  } catch (const IntegrationFailure& e) {
+    summary.status = "incomplete";
+    summary.message = e.what();
+  }
+  summary.end_time = cvode ? cvode->time() : alpha ? alpha->time() : 0;
+  summary.steps = cvode ? cvode->steps() : alpha ? alpha->steps() : 0;
+  summary.iterations = alpha ? alpha->iterations() : 0;
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.rows = csv.rows();
+
+  nlohmann::json j;
+  j["case"] = fs::path(spec.file).filename().string();
+  j["model"] = model.name;
+  j["model_hash"] = model.source_hash;
+  j["integrator"] = {{"method", spec.integrator.method}};
+  if (alpha) {
+    j["integrator"]["step"] = spec.integrator.step;
+    j["integrator"]["rho_infinity"] = spec.integrator.rho_infinity;
+    j["newton_iterations"] = summary.iterations;
+  } else {
+    j["integrator"]["relative_tolerance"] = spec.integrator.relative_tolerance;
+    j["integrator"]["absolute_tolerance"] = spec.integrator.absolute_tolerance;
+  }
+  j["duration"] = spec.duration;
+  j["end_time"] = summary.end_time;
+  j["steps"] = summary.steps;
+  j["rows"] = summary.rows;
+  j["wall_time_s"] = summary.wall_seconds;
+  j["status"] = summary.status;
+  if (!summary.message.empty()) j["message"] = summary.message;
+  gen::write_file_atomically((fs::path(out_dir) / "summary.json").string(), j.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace robomill
