@@ -118,6 +118,7 @@ target_link_libraries(catch_main PUBLIC Catch2::Catch2)
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cpp)
 add_executable(robomill_tests ${TEST_SOURCES} $<TARGET_OBJECTS:catch_main>)
 target_link_libraries(robomill_tests PRIVATE robomill_runtime Catch2::Catch2)
+target_include_directories(robomill_tests PRIVATE tests)
 target_compile_definitions(robomill_tests PRIVATE
   ROBOMILL_BINARY_DIR="${CMAKE_BINARY_DIR}"
   ROBOMILL_CLI="$<TARGET_FILE:robomill>"

@@ -1,0 +1,143 @@
+// The generated equations of motion, compiled into this test, against independent references.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "core/model.hpp"
+#include "core/registry.hpp"
+#include "test_support.hpp"
+
+using namespace robomill;
+
+namespace {
+double relative_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
+}
+}  // namespace
+
+// Reference: the textbook pendulum, m L^2 qdd = -m g L sin(q) + torque.
+TEST_CASE("pendulum: generated M and f equal the closed form at 100 random states", "[mechanics]") {
+  Model model = load_model("pendulum");
+  set_parameter(model, "L", 0.8);
+  set_parameter(model, "m", 2.5);
+  const double L = 0.8, m = 2.5, g = 9.81;
+  Data data(model);
+  std::mt19937 rng(1);
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::VectorXd q = test::random_vector(rng, 1, M_PI), qd = test::random_vector(rng, 1, 5),
+                          u = test::random_vector(rng, 1, 10);
+    compute_dynamics(model, data, 0, q, qd, u);
+    REQUIRE(data.mass_matrix(0, 0) == Approx(m * L * L).epsilon(1e-12));
+    REQUIRE(data.forces[0] == Approx(-m * g * L * std::sin(q[0]) + u[0]).epsilon(1e-12).margin(1e-12));
+  }
+}
+
+// Reference: the double pendulum in absolute angles (Goldstein, Classical Mechanics), mapped to the
+// model's relative angles phi = T theta, T = [[1, 0], [1, 1]]: M = T' Ma T, f = T' fa + u.
+TEST_CASE("double pendulum: generated M and f equal the closed form at 100 random states", "[mechanics]") {
+  Model model = load_model("double_pendulum");
+  const double L1 = 1.0, L2 = 0.7, m1 = 1.5, m2 = 0.8, g = 9.81;
+  Data data(model);
+  std::mt19937 rng(2);
+  Eigen::Matrix2d T;
+  T << 1, 0, 1, 1;
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::VectorXd q = test::random_vector(rng, 2, M_PI), qd = test::random_vector(rng, 2, 4),
+                          u = test::random_vector(rng, 2, 10);
+    compute_dynamics(model, data, 0, q, qd, u);
+    const Eigen::Vector2d phi = T * q, phid = T * qd;
+    const double c = std::cos(phi[0] - phi[1]), s = std::sin(phi[0] - phi[1]);
+    Eigen::Matrix2d Ma;
+    Ma << (m1 + m2) * L1 * L1, m2 * L1 * L2 * c, m2 * L1 * L2 * c, m2 * L2 * L2;
+    Eigen::Vector2d fa(-m2 * L1 * L2 * s * phid[1] * phid[1] - (m1 + m2) * g * L1 * std::sin(phi[0]),
+                       m2 * L1 * L2 * s * phid[0] * phid[0] - m2 * g * L2 * std::sin(phi[1]));
+    const Eigen::MatrixXd M = T.transpose() * Ma * T;
+    const Eigen::VectorXd f = T.transpose() * fa + u;
+    REQUIRE(relative_error(data.mass_matrix, M) < 1e-12);
+    REQUIRE(relative_error(data.forces, f) < 1e-12);
+  }
+}
+
+// Reference: a mass matrix is a kinetic energy's Hessian, symmetric positive definite; and
+// T = qd' M qd / 2 when the model has no explicit time dependence.
+TEST_CASE("every shipped model: M symmetric positive definite, T = qd'M qd/2", "[mechanics]") {
+  std::mt19937 rng(3);
+  for (const auto& name : shipped_model_names()) {
+    Model model = load_model(name);
+    Data data(model);
+    for (int k = 0; k < 20; ++k) {
+      Eigen::VectorXd q = model.initial_q + test::random_vector(rng, model.nq, 0.3);
+      const Eigen::VectorXd qd = test::random_vector(rng, model.nq, 1.0), u = Eigen::VectorXd::Zero(model.nu);
+      compute_dynamics(model, data, 0, q, qd, u);
+      compute_energy(model, data, 0, q, qd);
+      INFO(name);
+      REQUIRE((data.mass_matrix - data.mass_matrix.transpose()).cwiseAbs().maxCoeff() <=
+              1e-14 * data.mass_matrix.cwiseAbs().maxCoeff());
+      Eigen::LLT<Eigen::MatrixXd> llt(data.mass_matrix);
+      REQUIRE(llt.info() == Eigen::Success);
+      REQUIRE(data.kinetic_energy == Approx(0.5 * qd.dot(data.mass_matrix * qd)).epsilon(1e-11));
+    }
+  }
+}
+
+// Reference: central finite differences of the generated M and f (second method).
+TEST_CASE("every shipped model: generated Jacobians equal central finite differences", "[mechanics]") {
+  std::mt19937 rng(4);
+  for (const auto& name : shipped_model_names()) {
+    Model model = load_model(name);
+    Data data(model), probe(model);
+    const int n = model.nq;
+    for (int k = 0; k < 5; ++k) {
+      const Eigen::VectorXd q = model.initial_q + test::random_vector(rng, n, 0.3);
+      const Eigen::VectorXd qd = test::random_vector(rng, n, 1.0), qdd = test::random_vector(rng, n, 2.0);
+      const Eigen::VectorXd u = test::random_vector(rng, model.nu, 5.0);
+      compute_jacobians(model, data, 0.1, q, qd, qdd, u);
+      compute_outputs(model, data, 0.1, q, qd);
+      Eigen::MatrixXd dfdq(n, n), dfdqd(n, n), dMqdd(n, n), dfdu(n, model.nu), dpos(3 * model.nout, n);
+      for (int j = 0; j < n; ++j) {
+        const double h = 1e-6 * std::max(1.0, std::abs(q[j]));
+        Eigen::VectorXd qp = q, qm = q, qdp = qd, qdm = qd;
+        qp[j] += h;
+        qm[j] -= h;
+        compute_dynamics(model, probe, 0.1, qp, qd, u);
+        const Eigen::VectorXd fp = probe.forces, Mp = probe.mass_matrix * qdd;
+        compute_outputs(model, probe, 0.1, qp, qd);
+        const Eigen::MatrixXd pp = probe.output_position;
+        compute_dynamics(model, probe, 0.1, qm, qd, u);
+        dfdq.col(j) = (fp - probe.forces) / (2 * h);
+        dMqdd.col(j) = (Mp - probe.mass_matrix * qdd) / (2 * h);
+        compute_outputs(model, probe, 0.1, qm, qd);
+        dpos.col(j) = Eigen::Map<const Eigen::VectorXd>(Eigen::MatrixXd(pp - probe.output_position).data(), 3 * model.nout) / (2 * h);
+        qdp[j] += h;
+        qdm[j] -= h;
+        compute_dynamics(model, probe, 0.1, q, qdp, u);
+        const Eigen::VectorXd fdp = probe.forces;
+        compute_dynamics(model, probe, 0.1, q, qdm, u);
+        dfdqd.col(j) = (fdp - probe.forces) / (2 * h);
+      }
+      for (int m = 0; m < model.nu; ++m) {
+        Eigen::VectorXd up = u, um = u;
+        up[m] += 1e-4;
+        um[m] -= 1e-4;
+        compute_dynamics(model, probe, 0.1, q, qd, up);
+        const Eigen::VectorXd fp = probe.forces;
+        compute_dynamics(model, probe, 0.1, q, qd, um);
+        dfdu.col(m) = (fp - probe.forces) / 2e-4;
+      }
+      INFO(name);
+      auto close = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+        const double scale = std::max(1.0, b.cwiseAbs().maxCoeff());
+        return (a - b).cwiseAbs().maxCoeff() <= 1e-6 * scale;
+      };
+      REQUIRE(close(data.dforces_dq, dfdq));
+      REQUIRE(close(data.dforces_dqd, dfdqd));
+      REQUIRE(close(data.dMqdd_dq, dMqdd));
+      if (model.nu) REQUIRE(close(data.dforces_du, dfdu));
+      for (int o = 0; o < model.nout; ++o) {
+        REQUIRE(close(data.output_jacobian.block(0, n * o, 3, n), dpos.block(3 * o, 0, 3, n)));
+        // the output velocity is the Jacobian times the rates (no explicit time dependence here)
+        REQUIRE(close(data.output_velocity.col(o), data.output_jacobian.block(0, n * o, 3, n) * qd));
+      }
+    }
+  }
+}
