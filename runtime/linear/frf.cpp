@@ -1,0 +1,36 @@
+#include "linear/frf.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace robomill {
+
+FrfWorkspace::FrfWorkspace(const LinearSystem& lin)
+    : dynamic_stiffness(lin.size(), lin.size()),
+      lu(lin.size()),
+      rhs(lin.size(), 2),
+      solution(lin.size(), 2) {}
+
+Eigen::Matrix2cd receptance(const LinearSystem& lin, const Eigen::MatrixXd& jxy, double omega,
+                            FrfWorkspace& ws) {
+  if (jxy.rows() != 2 || jxy.cols() != lin.size())
+    throw std::invalid_argument("receptance: jxy must be 2 x lin.size()");
+  const std::complex<double> i_omega(0.0, omega);
+  ws.dynamic_stiffness = lin.K.cast<std::complex<double>>();
+  ws.dynamic_stiffness.noalias() += i_omega * lin.C.cast<std::complex<double>>();
+  ws.dynamic_stiffness.noalias() -= (omega * omega) * lin.M.cast<std::complex<double>>();
+  ws.lu.compute(ws.dynamic_stiffness);
+  ws.rhs = jxy.transpose().cast<std::complex<double>>();
+  ws.solution = ws.lu.solve(ws.rhs);
+  return jxy.cast<std::complex<double>>() * ws.solution;
+}
+
+void frf(const LinearSystem& lin, const Eigen::MatrixXd& jxy,
+         const Eigen::VectorXd& frequencies_hz, std::vector<Eigen::Matrix2cd>& out,
+         FrfWorkspace& ws) {
+  out.resize(frequencies_hz.size());
+  for (Eigen::Index k = 0; k < frequencies_hz.size(); ++k)
+    out[k] = receptance(lin, jxy, 2 * M_PI * frequencies_hz(k), ws);
+}
+
+}  // namespace robomill
