@@ -121,3 +121,23 @@ TEST_CASE("modes: shipped pendulum model, small-oscillation frequency", "[linear
   CHECK(g == 9.81);
   CHECK(modes.frequencies_hz(0) == Approx(std::sqrt(g / L) / (2 * M_PI)).epsilon(1e-12));
 }
+
+TEST_CASE("modes: shipped double pendulum, small oscillations", "[linear][shipped]") {
+  // Two point masses on rods L1, L2 hanging at rest (Goldstein, Classical Mechanics, §6.4 form):
+  // with absolute angles, M = [(m1+m2) L1², m2 L1 L2; m2 L1 L2, m2 L2²], K = g diag((m1+m2) L1, m2 L2),
+  // so ω⁴ − ω² (m1+m2) g (L1+L2)/(m1 L1 L2) + (m1+m2) g²/(m1 L1 L2) = 0. The frequencies do not
+  // depend on the coordinates (the model uses relative angles, whose M depends on q).
+  Model model = load_model("double_pendulum");
+  Data data(model);
+  LinearSystem lin(model, {});
+  linearize(model, data, lin, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(model.nu));
+  Modes modes(lin);
+  compute_modes(lin, modes);
+  auto p = [&](const char* n) { return model.parameter_values[model.parameter_index(n)]; };
+  const double m1 = p("m1"), m2 = p("m2"), L1 = p("L1"), L2 = p("L2"), g = p("g");
+  const double b = (m1 + m2) * g * (L1 + L2) / (m1 * L1 * L2), c = (m1 + m2) * g * g / (m1 * L1 * L2);
+  const double w2[2] = {(b - std::sqrt(b * b - 4 * c)) / 2, (b + std::sqrt(b * b - 4 * c)) / 2};
+  for (int r = 0; r < 2; ++r)
+    CHECK(modes.frequencies_hz(r) == Approx(std::sqrt(w2[r]) / (2 * M_PI)).epsilon(1e-12));
+  CHECK(modes.warnings.empty());
+}

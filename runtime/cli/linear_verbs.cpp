@@ -1,0 +1,224 @@
+// Verbs about the model linearized at rest: modes, frf.
+//   robomill modes MODEL [--q ...] [--clamp q0,q1] [--set name=value ...]
+//   robomill frf MODEL --frame tcp [--q ...] [--clamp ...] --freq a:b:n [--out DIR]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/options.hpp"
+#include "cli/verbs.hpp"
+#include "core/error.hpp"
+#include "core/registry.hpp"
+#include "generate.hpp"
+#include "linear/frf.hpp"
+#include "linear/linearize.hpp"
+#include "linear/modes.hpp"
+
+namespace robomill::cli {
+namespace {
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+struct LinearOptions {
+  StateOptions state;
+  std::vector<std::string> clamp;
+};
+
+void add_linear_options(CLI::App* cmd, LinearOptions& o) {
+  cmd->add_option("model", o.state.model, "shipped model name or model file")->required();
+  add_state_options(cmd, o.state);
+  cmd->add_option("--clamp", o.clamp, "coordinates held fixed, comma-separated")->delimiter(',');
+}
+
+struct Linearized {
+  Model model;
+  std::unique_ptr<Data> data;
+  std::unique_ptr<LinearSystem> lin;
+};
+
+// Loads the model, applies --set, linearizes at (t, q, qd = 0, u). Everything is checked here,
+// before any output is written.
+Linearized linearize_from_options(const LinearOptions& o) {
+  Linearized r{load_model(o.state.model), nullptr, nullptr};
+  const State s = resolve_state(r.model, o.state);
+  if (!o.state.qd.empty() && s.qd.cwiseAbs().maxCoeff() != 0)
+    throw UserError("--qd: the linearization is about a state at rest (qd = 0)");
+  r.data = std::make_unique<Data>(r.model);
+  r.lin = std::make_unique<LinearSystem>(r.model, o.clamp);
+  linearize(r.model, *r.data, *r.lin, s.q, s.u, s.t);
+  return r;
+}
+
+// A configuration that is not a static equilibrium is linearized as if held by its residual
+// force; say so, naming the coordinate with the largest residual.
+std::vector<std::string> residual_warnings(const Model& model, const LinearSystem& lin) {
+  std::vector<std::string> w;
+  Eigen::Index i;
+  const double r = lin.residual.cwiseAbs().maxCoeff(&i);
+  const double scale = std::max(1.0, lin.K.cwiseAbs().maxCoeff());
+  if (r > 1e-9 * scale) {
+    std::ostringstream s;
+    s << "the configuration is not a static equilibrium (residual generalized force " << r << " on "
+      << model.coordinate_names[lin.retained[i]]
+      << "): the modes are those of the system held there by that force";
+    w.push_back(s.str());
+  }
+  return w;
+}
+
+json named(const Model& model, const std::vector<int>& index, const Eigen::VectorXd& v) {
+  json j = json::object();
+  for (size_t k = 0; k < index.size(); ++k) j[model.coordinate_names[index[k]]] = v(k);
+  return j;
+}
+
+struct FrequencyGrid {
+  double a, b;
+  int n;
+};
+
+FrequencyGrid parse_grid(const std::string& text) {
+  const auto bad = [&](const std::string& why) {
+    return UserError("--freq '" + text + "': " + why + " (expected a:b:n, frequencies in Hz, n points)");
+  };
+  const auto c1 = text.find(':');
+  const auto c2 = c1 == std::string::npos ? c1 : text.find(':', c1 + 1);
+  if (c2 == std::string::npos) throw bad("missing ':'");
+  FrequencyGrid g{};
+  try {
+    size_t used = 0;
+    const std::string sa = text.substr(0, c1), sb = text.substr(c1 + 1, c2 - c1 - 1),
+                      sn = text.substr(c2 + 1);
+    g.a = std::stod(sa, &used);
+    if (used != sa.size()) throw std::invalid_argument("a");
+    g.b = std::stod(sb, &used);
+    if (used != sb.size()) throw std::invalid_argument("b");
+    g.n = std::stoi(sn, &used);
+    if (used != sn.size()) throw std::invalid_argument("n");
+  } catch (const std::exception&) {
+    throw bad("not numbers");
+  }
+  if (!std::isfinite(g.a) || !std::isfinite(g.b) || g.a < 0 || g.b < g.a)
+    throw bad("need 0 <= a <= b");
+  if (g.n < 1 || g.n > 10000000) throw bad("need 1 <= n <= 1e7");
+  if (g.n == 1 && g.b != g.a) throw bad("one point needs a = b");
+  if (g.n > 1 && g.b == g.a) throw bad("several points need a < b");
+  return g;
+}
+
+void add_modes_verb(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "modes", "Undamped natural frequencies (Hz) and mass-normalized mode shapes at rest, as JSON");
+  auto opt = std::make_shared<LinearOptions>();
+  add_linear_options(cmd, *opt);
+  cmd->callback([opt] {
+    Linearized r = linearize_from_options(*opt);
+    const Model& model = r.model;
+    const LinearSystem& lin = *r.lin;
+    Modes modes(lin);
+    compute_modes(lin, modes);
+    std::vector<std::string> warnings = residual_warnings(model, lin);
+    warnings.insert(warnings.end(), modes.warnings.begin(), modes.warnings.end());
+
+    json j;
+    j["model"] = model.name;
+    std::vector<int> all(model.nq);
+    for (int i = 0; i < model.nq; ++i) all[i] = i;
+    j["q"] = named(model, all, lin.q);
+    j["clamped"] = json::array();
+    for (int i : lin.clamped) j["clamped"].push_back(model.coordinate_names[i]);
+    j["frequencies_hz"] = json::array();
+    for (int k = 0; k < lin.size(); ++k) j["frequencies_hz"].push_back(modes.frequencies_hz(k));
+    j["mode_shapes"] = json::array();  // column k of Φ, ΦᵀMΦ = I (SI units of each coordinate)
+    for (int k = 0; k < lin.size(); ++k)
+      j["mode_shapes"].push_back(named(model, lin.retained, modes.shapes.col(k)));
+    j["residual_force"] = named(model, lin.retained, lin.residual);
+    j["stiffness_asymmetry"] = modes.stiffness_asymmetry;
+    j["warnings"] = warnings;
+    for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+    std::cout << j.dump(2) << "\n";
+  });
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+void add_frf_verb(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "frf", "Receptance at an output frame (x, y direct and cross, m/N): DIR/frf.csv and DIR/frf.png");
+  auto opt = std::make_shared<LinearOptions>();
+  auto frame = std::make_shared<std::string>();
+  auto grid = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("results");
+  add_linear_options(cmd, *opt);
+  cmd->add_option("--frame", *frame, "output frame where the force acts and the motion is read")
+      ->required();
+  cmd->add_option("--freq", *grid, "frequency grid a:b:n (Hz, n points, linear)")->required();
+  cmd->add_option("--out", *out, "output directory (default: results)");
+  cmd->callback([opt, frame, grid, out] {
+    const FrequencyGrid g = parse_grid(*grid);
+    Linearized r = linearize_from_options(*opt);
+    const Model& model = r.model;
+    const LinearSystem& lin = *r.lin;
+    const int k = model.output_index(*frame);
+    if (k < 0) {
+      std::string known;
+      for (const auto& n : model.output_names) known += (known.empty() ? "" : ", ") + n;
+      throw UserError("--frame: model " + model.name + " has no output frame '" + *frame +
+                      "' (it has " + (known.empty() ? "none" : known) + ")");
+    }
+    for (const auto& w : residual_warnings(model, lin)) std::cerr << "warning: " << w << "\n";
+    Eigen::MatrixXd jxy(2, lin.size());
+    frame_jacobian_xy(model, *r.data, lin, k, jxy);
+    const Eigen::VectorXd f_hz =
+        g.n == 1 ? Eigen::VectorXd(Eigen::VectorXd::Constant(1, g.a)) : Eigen::VectorXd(Eigen::VectorXd::LinSpaced(g.n, g.a, g.b));
+    FrfWorkspace ws(lin);
+    std::vector<Eigen::Matrix2cd> H;
+    frf(lin, jxy, f_hz, H, ws);
+
+    std::ostringstream csv;
+    csv << "frequency_hz,re_xx,im_xx,re_xy,im_xy,re_yx,im_yx,re_yy,im_yy\n";
+    char line[512];
+    for (int i = 0; i < g.n; ++i) {
+      const auto& h = H[i];
+      std::snprintf(line, sizeof line, "%.10g,%.10e,%.10e,%.10e,%.10e,%.10e,%.10e,%.10e,%.10e\n",
+                    f_hz(i), h(0, 0).real(), h(0, 0).imag(), h(0, 1).real(), h(0, 1).imag(),
+                    h(1, 0).real(), h(1, 0).imag(), h(1, 1).real(), h(1, 1).imag());
+      csv << line;
+    }
+    fs::create_directories(*out);
+    const std::string csv_path = (fs::path(*out) / "frf.csv").string();
+    const std::string png_path = (fs::path(*out) / "frf.png").string();
+    gen::write_file_atomically(csv_path, csv.str());
+    std::printf("wrote %s (%d frequencies, %g to %g Hz, frame %s of %s)\n", csv_path.c_str(), g.n,
+                g.a, g.b, frame->c_str(), model.name.c_str());
+
+    // The plot is a convenience: its failure is a warning, the CSV is the result.
+    const std::string title = model.name + ", frame " + *frame;
+    const std::string command = shell_quote(ROBOMILL_PYTHON) + " " +
+                                shell_quote(std::string(ROBOMILL_TOOLS_DIR) + "/plot_frf.py") +
+                                " " + shell_quote(csv_path) + " " + shell_quote(png_path) + " " +
+                                shell_quote(title);
+    if (std::system(command.c_str()) != 0)
+      std::cerr << "warning: could not draw " << png_path << " (" << command << ")\n";
+    else
+      std::printf("wrote %s\n", png_path.c_str());
+  });
+}
+
+}  // namespace
+
+void add_linear_verbs(CLI::App& app) {
+  add_modes_verb(app);
+  add_frf_verb(app);
+}
+
+}  // namespace robomill::cli

@@ -1,0 +1,96 @@
+// `robomill modes` and `robomill frf` end to end on the shipped pendulum (models/pendulum.toml:
+// m = 1 kg, L = 1 m, g = 9.81 m/s², θ from −y). References: small-oscillation frequency
+// √(g/L)/(2π), and the receptance of the bob along x at θ = 0, Hxx = L²/(m g L − ω² m L²)
+// (a force Fx gives the torque L Fx; the bob moves L δθ), Hyy = 0.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+int run(const std::string& args, const fs::path& stdout_file) {
+  const std::string cmd =
+      std::string(ROBOMILL_CLI) + " " + args + " > '" + stdout_file.string() + "' 2>/dev/null";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+fs::path scratch(const std::string& name) {
+  fs::path dir = fs::temp_directory_path() / ("robomill_linear_cli_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+std::vector<std::vector<double>> read_csv(const fs::path& file, std::string& header) {
+  std::ifstream in(file);
+  std::getline(in, header);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+}  // namespace
+
+TEST_CASE("cli modes: pendulum frequency as JSON", "[linear][cli]") {
+  const fs::path dir = scratch("modes");
+  REQUIRE(run("modes pendulum --q 0", dir / "out.json") == 0);
+  std::ifstream in(dir / "out.json");
+  const auto j = nlohmann::json::parse(in);
+  REQUIRE(j["frequencies_hz"].size() == 1);
+  CHECK(j["frequencies_hz"][0].get<double>() == Approx(std::sqrt(9.81) / (2 * M_PI)).epsilon(1e-12));
+  // Mass-normalized: φ² m L² = 1.
+  CHECK(j["mode_shapes"][0]["theta"].get<double>() == Approx(1.0).epsilon(1e-12));
+  CHECK(j["residual_force"]["theta"].get<double>() == Approx(0).margin(1e-12));
+
+  // Off equilibrium the residual is the gravity torque −m g L sin θ.
+  REQUIRE(run("modes pendulum --q 0.3", dir / "out2.json") == 0);
+  std::ifstream in2(dir / "out2.json");
+  const auto j2 = nlohmann::json::parse(in2);
+  CHECK(j2["residual_force"]["theta"].get<double>() == Approx(-9.81 * std::sin(0.3)).epsilon(1e-12));
+  CHECK(j2["warnings"].size() == 1);
+}
+
+TEST_CASE("cli frf: pendulum receptance CSV", "[linear][cli]") {
+  const fs::path dir = scratch("frf");
+  REQUIRE(run("frf pendulum --frame bob --q 0 --freq 0:2:21 --out '" + (dir / "res").string() + "'",
+              dir / "stdout.txt") == 0);
+  std::string header;
+  const auto rows = read_csv(dir / "res" / "frf.csv", header);
+  CHECK(header == "frequency_hz,re_xx,im_xx,re_xy,im_xy,re_yx,im_yx,re_yy,im_yy");
+  REQUIRE(rows.size() == 21);
+  for (const auto& r : rows) {
+    REQUIRE(r.size() == 9);
+    const double w = 2 * M_PI * r[0];
+    CHECK(r[1] == Approx(1.0 / (9.81 - w * w)).epsilon(1e-9));
+    CHECK(r[2] == 0.0);
+    CHECK(r[7] == 0.0);
+  }
+  CHECK(rows.back()[0] == Approx(2.0));
+}
+
+TEST_CASE("cli modes/frf: bad input exits with code 2", "[linear][cli]") {
+  const fs::path dir = scratch("bad");
+  CHECK(run("modes pendulum --clamp nope", dir / "o") == 2);
+  CHECK(run("modes pendulum --clamp theta", dir / "o") == 2);
+  CHECK(run("modes pendulum --q 0,1", dir / "o") == 2);
+  CHECK(run("frf pendulum --frame nope --freq 0:1:2 --out '" + dir.string() + "'", dir / "o") == 2);
+  CHECK(run("frf pendulum --frame bob --freq 5:1:3 --out '" + dir.string() + "'", dir / "o") == 2);
+  CHECK(run("frf pendulum --frame bob --freq 1:2 --out '" + dir.string() + "'", dir / "o") == 2);
+  CHECK(!fs::exists(dir / "frf.csv"));
+}
