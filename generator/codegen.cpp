@@ -55,8 +55,9 @@ class Printer {
     if (is_a<GiNaC::constant>(e)) return number(ex_to<GiNaC::numeric>(GiNaC::evalf(e)));
     if (is_a<GiNaC::add>(e)) {
       std::string s;
-      for (size_t i = 0; i < e.nops(); ++i) {
-        ex term = e.op(i);
+      const std::vector<ex> terms = g_.sorted_operands(e);
+      for (size_t i = 0; i < terms.size(); ++i) {
+        const ex& term = terms[i];
         bool negative = is_negative(term);
         if (i == 0) {
           s += negative ? "-" + print(-term, 1) : print(term, 0);
@@ -88,8 +89,16 @@ class Printer {
   std::string print_mul(const ex& e, int context) {
     GiNaC::numeric coeff = 1;
     std::vector<ex> up, down;
-    for (size_t i = 0; i < e.nops(); ++i) {
-      ex f = e.op(i);
+    for (ex f : g_.sorted_operands(e)) {
+      // a sum factor is printed with the sign a run-independent order gives it
+      if (g_.leads_negative(f)) {
+        coeff = -coeff;
+        f = -f;
+      } else if (is_a<GiNaC::power>(f) && g_.leads_negative(f.op(0)) && is_a<GiNaC::numeric>(f.op(1)) &&
+                 ex_to<GiNaC::numeric>(f.op(1)).is_integer()) {
+        if (ex_to<GiNaC::numeric>(f.op(1)).is_odd()) coeff = -coeff;
+        f = GiNaC::power(-f.op(0), f.op(1));
+      }
       if (is_a<GiNaC::numeric>(f)) {
         coeff *= ex_to<GiNaC::numeric>(f);
       } else if (is_a<GiNaC::power>(f) && is_a<GiNaC::numeric>(f.op(1)) &&

@@ -1,6 +1,8 @@
 #include "graph.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <sstream>
 
 namespace robomill::gen {
 using GiNaC::ex;
@@ -58,14 +60,129 @@ std::string Graph::name_of(const ex& s) const {
   return "?";
 }
 
-void Graph::symbols_in(const ex& e, std::vector<ex>& out) const {
+namespace {
+void collect_symbols(const ex& e, std::vector<ex>& out) {
   if (is_a<GiNaC::symbol>(e)) {
     for (const auto& s : out)
       if (s.is_equal(e)) return;
     out.push_back(e);
     return;
   }
-  for (size_t i = 0; i < e.nops(); ++i) symbols_in(e.op(i), out);
+  for (size_t i = 0; i < e.nops(); ++i) collect_symbols(e.op(i), out);
+}
+}  // namespace
+
+// In creation order (variables, then intermediates), so that what is built from them is built in
+// the same order on every run.
+void Graph::symbols_in(const ex& e, std::vector<ex>& out) const {
+  const size_t first = out.size();
+  collect_symbols(e, out);
+  auto rank = [this](const ex& s) {
+    const int v = variable_of(s);
+    return v >= 0 ? v : static_cast<int>(variables_.size()) + node_of(s);
+  };
+  std::sort(out.begin() + first, out.end(), [&](const ex& a, const ex& b) { return rank(a) < rank(b); });
+}
+
+// GiNaC stores a sum inside a product with a sign it picks by hash order: (a - b) k or -(b - a) k.
+// These helpers choose the sign from a run-independent key instead.
+std::string Graph::term_key(const ex& t) const {
+  if (is_a<GiNaC::mul>(t) && is_a<GiNaC::numeric>(t.op(t.nops() - 1)))
+    return canonical(t / t.op(t.nops() - 1));
+  if (is_a<GiNaC::numeric>(t)) return "#";
+  return canonical(t);
+}
+
+bool Graph::leads_negative(const ex& sum) const {
+  if (!is_a<GiNaC::add>(sum)) return false;
+  std::string best;
+  bool negative = false, first = true;
+  for (size_t i = 0; i < sum.nops(); ++i) {
+    const ex t = sum.op(i);
+    const std::string k = term_key(t);
+    if (first || k < best) {
+      best = k;
+      first = false;
+      ex c = is_a<GiNaC::mul>(t) ? t.op(t.nops() - 1) : t;
+      negative = is_a<GiNaC::numeric>(c) && ex_to<GiNaC::numeric>(c).is_negative();
+    }
+  }
+  return negative;
+}
+
+std::string Graph::canonical(const ex& e) const {
+  if (is_a<GiNaC::symbol>(e)) return name_of(e);
+  if (is_a<GiNaC::numeric>(e)) {
+    std::ostringstream s;
+    s << e;
+    return s.str();
+  }
+  std::string head;
+  std::vector<std::string> parts;
+  if (is_a<GiNaC::add>(e)) {
+    if (leads_negative(e)) return "-" + canonical(-e);
+    head = "+";
+    for (size_t i = 0; i < e.nops(); ++i) parts.push_back(canonical(e.op(i)));
+  } else if (is_a<GiNaC::mul>(e)) {
+    head = "*";
+    bool negative = false;
+    for (size_t i = 0; i < e.nops(); ++i) {
+      ex f = e.op(i);
+      if (is_a<GiNaC::numeric>(f)) {
+        GiNaC::numeric c = ex_to<GiNaC::numeric>(f);
+        if (c.is_negative()) negative = !negative;
+        std::ostringstream s;
+        s << GiNaC::abs(c);
+        parts.push_back(s.str());
+        continue;
+      }
+      if (is_a<GiNaC::power>(f) && leads_negative(f.op(0)) && is_a<GiNaC::numeric>(f.op(1)) &&
+          ex_to<GiNaC::numeric>(f.op(1)).is_integer()) {
+        if (ex_to<GiNaC::numeric>(f.op(1)).is_odd()) negative = !negative;
+        parts.push_back("^(" + canonical(-f.op(0)) + "," + canonical(f.op(1)) + ")");
+        continue;
+      }
+      std::string c = canonical(f);
+      if (c[0] == '-') {
+        negative = !negative;
+        c = c.substr(1);
+      }
+      parts.push_back(c);
+    }
+    if (negative) head = "-*";
+  } else if (is_a<GiNaC::power>(e)) {
+    head = "^";
+    for (size_t i = 0; i < e.nops(); ++i) parts.push_back(canonical(e.op(i)));
+  } else if (is_a<GiNaC::function>(e)) {
+    head = ex_to<GiNaC::function>(e).get_name();
+    for (size_t i = 0; i < e.nops(); ++i) parts.push_back(canonical(e.op(i)));
+  } else {
+    std::ostringstream s;
+    s << e;
+    return s.str();
+  }
+  if (head == "+" || head == "*" || head == "-*") std::sort(parts.begin(), parts.end());
+  std::string out = head + "(";
+  for (size_t i = 0; i < parts.size(); ++i) out += (i ? "," : "") + parts[i];
+  return out + ")";
+}
+
+std::vector<ex> Graph::sorted_operands(const ex& e) const {
+  std::vector<std::pair<std::string, ex>> keyed;
+  const bool sum = is_a<GiNaC::add>(e);
+  for (size_t i = 0; i < e.nops(); ++i)
+    if (sum) {
+      keyed.emplace_back(term_key(e.op(i)) + "|" + canonical(e.op(i)), e.op(i));
+    } else {
+      std::string key = canonical(e.op(i));  // a factor's sign is not part of its place
+      if (!key.empty() && key[0] == '-') key = key.substr(1);
+      keyed.emplace_back(key, e.op(i));
+    }
+  if (is_a<GiNaC::add>(e) || is_a<GiNaC::mul>(e))
+    std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<ex> out;
+  for (auto& k : keyed) out.push_back(k.second);
+  return out;
 }
 
 std::vector<uint64_t> Graph::dependencies(const ex& e) const {
@@ -96,11 +213,23 @@ std::string Graph::unique_name(const std::string& hint) {
   return uses == 1 ? base : base + "_" + std::to_string(uses);
 }
 
+// Replaces each function call inside e by its intermediate, visiting operands in canonical order
+// so that the intermediates are created in the same order on every run.
+ex Graph::map_operands(const ex& e, const std::string& hint) {
+  std::vector<std::pair<ex, ex>> done;
+  for (const ex& op : sorted_operands(e)) done.emplace_back(op, hoist_functions(op, hint));
+  Hoister h;
+  h.f = [&](const ex& x) {
+    for (const auto& [from, to] : done)
+      if (from.is_equal(x)) return to;
+    return hoist_functions(x, hint);
+  };
+  return e.map(h);
+}
+
 ex Graph::hoist_functions(const ex& e, const std::string& hint) {
   if (e.nops() == 0) return e;
-  Hoister h;
-  h.f = [&](const ex& x) { return hoist_functions(x, hint); };
-  ex mapped = e.map(h);
+  ex mapped = map_operands(e, hint);
   if (!is_a<GiNaC::function>(mapped)) return mapped;
   const std::string fname = ex_to<GiNaC::function>(mapped).get_name();
   std::string name = fname + "_";
@@ -114,9 +243,7 @@ ex Graph::hoist_functions(const ex& e, const std::string& hint) {
 ex Graph::define(const ex& e_in, const std::string& hint) {
   ex e;
   if (is_a<GiNaC::function>(e_in)) {
-    Hoister h;
-    h.f = [&](const ex& x) { return hoist_functions(x, hint); };
-    e = e_in.map(h);
+    e = map_operands(e_in, hint);
   } else {
     e = hoist_functions(e_in, hint);
   }

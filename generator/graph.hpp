@@ -54,10 +54,20 @@ class Graph {
   int variable_of(const GiNaC::ex& symbol) const;  // -1 if not a variable
   void symbols_in(const GiNaC::ex& e, std::vector<GiNaC::ex>& out) const;
   std::string name_of(const GiNaC::ex& symbol) const;
+  // A text form independent of GiNaC's internal operand order (which follows hash values that
+  // change from run to run): operands of sums and products sorted. Used wherever order matters
+  // for the output, so that the same model file always gives the same bytes.
+  std::string canonical(const GiNaC::ex& e) const;
+  // The operands of e sorted by their canonical form.
+  std::vector<GiNaC::ex> sorted_operands(const GiNaC::ex& e) const;
+  // Whether a sum's first term, in run-independent order, has a negative coefficient.
+  bool leads_negative(const GiNaC::ex& sum) const;
+  std::string term_key(const GiNaC::ex& term) const;
 
  private:
   std::vector<uint64_t> dependencies(const GiNaC::ex& e) const;
   GiNaC::ex hoist_functions(const GiNaC::ex& e, const std::string& hint);
+  GiNaC::ex map_operands(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex node_derivative(int node, int variable);
   GiNaC::ex node_time_derivative(int node);
   std::string unique_name(const std::string& hint);

@@ -53,7 +53,9 @@ class Builder {
                                                    "sqrt", "pow", "abs", "ground", "I", "Pi"};
     if (reserved.count(name)) fail(line, what + " may not be called '" + name + "' (reserved)");
     if (auto it = declared_.find(name); it != declared_.end())
-      fail(line, what + " '" + name + "' is already defined on line " + std::to_string(it->second));
+      fail(std::max(line, it->second), "'" + name + "' is defined twice (lines " +
+                                           std::to_string(std::min(line, it->second)) + " and " +
+                                           std::to_string(std::max(line, it->second)) + ")");
     declared_[name] = line;
   }
 
