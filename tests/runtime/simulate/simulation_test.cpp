@@ -1,0 +1,82 @@
+// `robomill simulate`: the CSV and summary a user gets, checked against the small-angle pendulum.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+fs::path scratch(const std::string& tag) {
+  fs::path d = fs::temp_directory_path() / ("robomill_sim_test_" + tag + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+// Reference: small oscillations of a pendulum, theta = theta0 cos(sqrt(g/L) t); at 0.02 rad the
+// nonlinear frequency shift is theta0^2/16 = 2.5e-5 relative, far below the tolerance used.
+TEST_CASE("simulate writes the pendulum's small oscillation", "[simulate]") {
+  const fs::path dir = scratch("pendulum");
+  std::ofstream(dir / "case.toml") << "model = \"pendulum\"\nduration = 2.0\noutput_step = 0.01\n"
+                                      "[initial]\ntheta = 0.02\n[integrator]\nmethod = \"trapezoidal\"\nstep = 1e-4\n";
+  const auto r = robomill::test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                             " --out " + (dir / "out").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream csv(dir / "out" / "timeseries.csv");
+  std::string header;
+  std::getline(csv, header);
+  REQUIRE(header == "t,theta,theta_dot,bob_x,bob_y,bob_z,torque");
+  const double omega = std::sqrt(9.81 / 1.0);
+  int rows = 0;
+  double worst = 0;
+  for (std::string line; std::getline(csv, line); ++rows) {
+    double t, theta;
+    std::sscanf(line.c_str(), "%lf,%lf", &t, &theta);
+    worst = std::max(worst, std::abs(theta - 0.02 * std::cos(omega * t)));
+  }
+  REQUIRE(rows == 201);
+  REQUIRE(worst < 0.02 * 2e-3);
+  const std::string summary = read(dir / "out" / "summary.json");
+  REQUIRE(summary.find("\"status\": \"complete\"") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a diverging simulation says so and keeps what it had", "[simulate]") {
+  const fs::path dir = scratch("fail");
+  // a spring far too stiff for a 0.5 s step with one Newton iteration: the step fails
+  std::ofstream(dir / "case.toml") << "model = \"double_pendulum\"\nduration = 5.0\noutput_step = 0.5\n"
+                                      "[integrator]\nstep = 0.5\nmax_iterations = 1\n";
+  const auto r = robomill::test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                             " --out " + (dir / "out").string());
+  REQUIRE(r.exit_code == 3);
+  REQUIRE(r.output.find("simulation stopped early") != std::string::npos);
+  const std::string summary = read(dir / "out" / "summary.json");
+  REQUIRE(summary.find("\"status\": \"incomplete\"") != std::string::npos);
+  REQUIRE(summary.find("Newton iteration did not converge") != std::string::npos);
+  REQUIRE(fs::exists(dir / "out" / "timeseries.csv"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a bad case file names file and line, exits 2 and writes nothing", "[simulate]") {
+  const fs::path dir = scratch("bad");
+  std::ofstream(dir / "case.toml") << "model = \"pendulum\"\nduration = 1.0\n[integrator]\nmethod = \"euler\"\n";
+  const auto r = robomill::test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                             " --out " + (dir / "out").string());
+  REQUIRE(r.exit_code == 2);
+  REQUIRE(r.output.find("case.toml:4: unknown integrator 'euler'") != std::string::npos);
+  REQUIRE_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the Debian packages robomill needs, if any is missing (Debian 12).
+set -euo pipefail
+packages=(g++ cmake make pkg-config libginac-dev libcln-dev libeigen3-dev libsundials-dev catch2
+          libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libbenchmark-dev python3 python3-matplotlib)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+echo "installing: ${missing[*]}"
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+# --no-install-recommends: libsundials-dev would otherwise pull in about a hundred packages (MPI, ...)
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
