@@ -184,6 +184,13 @@ void add_frf_verb(CLI::App& app) {
     std::vector<Eigen::Matrix2cd> H;
     frf(lin, jxy, f_hz, H, ws);
 
+    int singular = 0;
+    for (const auto& h : H) singular += h.allFinite() ? 0 : 1;
+    if (singular > 0)
+      std::cerr << "warning: K + iωC − ω²M is singular at " << singular
+                << " frequencies (an undamped natural frequency on the grid, or a free rigid-body "
+                   "coordinate at 0 Hz: clamp it); those rows are not finite\n";
+
     std::ostringstream csv;
     csv << "frequency_hz,re_xx,im_xx,re_xy,im_xy,re_yx,im_yx,re_yy,im_yy\n";
     char line[512];

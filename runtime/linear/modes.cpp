@@ -43,18 +43,23 @@ void compute_modes(const LinearSystem& lin, Modes& modes) {
   // Eigen normalizes the eigenvectors of A x = λ B x to xᵀ B x = 1 (mass normalization).
   modes.shapes = modes.solver.eigenvectors();
   const double scale = modes.eigenvalues.cwiseAbs().maxCoeff();
-  int negative = 0;
+  int negative = 0, rigid = 0;
   for (int k = 0; k < n; ++k) {
     double l = modes.eigenvalues(k);
     // Round-off around a rigid-body mode may give a tiny negative eigenvalue: report it as 0 Hz.
     if (std::abs(l) <= 1e-12 * scale) l = 0;
     if (l < 0) ++negative;
+    if (l == 0) ++rigid;
     modes.frequencies_hz(k) = std::copysign(std::sqrt(std::abs(l)), l) / (2 * M_PI);
     // Deterministic sign: the largest component of each shape is positive.
     Eigen::Index imax;
     modes.shapes.col(k).cwiseAbs().maxCoeff(&imax);
     if (modes.shapes(imax, k) < 0) modes.shapes.col(k) *= -1;
   }
+  if (rigid > 0)
+    modes.warnings.push_back(std::to_string(rigid) +
+                             " rigid-body mode(s) at 0 Hz: nothing holds some coordinates (clamp "
+                             "them, e.g. the joints, to see the structural modes)");
   if (negative > 0)
     modes.warnings.push_back(std::to_string(negative) +
                              " mode(s) have negative stiffness (the configuration is an unstable "

@@ -141,3 +141,21 @@ TEST_CASE("modes: shipped double pendulum, small oscillations", "[linear][shippe
     CHECK(modes.frequencies_hz(r) == Approx(std::sqrt(w2[r]) / (2 * M_PI)).epsilon(1e-12));
   CHECK(modes.warnings.empty());
 }
+
+TEST_CASE("modes: free-free chain has a rigid-body mode", "[linear]") {
+  // k1 = 0: the two masses float; ω = 0 (rigid translation, equal displacements) and
+  // ω² = k2 (m1 + m2)/(m1 m2) (masses in opposition; Rao, Mechanical Vibrations, §5.7).
+  Model model = make_model(test_models::chain2::desc());
+  set_parameter(model, "k1", 0.0);
+  Data data(model);
+  LinearSystem lin(model, {});
+  linearize(model, data, lin, Eigen::VectorXd::Zero(2), Eigen::VectorXd(0));
+  Modes modes(lin);
+  compute_modes(lin, modes);
+  const double m1 = 2, m2 = 1, k2 = 1000;
+  CHECK(modes.frequencies_hz(0) == 0.0);
+  CHECK(modes.shapes(0, 0) == Approx(modes.shapes(1, 0)).epsilon(1e-12));
+  CHECK(modes.frequencies_hz(1) ==
+        Approx(std::sqrt(k2 * (m1 + m2) / (m1 * m2)) / (2 * M_PI)).epsilon(1e-12));
+  CHECK(modes.warnings.size() == 1);
+}
