@@ -62,13 +62,12 @@ Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Sur
   ws.dforce_dcentre.setZero();
   const double R = tool.radius, db = tool.disc_thickness, dS = tool.edge_length;
   const Eigen::Vector2d centre = runout_centre(tool, theta, tool_centre.head<2>());
-  const Eigen::Vector2d reach(R, R);
   for (int k = 0; k < tool.discs; ++k) {
-    ws.candidates.clear();
-    surface.gather(k, centre - reach, centre + reach, ws.candidates);
     for (int j = 0; j < tool.teeth; ++j) {
       const double psi = tooth_direction(tool, j, k, theta);
       const Eigen::Vector2d radial(std::cos(psi), std::sin(psi));
+      ws.candidates.clear();  // only the cells the tooth's radial line crosses
+      surface.gather_segment(k, centre, centre + R * radial, ws.candidates);
       const Eigen::Vector2d tangential = tool.direction * Eigen::Vector2d(-radial.y(), radial.x());
       const ChipHit hit = surface.chip(k, centre, radial, R, ws.candidates);
       ws.chip_thickness(j, k) = hit.thickness;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 #include "core/error.hpp"
 #include "milling/forces.hpp"
@@ -134,6 +135,34 @@ void Surface::gather(int disc, const Vector2d& lo, const Vector2d& hi,
       const auto& c = d.cell[size_t(j) * nx_ + i];
       out.insert(out.end(), c.begin(), c.end());
     }
+}
+
+void Surface::gather_segment(int disc, const Vector2d& a, const Vector2d& b,
+                             std::vector<int>& out) const {
+  // Cell walk along the segment (Amanatides & Woo 1987).
+  const Disc& d = disc_[disc];
+  const double fx = (a.x() - origin_.x()) / cell_, fy = (a.y() - origin_.y()) / cell_;
+  const double gx = (b.x() - origin_.x()) / cell_, gy = (b.y() - origin_.y()) / cell_;
+  int i = int(std::floor(fx)), j = int(std::floor(fy));
+  const int i_end = int(std::floor(gx)), j_end = int(std::floor(gy));
+  const double dx = gx - fx, dy = gy - fy;
+  const int si = dx > 0 ? 1 : -1, sj = dy > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  double tx = dx != 0 ? (si > 0 ? i + 1 - fx : fx - i) / std::abs(dx) : inf;
+  double ty = dy != 0 ? (sj > 0 ? j + 1 - fy : fy - j) / std::abs(dy) : inf;
+  const double step_x = dx != 0 ? 1 / std::abs(dx) : inf, step_y = dy != 0 ? 1 / std::abs(dy) : inf;
+  const int guard = std::abs(i_end - i) + std::abs(j_end - j) + 2;
+  for (int n = 0; n < guard; ++n) {
+    if (i >= 0 && i < nx_ && j >= 0 && j < ny_) {
+      const auto& c = d.cell[size_t(j) * nx_ + i];
+      out.insert(out.end(), c.begin(), c.end());
+    }
+    if (i == i_end && j == j_end) break;
+    if (tx < ty)
+      tx += step_x, i += si;
+    else
+      ty += step_y, j += sj;
+  }
 }
 
 ChipHit Surface::chip(int disc, const Vector2d& origin, const Vector2d& dir, double radius,

@@ -49,6 +49,10 @@ class Surface {
   void gather(int disc, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
               std::vector<int>& out) const;
 
+  // Appends the start nodes of the edges whose cells the segment a-b passes through (may repeat).
+  void gather_segment(int disc, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                      std::vector<int>& out) const;
+
   // Material thickness ending at the point origin + radius*direction along the ray from origin
   // (unit direction), among the candidate edges; 0 when that point is not in the material.
   ChipHit chip(int disc, const Eigen::Vector2d& origin, const Eigen::Vector2d& direction,

@@ -1,0 +1,44 @@
+#pragma once
+// Stability lobes by time-domain simulation: per spindle speed, bisection on the axial depth with
+// the chatter verdict of a straight cut on the modal tool; speeds run in parallel threads.
+#include <vector>
+
+#include "milling/simulation.hpp"
+
+namespace robomill::milling {
+
+// A straight cut along +x through the paper's workpiece (below y = 0): the tool centre runs at
+// y = R - radial_depth, turning counter-clockwise for up-milling and clockwise for down-milling.
+struct StraightCut {
+  ModalDynamics modes;
+  ToolGeometry tool;  // rotation is set from up_milling
+  CuttingLaw law;
+  double radial_depth = 0;    // m
+  bool up_milling = false;
+  double feed_per_tooth = 1e-4;  // m
+};
+
+struct TimeDomainSettings {
+  int tooth_periods = 80;
+  int steps_per_revolution = 30;
+  int steps_per_mode_period = 24;
+  double relative_tolerance = 0.01;  // bisection stops at this fraction of the depth
+  int threads = 2;
+  ChatterSettings chatter;
+  ProcessSettings process;
+};
+
+// The scenario of one run (the slot behind the tool already cut, so the cut is steady at once).
+MillingScenario straight_cut_scenario(const StraightCut& cut, double spindle_speed, double depth,
+                                      const TimeDomainSettings& settings);
+
+// Critical depth at one speed (depth_max when stable there); verdict of the first unstable run.
+double time_domain_critical_depth(const StraightCut& cut, double spindle_speed, double depth_max,
+                                  const TimeDomainSettings& settings,
+                                  ChatterVerdict* at_critical = nullptr);
+
+std::vector<double> time_domain_lobes(const StraightCut& cut, const std::vector<double>& speeds,
+                                      double depth_max, const TimeDomainSettings& settings,
+                                      std::vector<ChatterVerdict>* verdicts = nullptr);
+
+}  // namespace robomill::milling

@@ -1,0 +1,82 @@
+#include "milling/simulation.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "integrators/generalized_alpha.hpp"
+#include "milling/modal_tool.hpp"
+
+namespace robomill::milling {
+
+int steps_per_tooth_period(const ModalDynamics& modes, int teeth, double spindle_speed,
+                           int steps_per_revolution, int steps_per_mode_period) {
+  if (steps_per_revolution < 30)
+    throw UserError("at least 30 steps per spindle revolution are needed (seed Section II.C), got " +
+                    std::to_string(steps_per_revolution));
+  double w_max = 0;
+  for (const auto* list : {&modes.x, &modes.y})
+    for (const auto& m : *list) w_max = std::max(w_max, m.natural_frequency());
+  const double tooth_period = 2 * M_PI / (teeth * spindle_speed);
+  int by_rev = int(std::ceil(double(steps_per_revolution) / teeth));
+  int by_mode = int(std::ceil(tooth_period * w_max / (2 * M_PI) * steps_per_mode_period));
+  return std::max(by_rev, by_mode);
+}
+
+MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterSettings& chatter) {
+  const Model model = make_modal_tool_model(sc.modes);
+  const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
+  MillingResult out;
+  out.surface = std::make_unique<Surface>(sc.workpiece, tool.discs,
+                                          sc.cell_size > 0 ? sc.cell_size : tool.radius / 4);
+  EraseWorkspace ews;
+  for (const auto& region : sc.precut)
+    for (int k = 0; k < tool.discs; ++k) out.surface->erase(k, region, ews);
+  if (sc.steps_per_tooth_period < 1) throw UserError("steps per tooth period must be positive");
+  const double tooth_period = 2 * M_PI / (tool.teeth * sc.spindle_speed);
+  const int m = sc.steps_per_tooth_period;
+  out.steps_per_tooth_period = m;
+  out.step = tooth_period / m;
+  MillingProcess process(model, model.output_index("tcp"),
+                         {model.input_index("Fx"), model.input_index("Fy"), model.input_index("Fz")},
+                         tool, sc.law, *out.surface, sc.spindle_speed, sc.path, sc.process);
+  GeneralizedAlphaSettings gs;
+  gs.step = out.step;
+  gs.rho_infinity = sc.rho_infinity;
+  GeneralizedAlpha integrator(model, gs);
+  Eigen::VectorXd q = model.initial_q, qd = model.initial_qd, u = Eigen::VectorXd::Zero(model.nu);
+  process.start(0, q, qd);
+  integrator.initialize(0, q, qd, u, &process);
+  Data data(model);
+  const long steps = long(std::ceil(sc.duration / out.step - 1e-9));
+  if (steps < 1) throw UserError("milling run duration must be positive");
+  std::vector<double> signal;
+  signal.reserve(steps + 1);
+  if (record) {
+    out.t.reserve(steps + 1), out.deflection.reserve(steps + 1);
+    out.centre.reserve(steps + 1), out.force.reserve(steps + 1);
+  }
+  auto sample = [&](long i) {
+    compute_outputs(model, data, integrator.time(), integrator.q(), integrator.qd());
+    Eigen::Vector2d X = data.output_position.col(0).head<2>();
+    signal.push_back(X.norm());
+    if (i % m == 0) out.samples.push_back(X);
+    if (record) {
+      out.t.push_back(integrator.time());
+      out.deflection.push_back(X);
+      out.centre.push_back(process.accepted_centre());
+      out.force.push_back(process.accepted_force());
+    }
+  };
+  sample(0);
+  for (long i = 1; i <= steps; ++i) {
+    integrator.step(i * out.step);
+    sample(i);
+  }
+  // only whole tooth periods count for the spectrum
+  signal.resize((signal.size() - 1) / m * m);
+  out.verdict = assess_chatter(out.samples, signal, m, chatter);
+  out.failed_erasures = out.surface->failed_erasures();
+  return out;
+}
+
+}  // namespace robomill::milling

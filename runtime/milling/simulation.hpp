@@ -1,0 +1,56 @@
+#pragma once
+// A time-domain milling run on the modal tool model (Eq. 3) with the generalized-alpha integrator:
+// the machine axes follow the nominal path, the tool deflects under the cutting force, the surface
+// is updated after each accepted step.
+#include <memory>
+#include <vector>
+
+#include "milling/chatter.hpp"
+#include "milling/forces.hpp"
+#include "milling/lobes.hpp"
+#include "milling/path.hpp"
+#include "milling/process.hpp"
+#include "milling/surface.hpp"
+
+namespace robomill::milling {
+
+struct MillingScenario {
+  ModalDynamics modes;
+  ToolGeometry tool;
+  double axial_depth = 0;          // m
+  double max_disc_thickness = 0;   // m
+  CuttingLaw law;
+  double spindle_speed = 0;        // rad/s
+  ToolPath path;
+  std::vector<Eigen::Vector2d> workpiece;              // polygon
+  std::vector<std::vector<Eigen::Vector2d>> precut;    // convex regions already machined
+  double duration = 0;             // s
+  int steps_per_tooth_period = 0;  // time step = tooth period / this
+  double rho_infinity = 1.0;
+  double cell_size = 0;            // m, 0: a quarter of the tool radius
+  ProcessSettings process;
+};
+
+struct MillingResult {
+  std::vector<double> t;
+  std::vector<Eigen::Vector2d> deflection;  // tool deflection (model output), m
+  std::vector<Eigen::Vector3d> centre;      // tool centre, m
+  std::vector<Eigen::Vector3d> force;       // force on the tool, N
+  std::vector<Eigen::Vector2d> samples;     // deflection once per tooth period
+  ChatterVerdict verdict;
+  std::unique_ptr<Surface> surface;
+  int steps_per_tooth_period = 0;
+  double step = 0;
+  long failed_erasures = 0;
+};
+
+// Steps per tooth period: at least the paper's 30 per revolution and `steps_per_mode_period` per
+// period of the fastest mode.
+int steps_per_tooth_period(const ModalDynamics& modes, int teeth, double spindle_speed,
+                           int steps_per_revolution, int steps_per_mode_period);
+
+// Runs the scenario; `record` keeps the time series (samples and verdict are always computed).
+MillingResult run_milling(const MillingScenario& scenario, bool record,
+                          const ChatterSettings& chatter = {});
+
+}  // namespace robomill::milling
