@@ -110,3 +110,26 @@ TEST_CASE("frf: pendulum about its stable equilibrium", "[linear]") {
     CHECK(std::abs(H(1, 1)) == 0.0);
   }
 }
+
+TEST_CASE("frf: cantilever beam tip, static compliance and first resonance", "[linear][beam]") {
+  // At ω = 0 the receptance is the static compliance, exact for this element (Timoshenko &
+  // Gere): axial L/(EA), transverse L³/(3 E Izz); x and y are uncoupled. Near the first bending
+  // frequency the undamped yy receptance grows without bound while xx stays static-like.
+  Model model = make_model(test_models::beam12::desc());
+  Data data(model);
+  LinearSystem lin(model, test_models::beam12::node1);
+  linearize(model, data, lin, Eigen::VectorXd::Zero(12), Eigen::VectorXd(0));
+  Eigen::MatrixXd jxy(2, 6);
+  frame_jacobian_xy(model, data, lin, 0, jxy);
+  FrfWorkspace ws(lin);
+  const double E = 2.1e11, A = 0.015, L = 1, I = 2.8125e-5, rho = 7800;
+  const Eigen::Matrix2cd H0 = receptance(lin, jxy, 0.0, ws);
+  CHECK(close(H0(0, 0), cd(L / (E * A), 0), 1e-10));
+  CHECK(close(H0(1, 1), cd(L * L * L / (3 * E * I), 0), 1e-10));
+  CHECK(std::abs(H0(0, 1)) == 0.0);
+  CHECK(std::abs(H0(1, 0)) == 0.0);
+  const double w1 = std::sqrt(612.0 - 96.0 * std::sqrt(39.0)) * std::sqrt(E * I / (rho * A)) / (L * L);
+  const Eigen::Matrix2cd H1 = receptance(lin, jxy, w1 * (1 - 1e-6), ws);
+  CHECK(std::abs(H1(1, 1)) > 1e4 * std::abs(H0(1, 1)));
+  CHECK(std::abs(H1(0, 0)) == Approx(std::abs(H0(0, 0))).epsilon(0.01));
+}

@@ -159,3 +159,28 @@ TEST_CASE("modes: free-free chain has a rigid-body mode", "[linear]") {
         Approx(std::sqrt(k2 * (m1 + m2) / (m1 * m2)) / (2 * M_PI)).epsilon(1e-12));
   CHECK(modes.warnings.size() == 1);
 }
+
+TEST_CASE("modes: one beam element clamped through the model interface", "[linear][beam]") {
+  // The cantilever of Appendix A link 1 as a 12-coordinate model with node 1 clamped by name:
+  // bending ω̄ = √(612 ∓ 96√39) = 3.53273, 34.8069 (field notes; derivation in
+  // tests/generator/beam_element_test.cpp), axial √3 √(E/ρ)/L, torsion √3 √(G J/(ρ Ip))/L.
+  Model model = make_model(test_models::beam12::desc());
+  Data data(model);
+  LinearSystem lin(model, test_models::beam12::node1);
+  REQUIRE(lin.size() == 6);
+  linearize(model, data, lin, Eigen::VectorXd::Zero(12), Eigen::VectorXd(0));
+  Modes modes(lin);
+  compute_modes(lin, modes);
+  CHECK(modes.warnings.empty());
+  const double E = 2.1e11, G = E / 2.6, rho = 7800, A = 0.015, L = 1, I = 2.8125e-5;
+  const double J = A * A * (1.0 / 3.0 - 0.21 * 11.0 / 12.0);
+  const double to_hz = 1 / (2 * M_PI), s = std::sqrt(E * I / (rho * A)) / (L * L);
+  const double b1 = std::sqrt(612.0 - 96.0 * std::sqrt(39.0)) * s,
+               b2 = std::sqrt(612.0 + 96.0 * std::sqrt(39.0)) * s;
+  const double expected[6] = {b1, b1, std::sqrt(3 * G * J / (rho * 2 * I)) / L, b2, b2,
+                              std::sqrt(3 * E / rho) / L};
+  for (int k = 0; k < 6; ++k)
+    CHECK(modes.frequencies_hz(k) == Approx(expected[k] * to_hz).epsilon(1e-9));
+  const Eigen::MatrixXd PtMP = modes.shapes.transpose() * lin.M * modes.shapes;
+  CHECK((PtMP - Eigen::MatrixXd::Identity(6, 6)).norm() == Approx(0).margin(1e-10));
+}

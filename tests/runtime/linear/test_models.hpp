@@ -2,7 +2,10 @@
 // Small models written by hand against robomill_model_desc, with closed-form linear behaviour,
 // for the linearization, modes and FRF tests. Shared by linearize_test, modes_test, frf_test.
 #include <cmath>
+#include <string>
+#include <vector>
 
+#include "beam_element.hpp"
 #include "core/model.hpp"
 #include "robomill/model_abi.h"
 
@@ -171,5 +174,74 @@ inline robomill_model_desc desc() {
   return d;
 }
 }  // namespace pendulum
+
+// ---------------------------------------------------------------- one free beam element
+// The 12 nodal coordinates of one beam element (generator/beam_element.hpp) as a model:
+// M q̈ = −K q. Clamping the six node-1 coordinates gives the cantilever. p = (E, G, rho, A, L,
+// Iyy, Izz, J); defaults: seed Appendix A link 1 (J of the square of the same area).
+// Output frame "tip" at node 2: position (L + ux2, uy2, uz2), angular velocity (θ̇x2, θ̇y2, θ̇z2)
+// (small rotations: the orientation is reported as the identity).
+namespace beam12 {
+inline const char* const coordinates[] = {"ux1", "uy1", "uz1", "tx1", "ty1", "tz1",
+                                          "ux2", "uy2", "uz2", "tx2", "ty2", "tz2"};
+inline const double initial[12] = {};
+inline const char* const parameters[] = {"E", "G", "rho", "A", "L", "Iyy", "Izz", "J"};
+inline const double defaults[] = {2.1e11,   2.1e11 / 2.6, 7800.0,   0.015,
+                                  1.0,      2.8125e-5,    2.8125e-5, 0.015 * 0.015 * (1.0 / 3.0 - 0.21 * 11.0 / 12.0)};
+inline const char* const outputs_names[] = {"tip"};
+// c = [K (144, column-major), M (144), L]
+using Map12 = Eigen::Map<gen::Matrix12d>;
+using CMap12 = Eigen::Map<const gen::Matrix12d>;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+inline void constants(const double* p, double* c) {
+  const gen::BeamSection<double> s{p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]};
+  Map12 K(c), M(c + 144);
+  K = gen::beam_stiffness_matrix(s);
+  M = gen::beam_mass_matrix(s);
+  c[288] = p[4];
+}
+inline void dynamics(const double* c, double, const double* q, const double*, const double*,
+                     double* M, double* f) {
+  Map12 mass(M);
+  Eigen::Map<Vec12> force(f);
+  mass = CMap12(c + 144);
+  force = -CMap12(c) * Eigen::Map<const Vec12>(q);
+}
+inline void jacobians(const double* c, double, const double*, const double*, const double*,
+                      const double*, double* dfdq, double* dfdqd, double* dMqdd_dq, double*) {
+  Map12 a(dfdq), b(dfdqd), d(dMqdd_dq);
+  a = -CMap12(c);
+  b.setZero();
+  d.setZero();
+}
+inline void energy(const double* c, double, const double* q, const double* qd, double* e) {
+  Eigen::Map<const Eigen::Matrix<double, 12, 1>> x(q), v(qd);
+  e[0] = 0.5 * v.dot(Eigen::Map<const gen::Matrix12d>(c + 144) * v);
+  e[1] = 0.5 * x.dot(Eigen::Map<const gen::Matrix12d>(c) * x);
+}
+inline void outputs(const double* c, double, const double* q, const double* qd, double* pos,
+                    double* rot, double* vel, double* ang, double* jac) {
+  pos[0] = c[288] + q[6], pos[1] = q[7], pos[2] = q[8];
+  for (int i = 0; i < 9; ++i) rot[i] = (i % 4 == 0) ? 1 : 0;
+  for (int i = 0; i < 3; ++i) vel[i] = qd[6 + i], ang[i] = qd[9 + i];
+  Eigen::Map<Eigen::Matrix<double, 6, 12>> J(jac);
+  J.setZero();
+  J.rightCols<6>().setIdentity();
+}
+inline robomill_model_desc desc() {
+  robomill_model_desc d{};
+  d.abi_version = ROBOMILL_ABI_VERSION;
+  d.name = "beam12";
+  d.source_hash = "";
+  d.generator_version = "hand-written";
+  d.n_coordinates = 12, d.n_inputs = 0, d.n_parameters = 8, d.n_constants = 289, d.n_outputs = 1;
+  d.coordinate_names = coordinates, d.initial_q = initial, d.initial_qd = initial;
+  d.parameter_names = parameters, d.parameter_defaults = defaults, d.output_names = outputs_names;
+  d.constants = constants, d.dynamics = dynamics, d.jacobians = jacobians, d.energy = energy;
+  d.outputs = outputs;
+  return d;
+}
+inline const std::vector<std::string> node1 = {"ux1", "uy1", "uz1", "tx1", "ty1", "tz1"};
+}  // namespace beam12
 
 }  // namespace robomill::test_models
