@@ -4,6 +4,7 @@
 #include <map>
 #include <set>
 
+#include "beam_element.hpp"
 #include "core/error.hpp"
 
 namespace robomill::gen {
@@ -32,6 +33,7 @@ class Builder {
     check_bodies();
     check_coordinate_use();
     bodies();
+    beams();
     efforts();
     finish();
   }
@@ -188,6 +190,31 @@ class Builder {
 
   void resolve_frames() {
     std::map<std::string, const FrameSpec*> by_name;
+    // Each beam element's end node is a frame placed from the element's first node (Eq. 6).
+    beam_frames_.reserve(64);
+    for (const auto& b : spec_.beams) {
+      const std::string where = "beam '" + b.name + "'";
+      std::string parent = b.frame;
+      for (int e = 0; e < b.elements; ++e) {
+        FrameSpec f;
+        f.name = e + 1 == b.elements ? b.end_frame : b.name + "_node" + std::to_string(e + 2);
+        f.parent = parent;
+        f.line = b.line;
+        std::vector<ex> u;
+        for (int i = 0; i < 6; ++i) {
+          const std::string& c = b.coordinates[6 * e + i];
+          if (!table_.count(c) || coordinate_position(c) < 0)
+            fail(b.line, where + " names coordinate '" + c + "', which is not in [[coordinates]]");
+          u.push_back(table_[c]);
+        }
+        const ex Le = parse(b.length, where + " length") / b.elements;
+        beam_chains_[f.name] = {Elementary{'d', {Le + u[0], u[1], u[2]}}, Elementary{'x', {u[3]}},
+                                Elementary{'y', {u[4]}}, Elementary{'z', {u[5]}}};
+        beam_frames_.push_back(f);
+        parent = f.name;
+      }
+    }
+    for (const auto& f : beam_frames_) by_name[f.name] = &f;
     for (const auto& f : spec_.frames) {
       if (f.name == "ground") fail(f.line, "'ground' is the fixed frame and cannot be redefined");
       if (by_name.count(f.name))
@@ -213,12 +240,19 @@ class Builder {
           fail(f.line, "frame '" + f.name + "' has parent '" + f.parent + "', which is not defined");
         visit(*it->second);
       }
-      chains_[f.name] = parse_chain(f);
+      chains_[f.name] = beam_chains_.count(f.name) ? beam_chains_[f.name] : parse_chain(f);
       frames_[f.name] = build_frame(f.name, frames_.at(f.parent), chains_[f.name]);
       frame_order_.push_back(f.name);
       state[f.name] = 2;
     };
+    for (const auto& f : beam_frames_) visit(f);
     for (const auto& f : spec_.frames) visit(f);
+  }
+
+  int coordinate_position(const std::string& name) const {
+    for (int i = 0; i < eq_.n; ++i)
+      if (spec_.coordinates[i].name == name) return i;
+    return -1;
   }
 
   FrameKinematics build_frame(const std::string& name, FrameKinematics k,
@@ -298,8 +332,8 @@ class Builder {
 
   void check_coordinate_use() {
     std::vector<ex> used;
-    for (const auto& f : spec_.frames)
-      for (const auto& e : chains_[f.name])
+    for (const auto& [name, chain] : chains_)
+      for (const auto& e : chain)
         for (const auto& a : e.args) used.push_back(a);
     for (const auto& e : spec_.efforts)
       for (const Text* t : {&e.value, &e.stiffness, &e.damping, &e.rest_length})
@@ -395,6 +429,117 @@ class Builder {
   }
 
   static ex dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+  // Co-rotational beams (seed Eq. 2): T = 1/2 w' Mb w with w the nodal velocities projected in the
+  // co-rotational frame; Lagrange's equations of that T, including the terms from the moving
+  // projection frame, plus the elastic forces of the end-node deformations.
+  void beams() {
+    for (const auto& b : spec_.beams) {
+      const std::string where = "beam '" + b.name + "'";
+      BeamSection<ex> sec{parse(b.young, where), parse(b.shear, where), parse(b.density, where),
+                          parse(b.area, where), parse(b.length, where) / b.elements,
+                          parse(b.iyy, where), parse(b.izz, where), parse(b.torsion, where)};
+      const BeamMatrix<ex> Mraw = beam_mass(sec), Kraw = beam_stiffness(sec);
+      const ex alpha = parse(b.rayleigh_mass, where), beta = parse(b.rayleigh_stiffness, where);
+      ex Mb[12][12], Kb[12][12];
+      for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 12; ++j) {
+          Mb[i][j] = g_.define(Mraw[i][j], "Mb_" + b.name + "_" + std::to_string(i) + "_" + std::to_string(j));
+          Kb[i][j] = g_.define(Kraw[i][j], "Kb_" + b.name + "_" + std::to_string(i) + "_" + std::to_string(j));
+        }
+      std::string root = b.frame;
+      for (int e = 0; e < b.elements; ++e) {
+        const std::string node = e + 1 == b.elements ? b.end_frame : b.name + "_node" + std::to_string(e + 2);
+        const std::string tag = b.name + (b.elements > 1 ? "_e" + std::to_string(e + 1) : "");
+        const FrameKinematics& kr = frame(root, b.line, where);
+        const FrameKinematics& ke = frames_.at(node);
+        const Vec3 v1 = time_derivative(kr.p, "v_" + root), v2 = time_derivative(ke.p, "v_" + node);
+        std::array<ex, 12> w;
+        for (int i = 0; i < 3; ++i) {
+          w[i] = g_.define(kr.R[0][i] * v1[0] + kr.R[1][i] * v1[1] + kr.R[2][i] * v1[2], "wb_" + tag + "_" + std::to_string(i));
+          w[3 + i] = kr.w[i];
+          w[6 + i] = g_.define(kr.R[0][i] * v2[0] + kr.R[1][i] * v2[1] + kr.R[2][i] * v2[2], "wb_" + tag + "_" + std::to_string(6 + i));
+        }
+        Mat3 Rrel;  // end node axes in the co-rotational frame
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            Rrel[i][j] = g_.define(kr.R[0][i] * ke.R[0][j] + kr.R[1][i] * ke.R[1][j] + kr.R[2][i] * ke.R[2][j],
+                                   "Rrel_" + tag + "_" + std::to_string(i) + std::to_string(j));
+        for (int i = 0; i < 3; ++i)
+          w[9 + i] = g_.define(Rrel[i][0] * ke.w[0] + Rrel[i][1] * ke.w[1] + Rrel[i][2] * ke.w[2], "wb_" + tag + "_" + std::to_string(9 + i));
+        const int n = eq_.n;
+        std::vector<std::array<ex, 12>> W(n);
+        std::vector<char> moves(n, 0);
+        for (int j = 0; j < n; ++j)
+          for (int k = 0; k < 12; ++k) {
+            W[j][k] = g_.define(g_.derivative(w[k], eq_.qd[j]), "W_" + tag + "_" + std::to_string(k) + "_d" + spec_.coordinates[j].name);
+            if (!W[j][k].is_zero()) moves[j] = 1;
+          }
+        auto times_mass = [&](const std::array<ex, 12>& x, const std::string& name) {
+          std::array<ex, 12> y;
+          for (int i = 0; i < 12; ++i) {
+            ex sum = 0;
+            for (int k = 0; k < 12; ++k)
+              if (!Mb[i][k].is_zero()) sum += Mb[i][k] * x[k];
+            y[i] = g_.define(sum, name + "_" + std::to_string(i));
+          }
+          return y;
+        };
+        const std::array<ex, 12> Mw = times_mass(w, "Mw_" + tag);
+        std::array<ex, 12> wdot;
+        for (int k = 0; k < 12; ++k) wdot[k] = g_.define(g_.time_derivative(w[k]), "wb_" + tag + "_" + std::to_string(k) + "_dot");
+        const std::array<ex, 12> Mwdot = times_mass(wdot, "Mwdot_" + tag);
+        std::vector<std::array<ex, 12>> MW(n);
+        for (int l = 0; l < n; ++l)
+          if (moves[l]) MW[l] = times_mass(W[l], "MW_" + tag + "_d" + spec_.coordinates[l].name);
+        for (int j = 0; j < n; ++j) {
+          if (!moves[j]) continue;
+          ex fj = 0;
+          for (int k = 0; k < 12; ++k) {
+            if (W[j][k].is_zero() && !g_.depends_on(w[k], eq_.q[j])) continue;
+            const ex gyro = g_.time_derivative(W[j][k]) - g_.derivative(w[k], eq_.q[j]);
+            fj += W[j][k] * Mwdot[k] + gyro * Mw[k];
+          }
+          force_[j] -= g_.define(fj, "inertia_" + tag + "_" + spec_.coordinates[j].name);
+          for (int l = j; l < n; ++l) {
+            if (!moves[l]) continue;
+            ex mjl = 0;
+            for (int k = 0; k < 12; ++k) mjl += W[j][k] * MW[l][k];
+            mass_[j + n * l] += mjl;
+          }
+        }
+        ex T = 0;
+        for (int k = 0; k < 12; ++k) T += w[k] * Mw[k];
+        kinetic_ += T / 2;
+        // Elastic forces and Rayleigh damping on the end node's six deformations (node 1 is the frame).
+        std::array<int, 6> idx;
+        for (int i = 0; i < 6; ++i) idx[i] = coordinate_position(b.coordinates[6 * e + i]);
+        ex Vel = 0;
+        for (int i = 0; i < 6; ++i) {
+          ex elastic = 0, damping = 0;
+          for (int m = 0; m < 6; ++m) {
+            elastic += Kb[6 + i][6 + m] * eq_.q[idx[m]];
+            damping += (alpha * Mb[6 + i][6 + m] + beta * Kb[6 + i][6 + m]) * eq_.qd[idx[m]];
+          }
+          const ex el = g_.define(elastic, "elastic_" + tag + "_" + std::to_string(i));
+          Vel += eq_.q[idx[i]] * el / 2;
+          force_[idx[i]] -= el + damping;
+        }
+        potential_ += Vel;
+        // Weight: the element's mass at its mean deformed position (consistent with the shape functions).
+        const ex Le = sec.L;
+        const Vec3 mean = {Le / 2 + eq_.q[idx[0]] / 2, eq_.q[idx[1]] / 2 - Le * eq_.q[idx[5]] / 12,
+                           eq_.q[idx[2]] / 2 + Le * eq_.q[idx[4]] / 12};
+        const Vec3 xG = point_in_ground(kr, mean, "xG_" + tag);
+        const ex Vg = g_.define(-sec.rho * sec.A * Le * dot(gravity_, xG), "weight_potential_" + tag);
+        if (!Vg.is_zero()) {
+          for (int j = 0; j < n; ++j) force_[j] -= g_.derivative(Vg, eq_.q[j]);
+          potential_ += Vg;
+        }
+        root = node;
+      }
+    }
+  }
 
   int coordinate_index(const std::string& name, int line, const std::string& who) const {
     for (int i = 0; i < eq_.n; ++i)
@@ -551,7 +696,8 @@ class Builder {
   std::map<GiNaC::ex, double, GiNaC::ex_is_less> numeric_;
   std::map<std::string, int> declared_;
   std::map<std::string, FrameKinematics> frames_;
-  std::map<std::string, std::vector<Elementary>> chains_;
+  std::map<std::string, std::vector<Elementary>> chains_, beam_chains_;
+  std::vector<FrameSpec> beam_frames_;
   std::vector<std::string> frame_order_;
   std::vector<ex> mass_, force_;
   ex kinetic_, potential_;

@@ -105,7 +105,7 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
   m.source = text;
   r.known_keys(root,
                {"name", "description", "gravity", "inputs", "outputs", "parameters", "coordinates",
-                "frames", "bodies", "efforts"},
+                "frames", "bodies", "beams", "efforts"},
                "the model file");
   m.name = r.string(root, "name", "the model file", 1);
   if (const auto* n = root.get("name")) m.line_of_name = Reader::line_of(*n);
@@ -191,6 +191,45 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
         for (size_t i = 0; i < ia->size(); ++i) b.inertia[i] = r.expression((*ia)[i], "inertia");
       }
       m.bodies.push_back(b);
+    }
+  }
+
+  if (const auto* a = r.array_of_tables(root, "beams")) {
+    for (auto&& v : *a) {
+      const toml::table& t = *v.as_table();
+      int line = Reader::line_of(v);
+      r.known_keys(t, {"name", "frame", "end_frame", "length", "area", "young", "shear", "density", "iyy", "izz",
+                       "torsion", "rayleigh_mass", "rayleigh_stiffness", "elements", "coordinates"},
+                   "a beam");
+      BeamSpec b;
+      b.line = line;
+      b.name = r.string(t, "name", "a beam", line);
+      const std::string where = "beam '" + b.name + "'";
+      b.frame = r.string(t, "frame", where, line);
+      b.end_frame = r.string(t, "end_frame", where, line);
+      b.length = r.expression(t, "length", where, line);
+      b.area = r.expression(t, "area", where, line);
+      b.young = r.expression(t, "young", where, line);
+      b.shear = r.expression(t, "shear", where, line);
+      b.density = r.expression(t, "density", where, line);
+      b.iyy = r.expression(t, "iyy", where, line);
+      b.izz = r.expression(t, "izz", where, line);
+      b.torsion = r.expression(t, "torsion", where, line);
+      b.rayleigh_mass = r.expression(t, "rayleigh_mass", where, line, "0");
+      b.rayleigh_stiffness = r.expression(t, "rayleigh_stiffness", where, line, "0");
+      b.elements = static_cast<int>(r.number(t, "elements", 1));
+      if (b.elements < 1) r.fail(line, where + ": 'elements' must be at least 1");
+      const toml::array* c = t.get("coordinates") ? t.get("coordinates")->as_array() : nullptr;
+      if (!c) r.fail(line, where + " needs 'coordinates': 6 names per element (declared in [[coordinates]])");
+      for (auto&& n : *c) {
+        if (!n.is_string()) r.fail(Reader::line_of(n), where + ": coordinates are names in quotes");
+        b.coordinates.push_back(std::string(*n.value<std::string>()));
+      }
+      if (static_cast<int>(b.coordinates.size()) != 6 * b.elements)
+        r.fail(Reader::line_of(*t.get("coordinates")), where + ": needs " + std::to_string(6 * b.elements) +
+                                                          " coordinates (6 per element), got " +
+                                                          std::to_string(b.coordinates.size()));
+      m.beams.push_back(b);
     }
   }
 

@@ -41,13 +41,16 @@ struct BodySpec {
   int line = 0;
 };
 
-// A 3D Euler–Bernoulli beam between two frames, by the co-rotational approach (Eq. 2): the first
-// frame is the co-rotational frame, the second the end node placed by the deformation coordinates.
+// A 3D Euler–Bernoulli beam by the co-rotational approach (seed Eq. 2): `frame` is the co-rotational
+// frame at its first node; each of its `elements` places its end node from its first by
+// disp(Le + u1, u2, u3) * rotx(u4) * roty(u5) * rotz(u6), Le = length / elements, the six u being
+// configuration parameters (Eq. 6). The last node is the frame `end_frame`.
 struct BeamSpec {
   std::string name, frame, end_frame;
   Text length, area, young, shear, density, iyy, izz, torsion;
   Text rayleigh_mass, rayleigh_stiffness;  // damping C = alpha M + beta K (default none)
-  std::array<std::string, 6> deformation;  // the six coordinates u1..u6 of the end node
+  int elements = 1;
+  std::vector<std::string> coordinates;    // six per element, declared in [[coordinates]]
   int line = 0;
 };
 
