@@ -125,9 +125,14 @@ TEST_CASE("every shipped model: generated Jacobians equal central finite differe
         dfdu.col(m) = (fp - probe.forces) / 2e-4;
       }
       INFO(name);
-      auto close = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+      // 1e-6 relative, plus the round-off of a central difference of f: eps |f| / h (stiff beams
+      // have elastic forces far larger than their derivatives in the rates).
+      compute_dynamics(model, probe, 0.1, q, qd, u);
+      const double roundoff = 1e2 * 2.2e-16 * std::max(probe.forces.cwiseAbs().maxCoeff(),
+                                                       (probe.mass_matrix * qdd).cwiseAbs().maxCoeff()) / 1e-6;
+      auto close = [roundoff](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
         const double scale = std::max(1.0, b.cwiseAbs().maxCoeff());
-        return (a - b).cwiseAbs().maxCoeff() <= 1e-6 * scale;
+        return (a - b).cwiseAbs().maxCoeff() <= 1e-6 * scale + roundoff;
       };
       REQUIRE(close(data.dforces_dq, dfdq));
       REQUIRE(close(data.dforces_dqd, dfdqd));
