@@ -54,7 +54,19 @@ ChatterVerdict assess_chatter(const std::vector<Eigen::Vector2d>& samples,
   for (int i = 0; i < w; ++i) early += d1[i] / w;
   for (int i = int(d1.size()) - w; i < int(d1.size()); ++i) late += d1[i] / w, late2 += d2[i] / w;
   v.metric = rms > 0 ? late / rms : 0;
-  v.growth = std::log((late + 1e-300) / (early + 1e-300));
+  // least-squares slope of ln |X_k - X_k-1| times the window length: robust to the beating of a
+  // decaying transient against the critical mode
+  {
+    const int n = int(d1.size());
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int i = 0; i < n; ++i) {
+      double y = std::log(d1[i] + 1e-300);
+      sx += i, sy += y, sxx += double(i) * i, sxy += i * y;
+    }
+    double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    v.growth = slope * n;
+  }
+  (void)early;
   v.period_two = late > 0 ? late2 / late : 1;
   if (!signal.empty()) v.nonharmonic = nonharmonic_fraction(signal, steps_per_period);
   // Growing spread, or a large one that no longer decays (the tool leaves the cut and the

@@ -12,7 +12,8 @@ namespace robomill::milling {
 
 struct ChatterSettings {
   double settle_fraction = 0.4;  // samples before this fraction of the run are ignored
-  double level_min = 1e-4;       // metric below this: converged (stable) whatever the trend
+  double level_min = 1e-3;  // metric below this: converged (stable) whatever the trend; the
+                            // chord noise of the surface keeps a floor near 1e-4
   double flip_ratio = 0.3;       // |X_k - X_k-2| / |X_k - X_k-1| below this: period doubling
   double spectrum_threshold = 0.2;  // non-harmonic share of the spectrum above this: chatter
 };
@@ -21,7 +22,7 @@ struct ChatterVerdict {
   bool chatter = false;
   std::string kind = "stable";  // stable, hopf or flip
   double metric = 0;            // mean |X_k - X_k-1| over the late samples / RMS displacement
-  double growth = 0;            // ln(late |X_k - X_k-1| / early |X_k - X_k-1|) over the window
+  double growth = 0;  // fitted growth of ln |X_k - X_k-1| over the window (> 0: growing)
   double period_two = 1;        // mean |X_k - X_k-2| / mean |X_k - X_k-1|, late samples
   double nonharmonic = 0;       // share of the displacement spectrum off tooth-passing harmonics
 };

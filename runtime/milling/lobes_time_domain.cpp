@@ -52,13 +52,23 @@ double time_domain_critical_depth(const StraightCut& cut, double speed, double d
   auto verdict = [&](double depth) {
     return run_milling(straight_cut_scenario(cut, speed, depth, s), false, s.chatter).verdict;
   };
-  ChatterVerdict top = verdict(depth_max);
-  if (!top.chatter) {
-    if (at_critical) *at_critical = top;
-    return depth_max;
+  // Up from a small depth by factors of 1.6 to the first unstable run, then bisection: far above
+  // the boundary the cut is strongly nonlinear (the tool leaves the material) and says little.
+  double lo = 0, hi = depth_max / 40;
+  ChatterVerdict unstable;
+  for (;;) {
+    ChatterVerdict v = verdict(hi);
+    if (v.chatter) {
+      unstable = v;
+      break;
+    }
+    if (hi >= depth_max) {
+      if (at_critical) *at_critical = v;
+      return depth_max;
+    }
+    lo = hi;
+    hi = std::min(depth_max, 1.6 * hi);
   }
-  double lo = 0, hi = depth_max;
-  ChatterVerdict unstable = top;
   while (hi - lo > s.relative_tolerance * hi) {
     double mid = 0.5 * (lo + hi);
     ChatterVerdict v = verdict(mid);

@@ -21,7 +21,7 @@ struct StraightCut {
 struct TimeDomainSettings {
   int tooth_periods = 80;
   int steps_per_revolution = 30;
-  int steps_per_mode_period = 24;
+  int steps_per_mode_period = 32;
   double relative_tolerance = 0.01;  // bisection stops at this fraction of the depth
   int threads = 2;
   ChatterSettings chatter;

@@ -69,12 +69,20 @@ MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterS
   };
   sample(0);
   for (long i = 1; i <= steps; ++i) {
-    integrator.step(i * out.step);
+    try {
+      integrator.step(i * out.step);
+    } catch (const IntegrationFailure& e) {
+      // Newton stalls when a violent vibration makes the teeth jump in and out of the cut within
+      // a step; the run ends there and counts as chatter (reported as such).
+      out.integration_failure = e.what();
+      break;
+    }
     sample(i);
   }
   // only whole tooth periods count for the spectrum
   signal.resize((signal.size() - 1) / m * m);
   out.verdict = assess_chatter(out.samples, signal, m, chatter);
+  if (!out.integration_failure.empty()) out.verdict.chatter = true, out.verdict.kind = "diverged";
   out.failed_erasures = out.surface->failed_erasures();
   return out;
 }

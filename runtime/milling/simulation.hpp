@@ -3,6 +3,7 @@
 // the machine axes follow the nominal path, the tool deflects under the cutting force, the surface
 // is updated after each accepted step.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "milling/chatter.hpp"
@@ -42,6 +43,7 @@ struct MillingResult {
   int steps_per_tooth_period = 0;
   double step = 0;
   long failed_erasures = 0;
+  std::string integration_failure;  // empty unless the integrator gave up (verdict: chatter)
 };
 
 // Steps per tooth period: at least the paper's 30 per revolution and `steps_per_mode_period` per
