@@ -1,5 +1,180 @@
+// robomill lobes / robomill mill: stability lobes and time-domain milling runs of a case file.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
 #include "cli/verbs.hpp"
+#include "core/error.hpp"
+#include "milling/case_file.hpp"
+#include "milling/lobes.hpp"
+#include "milling/lobes_time_domain.hpp"
+#include "milling/simulation.hpp"
 
 namespace robomill::cli {
-void add_milling_verbs(CLI::App&) {}
+namespace {
+namespace fs = std::filesystem;
+using namespace robomill::milling;
+
+void write_atomically(const fs::path& path, const std::string& text) {
+  fs::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw UserError(path.string() + ": cannot write");
+    out << text;
+    if (!out) throw UserError(path.string() + ": write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+void make_output_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw UserError(dir + ": cannot create the output directory (" + ec.message() + ")");
+}
+
+// "5000:25000:201" -> 201 speeds in rpm
+std::vector<double> parse_speeds(const std::string& spec) {
+  double a, b;
+  int n;
+  char c1, c2;
+  std::istringstream in(spec);
+  if (!(in >> a >> c1 >> b >> c2 >> n) || c1 != ':' || c2 != ':' || !(in >> std::ws).eof() ||
+      !(a > 0) || !(b >= a) || n < 1)
+    throw UserError("--speeds must be FIRST:LAST:COUNT in rpm with 0 < FIRST <= LAST, got '" +
+                    spec + "'");
+  std::vector<double> out;
+  for (int i = 0; i < n; ++i) out.push_back(n == 1 ? a : a + (b - a) * i / (n - 1));
+  return out;
+}
+
+void plot(const char* script, const std::string& csv, const std::string& png) {
+  std::string cmd = std::string("\"") + ROBOMILL_PYTHON + "\" \"" + ROBOMILL_TOOLS_DIR + "/" +
+                    script + "\" \"" + csv + "\" \"" + png + "\"";
+  if (std::system(cmd.c_str()) != 0)
+    std::cerr << "warning: " << script << " failed; " << png << " was not written\n";
+}
+
+struct LobesOptions {
+  std::string case_file, method = "sdm", speeds = "5000:25000:201", out = "results/lobes";
+  double depth_max = 0;
+};
+
+void run_lobes(const LobesOptions& o) {
+  if (!(o.depth_max > 0)) throw UserError("--depth-max must be positive (m)");
+  MillingCase c = read_milling_case(o.case_file);
+  const std::vector<double> rpm = parse_speeds(o.speeds);
+  std::vector<double> speeds;
+  for (double r : rpm) speeds.push_back(r * 2 * M_PI / 60);
+  make_output_dir(o.out);
+  std::ostringstream csv;
+  csv.precision(10);
+  if (o.method == "zoa") {
+    auto a = zoa_critical_depth(stability_problem(c), speeds);
+    csv << "spindle_speed_rpm,critical_depth_m\n";
+    for (size_t i = 0; i < rpm.size(); ++i) csv << rpm[i] << ',' << std::min(a[i], o.depth_max) << '\n';
+  } else if (o.method == "sdm") {
+    std::vector<double> depths;
+    for (int j = 0; j <= 100; ++j) depths.push_back(o.depth_max * j / 100);
+    Eigen::MatrixXi flip;
+    const StabilityProblem p = stability_problem(c);
+    SdmSettings s;
+    s.intervals = c.sdm_intervals;
+    Eigen::MatrixXd radius = sdm_grid(p, s, speeds, depths, 2, &flip);
+    auto a = critical_depths_from_grid(radius, depths);
+    csv << "spindle_speed_rpm,critical_depth_m,bifurcation\n";
+    for (size_t i = 0; i < rpm.size(); ++i) {
+      std::string kind = "none";
+      for (int j = 0; j < radius.cols(); ++j)
+        if (radius(i, j) >= 1) {
+          kind = flip(i, j) ? "flip" : "hopf";
+          break;
+        }
+      csv << rpm[i] << ',' << a[i] << ',' << kind << '\n';
+    }
+    std::ostringstream grid;
+    grid.precision(10);
+    grid << "spindle_speed_rpm,depth_m,spectral_radius\n";
+    for (size_t i = 0; i < rpm.size(); ++i)
+      for (size_t j = 0; j < depths.size(); ++j)
+        grid << rpm[i] << ',' << depths[j] << ',' << radius(i, j) << '\n';
+    write_atomically(fs::path(o.out) / "grid.csv", grid.str());
+  } else if (o.method == "time-domain") {
+    std::vector<ChatterVerdict> v;
+    auto a = time_domain_lobes(straight_cut(c), speeds, o.depth_max, time_domain_settings(c), &v);
+    csv << "spindle_speed_rpm,critical_depth_m,metric,bifurcation\n";
+    for (size_t i = 0; i < rpm.size(); ++i)
+      csv << rpm[i] << ',' << a[i] << ',' << v[i].metric << ','
+          << (a[i] >= o.depth_max ? "none" : v[i].kind) << '\n';
+  } else {
+    throw UserError("--method must be time-domain, sdm or zoa, got '" + o.method + "'");
+  }
+  const fs::path csv_path = fs::path(o.out) / "lobes.csv";
+  write_atomically(csv_path, csv.str());
+  plot("plot_lobes.py", csv_path.string(), (fs::path(o.out) / "lobes.png").string());
+  std::cout << "wrote " << csv_path.string() << "\n";
+}
+
+struct MillOptions {
+  std::string case_file, out = "results/mill";
+};
+
+void run_mill(const MillOptions& o) {
+  MillingCase c = read_milling_case(o.case_file);
+  MillingScenario sc = mill_scenario(c);
+  make_output_dir(o.out);
+  MillingResult r = run_milling(sc, true);
+  std::ostringstream ts;
+  ts.precision(10);
+  ts << "t_s,tool_x_m,tool_y_m,deflection_x_m,deflection_y_m,Fx_N,Fy_N,Fz_N\n";
+  for (size_t i = 0; i < r.t.size(); ++i)
+    ts << r.t[i] << ',' << r.centre[i].x() << ',' << r.centre[i].y() << ',' << r.deflection[i].x()
+       << ',' << r.deflection[i].y() << ',' << r.force[i].x() << ',' << r.force[i].y() << ','
+       << r.force[i].z() << '\n';
+  write_atomically(fs::path(o.out) / "timeseries.csv", ts.str());
+  nlohmann::json j;
+  j["case"] = o.case_file;
+  j["verdict"] = r.verdict.chatter ? "chatter" : "stable";
+  j["kind"] = r.verdict.kind;
+  j["metric"] = r.verdict.metric;
+  j["growth"] = r.verdict.growth;
+  j["period_two_ratio"] = r.verdict.period_two;
+  j["nonharmonic_fraction"] = r.verdict.nonharmonic;
+  j["step_s"] = r.step;
+  j["steps_per_tooth_period"] = r.steps_per_tooth_period;
+  j["steps"] = r.t.empty() ? 0 : r.t.size() - 1;
+  j["failed_surface_updates"] = r.failed_erasures;
+  if (!r.integration_failure.empty()) j["integration_failure"] = r.integration_failure;
+  write_atomically(fs::path(o.out) / "summary.json", j.dump(2) + "\n");
+  const fs::path surface_csv = fs::path(o.out) / "surface.csv";
+  write_surface_csv(*r.surface, surface_csv.string());
+  plot("plot_surface.py", surface_csv.string(), (fs::path(o.out) / "surface.png").string());
+  std::cout << "verdict: " << j["verdict"].get<std::string>() << " (" << r.verdict.kind
+            << ", metric " << r.verdict.metric << "), wrote " << o.out << "\n";
+}
+
+}  // namespace
+
+void add_milling_verbs(CLI::App& app) {
+  auto lobes = std::make_shared<LobesOptions>();
+  CLI::App* l = app.add_subcommand("lobes", "Stability lobes of a milling case (critical axial depth per spindle speed)");
+  l->add_option("case", lobes->case_file, "milling case file (TOML)")->required()->check(CLI::ExistingFile);
+  l->add_option("--method", lobes->method, "time-domain, sdm (semi-discretization) or zoa (zero-order)");
+  l->add_option("--speeds", lobes->speeds, "FIRST:LAST:COUNT spindle speeds in rpm");
+  l->add_option("--depth-max", lobes->depth_max, "largest axial depth considered (m)")->required();
+  l->add_option("--out", lobes->out, "output directory (lobes.csv, lobes.png)");
+  l->callback([lobes] { run_lobes(*lobes); });
+
+  auto mill = std::make_shared<MillOptions>();
+  CLI::App* m = app.add_subcommand("mill", "Time-domain milling run of a case on its modal tool model");
+  m->add_option("case", mill->case_file, "milling case file (TOML)")->required()->check(CLI::ExistingFile);
+  m->add_option("--out", mill->out, "output directory (timeseries.csv, summary.json, surface.csv, surface.png)");
+  m->callback([mill] { run_mill(*mill); });
+}
+
 }  // namespace robomill::cli

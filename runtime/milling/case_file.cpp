@@ -1,0 +1,290 @@
+#include "milling/case_file.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace robomill::milling {
+namespace {
+
+struct Reader {
+  std::string file;
+  [[noreturn]] void fail(const toml::node* n, const std::string& what) const {
+    std::string line = n ? std::to_string(n->source().begin.line) : "1";
+    throw UserError(file + ":" + line + ": " + what);
+  }
+  const toml::table* table(const toml::table& root, const char* name, bool required) const {
+    const toml::node* n = root.get(name);
+    if (!n) {
+      if (required) fail(nullptr, "missing table [" + std::string(name) + "]");
+      return nullptr;
+    }
+    if (!n->is_table()) fail(n, "'" + std::string(name) + "' must be a table");
+    return n->as_table();
+  }
+  std::optional<double> number(const toml::table& t, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (auto v = n->value<double>()) return *v;
+    fail(n, "'" + std::string(key) + "' must be a number");
+  }
+  double number(const toml::table& t, const char* key, const char* where) const {
+    auto v = number(t, key);
+    if (!v) fail(&t, "[" + std::string(where) + "] needs '" + key + "'");
+    return *v;
+  }
+  double positive(const toml::table& t, const char* key, const char* where) const {
+    double v = number(t, key, where);
+    if (!(v > 0)) fail(t.get(key), "'" + std::string(key) + "' must be positive");
+    return v;
+  }
+  std::optional<std::string> text(const toml::table& t, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (auto v = n->value<std::string>()) return *v;
+    fail(n, "'" + std::string(key) + "' must be a string");
+  }
+  Eigen::Vector2d point(const toml::node* n, const char* key) const {
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a || a->size() != 2 || !(*a)[0].value<double>() || !(*a)[1].value<double>())
+      fail(n, "'" + std::string(key) + "' must be a point [x, y] in m");
+    return Eigen::Vector2d(*(*a)[0].value<double>(), *(*a)[1].value<double>());
+  }
+  std::vector<Mode> modes(const toml::table& t, const char* key) const {
+    std::vector<Mode> out;
+    const toml::node* n = t.get(key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(n, "'" + std::string(key) + "' must be an array of modes");
+    for (const auto& item : *a) {
+      const toml::table* m = item.as_table();
+      if (!m) fail(&item, "a mode must be a table {frequency, damping_ratio, mass|stiffness}");
+      auto f = number(*m, "frequency"), z = number(*m, "damping_ratio");
+      auto mass = number(*m, "mass"), k = number(*m, "stiffness"), c = number(*m, "damping");
+      try {
+        if (f && z && mass && !k)
+          out.push_back(mode_from_mass(*f, *z, *mass));
+        else if (f && z && k && !mass)
+          out.push_back(mode_from_modal(*f, *z, *k));
+        else if (mass && k && c && !f && !z) {
+          if (!(*mass > 0) || !(*k > 0) || *c < 0) throw UserError("mass, stiffness > 0, damping >= 0");
+          out.push_back(Mode{*mass, *c, *k});
+        } else
+          throw UserError(
+              "give {frequency (Hz), damping_ratio, mass (kg)}, {frequency, damping_ratio, "
+              "stiffness (N/m)} or {mass, damping (N s/m), stiffness}");
+      } catch (const UserError& e) {
+        fail(&item, std::string("mode: ") + e.what());
+      }
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+MillingCase read_milling_case(const std::string& path) {
+  Reader r{path};
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw UserError(path + ":" + std::to_string(e.source().begin.line) + ": " +
+                    std::string(e.description()));
+  }
+  MillingCase c;
+  c.file = path;
+  for (auto&& [k, v] : root)
+    if (k != "tool" && k != "cutting" && k != "dynamics" && k != "cut" && k != "path" &&
+        k != "workpiece" && k != "simulation" && k != "sdm")
+      r.fail(&v, "unknown table or key '" + std::string(k.str()) + "'");
+
+  const toml::table& tool = *r.table(root, "tool", true);
+  c.tool.diameter = r.positive(tool, "diameter", "tool");
+  double teeth = r.number(tool, "teeth", "tool");
+  if (teeth < 1 || teeth != std::floor(teeth)) r.fail(tool.get("teeth"), "'teeth' must be a positive integer");
+  c.tool.teeth = int(teeth);
+  if (const toml::node* n = tool.get("pitch_angles")) {
+    const toml::array* a = n->as_array();
+    if (!a) r.fail(n, "'pitch_angles' must be an array (rad)");
+    for (const auto& x : *a) {
+      if (!x.value<double>()) r.fail(&x, "pitch angles must be numbers (rad)");
+      c.tool.pitch_angles.push_back(*x.value<double>());
+    }
+  }
+  c.tool.helix_angle = r.number(tool, "helix_angle").value_or(0.0);
+  c.tool.runout_offset = r.number(tool, "runout_offset").value_or(0.0);
+  c.tool.runout_angle = r.number(tool, "runout_angle").value_or(0.0);
+  if (auto rot = r.text(tool, "rotation")) {
+    if (*rot == "cw")
+      c.tool.rotation = Rotation::clockwise;
+    else if (*rot == "ccw")
+      c.tool.rotation = Rotation::counter_clockwise;
+    else
+      r.fail(tool.get("rotation"), "'rotation' must be \"cw\" or \"ccw\" (seen from +z)");
+  }
+  try {
+    make_tool(c.tool, 1e-3, 1e-3);
+  } catch (const UserError& e) {
+    r.fail(&tool, e.what());
+  }
+
+  const toml::table& cut_law = *r.table(root, "cutting", true);
+  c.law.Ktc = r.number(cut_law, "Ktc", "cutting");
+  c.law.Krc = r.number(cut_law, "Krc", "cutting");
+  c.law.Kac = r.number(cut_law, "Kac").value_or(0.0);
+  c.law.Kte = r.number(cut_law, "Kte").value_or(0.0);
+  c.law.Kre = r.number(cut_law, "Kre").value_or(0.0);
+  c.law.Kae = r.number(cut_law, "Kae").value_or(0.0);
+  if (!(c.law.Ktc > 0)) r.fail(cut_law.get("Ktc"), "'Ktc' must be positive");
+
+  const toml::table& dyn = *r.table(root, "dynamics", true);
+  c.modes.x = r.modes(dyn, "x");
+  c.modes.y = r.modes(dyn, "y");
+  if (c.modes.size() == 0) r.fail(&dyn, "[dynamics] needs modes in 'x' and/or 'y'");
+
+  if (const toml::table* cut = r.table(root, "cut", false)) {
+    c.has_cut = true;
+    c.radial_depth = r.positive(*cut, "radial_depth", "cut");
+    if (c.radial_depth > c.tool.diameter * (1 + 1e-12))
+      r.fail(cut->get("radial_depth"), "'radial_depth' exceeds the tool diameter");
+    auto mode = r.text(*cut, "milling").value_or("down");
+    if (mode != "up" && mode != "down") r.fail(cut->get("milling"), "'milling' must be \"up\" or \"down\"");
+    c.up_milling = mode == "up";
+    c.feed_per_tooth = r.number(*cut, "feed_per_tooth").value_or(1e-4);
+    if (!(c.feed_per_tooth > 0)) r.fail(cut->get("feed_per_tooth"), "'feed_per_tooth' must be positive");
+    c.axial_depth = r.number(*cut, "axial_depth").value_or(0.0);
+    if (auto s = r.number(*cut, "spindle_speed_rpm")) c.spindle_speed = *s * 2 * M_PI / 60;
+    c.max_disc_thickness = r.number(*cut, "max_disc_thickness").value_or(0.0);
+  }
+  if (const toml::table* p = r.table(root, "path", false)) {
+    c.has_path = true;
+    const toml::table* w = r.table(root, "workpiece", true);
+    if (const toml::node* poly = w->get("polygon")) {
+      const toml::array* a = poly->as_array();
+      if (!a || a->size() < 3) r.fail(poly, "'polygon' must be an array of at least 3 points");
+      for (const auto& pt : *a) c.workpiece.push_back(r.point(&pt, "polygon"));
+    } else {
+      c.workpiece = Surface::rectangle(r.positive(*w, "width", "workpiece"),
+                                       r.positive(*w, "height", "workpiece"));
+    }
+    c.axial_depth = r.positive(*p, "axial_depth", "path");
+    c.spindle_speed = r.positive(*p, "spindle_speed_rpm", "path") * 2 * M_PI / 60;
+    c.max_disc_thickness = r.number(*p, "max_disc_thickness").value_or(0.0);
+    double fz = r.positive(*p, "feed_per_tooth", "path");
+    c.feed_per_tooth = fz;
+    c.tool.rotation = c.tool.rotation;  // as given in [tool]
+    double v = fz * c.tool.teeth * c.spindle_speed / (2 * M_PI);
+    c.path = ToolPath(r.point(p->get("start"), "start"), v);
+    const toml::node* segs = p->get("segments");
+    const toml::array* a = segs ? segs->as_array() : nullptr;
+    if (!a || a->empty()) r.fail(p, "[path] needs 'segments', e.g. [{line = [x, y]}, {arc_centre = [x, y], sweep = 1.57}]");
+    for (const auto& s : *a) {
+      const toml::table* seg = s.as_table();
+      if (!seg) r.fail(&s, "a segment must be a table");
+      try {
+        if (const toml::node* to = seg->get("line"))
+          c.path.line_to(r.point(to, "line"));
+        else if (const toml::node* ctr = seg->get("arc_centre"))
+          c.path.arc(r.point(ctr, "arc_centre"), r.number(*seg, "sweep", "segment"));
+        else
+          r.fail(&s, "a segment is {line = [x, y]} or {arc_centre = [x, y], sweep = rad}");
+      } catch (const UserError& e) {
+        if (std::string(e.what()).rfind(path, 0) == 0) throw;
+        r.fail(&s, e.what());
+      }
+    }
+  }
+  if (const toml::table* s = r.table(root, "simulation", false)) {
+    auto count = [&](const char* key, int& out) {
+      if (auto v = r.number(*s, key)) {
+        if (*v < 1 || *v != std::floor(*v)) r.fail(s->get(key), std::string("'") + key + "' must be a positive integer");
+        out = int(*v);
+      }
+    };
+    count("tooth_periods", c.tooth_periods);
+    count("steps_per_revolution", c.steps_per_revolution);
+    count("steps_per_mode_period", c.steps_per_mode_period);
+    if (c.steps_per_revolution < 30)
+      r.fail(s->get("steps_per_revolution"), "'steps_per_revolution' must be at least 30 (seed Section II.C)");
+    c.rho_infinity = r.number(*s, "rho_infinity").value_or(1.0);
+    if (c.rho_infinity < 0 || c.rho_infinity > 1) r.fail(s->get("rho_infinity"), "'rho_infinity' must be in [0, 1]");
+    c.surface_angle_step = r.number(*s, "surface_angle_step").value_or(M_PI / 180);
+    if (!(c.surface_angle_step > 0)) r.fail(s->get("surface_angle_step"), "'surface_angle_step' must be positive (rad)");
+    c.duration = r.number(*s, "duration").value_or(0.0);
+  }
+  if (const toml::table* s = r.table(root, "sdm", false)) {
+    if (auto v = r.number(*s, "intervals")) {
+      if (*v < 2 || *v != std::floor(*v)) r.fail(s->get("intervals"), "'intervals' must be an integer >= 2");
+      c.sdm_intervals = int(*v);
+    }
+  }
+  if (!c.has_cut && !c.has_path) r.fail(nullptr, "the case needs a [cut] or a [path]");
+  return c;
+}
+
+StabilityProblem stability_problem(const MillingCase& c) {
+  if (!c.has_cut) throw UserError(c.file + ":1: stability lobes need a [cut] (radial_depth, milling)");
+  StabilityProblem p;
+  p.modes = c.modes;
+  p.teeth = c.tool.teeth;
+  p.Kt = c.law.Ktc;
+  p.Kn = c.law.Krc;
+  immersion_angles(c.radial_depth, c.tool.diameter, c.up_milling, p.phi_start, p.phi_exit);
+  return p;
+}
+
+StraightCut straight_cut(const MillingCase& c) {
+  if (!c.has_cut) throw UserError(c.file + ":1: this needs a [cut] (radial_depth, milling)");
+  StraightCut s;
+  s.modes = c.modes;
+  s.tool = c.tool;
+  s.law = c.law;
+  s.radial_depth = c.radial_depth;
+  s.up_milling = c.up_milling;
+  s.feed_per_tooth = c.feed_per_tooth;
+  return s;
+}
+
+TimeDomainSettings time_domain_settings(const MillingCase& c) {
+  TimeDomainSettings s;
+  s.tooth_periods = c.tooth_periods;
+  s.steps_per_revolution = c.steps_per_revolution;
+  s.steps_per_mode_period = c.steps_per_mode_period;
+  s.process.surface_angle_step = c.surface_angle_step;
+  return s;
+}
+
+MillingScenario mill_scenario(const MillingCase& c) {
+  if (!(c.spindle_speed > 0))
+    throw UserError(c.file + ":1: 'spindle_speed_rpm' is needed to mill ([cut] or [path])");
+  if (!(c.axial_depth > 0)) throw UserError(c.file + ":1: 'axial_depth' is needed to mill");
+  MillingScenario sc;
+  if (c.has_path) {
+    sc.modes = c.modes;
+    sc.tool = c.tool;
+    sc.axial_depth = c.axial_depth;
+    sc.max_disc_thickness = c.max_disc_thickness > 0 ? c.max_disc_thickness : c.axial_depth;
+    sc.law = c.law;
+    sc.spindle_speed = c.spindle_speed;
+    sc.path = c.path;
+    sc.workpiece = c.workpiece;
+    sc.duration = c.duration > 0 ? c.duration : c.path.duration();
+    sc.steps_per_tooth_period = steps_per_tooth_period(c.modes, c.tool.teeth, c.spindle_speed,
+                                                       c.steps_per_revolution,
+                                                       c.steps_per_mode_period);
+    sc.rho_infinity = c.rho_infinity;
+    sc.process.surface_angle_step = c.surface_angle_step;
+  } else {
+    sc = straight_cut_scenario(straight_cut(c), c.spindle_speed, c.axial_depth,
+                               time_domain_settings(c));
+    if (c.max_disc_thickness > 0) sc.max_disc_thickness = c.max_disc_thickness;
+    if (c.duration > 0) sc.duration = c.duration;
+    sc.rho_infinity = c.rho_infinity;
+  }
+  return sc;
+}
+
+}  // namespace robomill::milling

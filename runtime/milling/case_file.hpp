@@ -1,0 +1,48 @@
+#pragma once
+// Milling case files (TOML, SI units; spindle speed in rpm at this edge only). See docs/milling.md.
+#include <optional>
+#include <string>
+
+#include "milling/lobes.hpp"
+#include "milling/lobes_time_domain.hpp"
+#include "milling/simulation.hpp"
+
+namespace robomill::milling {
+
+struct MillingCase {
+  std::string file;
+  ModalDynamics modes;
+  ToolGeometry tool;
+  CuttingLaw law;
+  // straight cut ([cut])
+  bool has_cut = false;
+  double radial_depth = 0;
+  bool up_milling = false;
+  double feed_per_tooth = 0;
+  double axial_depth = 0;
+  double max_disc_thickness = 0;
+  double spindle_speed = 0;  // rad/s
+  // general path ([path] and [workpiece])
+  bool has_path = false;
+  ToolPath path;
+  std::vector<Eigen::Vector2d> workpiece;
+  double duration = 0;  // s, 0: the path's own duration
+  // numerics
+  int tooth_periods = 80;
+  int steps_per_revolution = 30;
+  int steps_per_mode_period = 32;
+  double rho_infinity = 1.0;
+  double surface_angle_step = M_PI / 180;
+  int sdm_intervals = 40;
+};
+
+// Throws UserError "FILE:LINE: what is wrong".
+MillingCase read_milling_case(const std::string& path);
+
+StabilityProblem stability_problem(const MillingCase& c);
+StraightCut straight_cut(const MillingCase& c);
+TimeDomainSettings time_domain_settings(const MillingCase& c);
+// The scenario `robomill mill` runs: the [path] over the [workpiece] if given, else the [cut].
+MillingScenario mill_scenario(const MillingCase& c);
+
+}  // namespace robomill::milling

@@ -1,0 +1,37 @@
+"""Plots a lobes.csv written by `robomill lobes`: critical axial depth against spindle speed."""
+import csv
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(csv_path, png_path):
+    speeds, depths, kinds = [], [], []
+    with open(csv_path, newline="") as f:
+        for row in csv.DictReader(f):
+            speeds.append(float(row["spindle_speed_rpm"]))
+            depths.append(float(row["critical_depth_m"]) * 1e3)
+            kinds.append(row.get("bifurcation", ""))
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    ax.plot(speeds, depths, "-", color="tab:blue", lw=1.2, label="critical depth")
+    flips = [(s, d) for s, d, k in zip(speeds, depths, kinds) if k == "flip"]
+    if flips:
+        ax.plot(*zip(*flips), "o", ms=3, color="tab:red", label="flip (period doubling)")
+    ax.set_xlabel("spindle speed (rpm)")
+    ax.set_ylabel("critical axial depth (mm)")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    tmp = png_path + ".tmp.png"
+    fig.savefig(tmp, dpi=120)
+    import os
+
+    os.replace(tmp, png_path)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
