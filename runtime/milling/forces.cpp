@@ -51,7 +51,8 @@ Tool make_tool(const ToolGeometry& g, double axial_depth, double max_disc_thickn
 
 ForceWorkspace::ForceWorkspace(const Tool& tool)
     : chip_thickness(Eigen::MatrixXd::Zero(tool.teeth, tool.discs)),
-      dforce_dcentre(Eigen::Matrix3d::Zero()) {
+      dforce_dcentre(Eigen::Matrix3d::Zero()),
+      frozen(size_t(tool.teeth) * tool.discs) {
   candidates.reserve(4096);
 }
 
@@ -62,14 +63,23 @@ Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Sur
   ws.dforce_dcentre.setZero();
   const double R = tool.radius, db = tool.disc_thickness, dS = tool.edge_length;
   const Eigen::Vector2d centre = runout_centre(tool, theta, tool_centre.head<2>());
+  const bool again = ws.freeze && theta == ws.frozen_angle;
+  if (ws.freeze) ws.frozen_angle = theta;
   for (int k = 0; k < tool.discs; ++k) {
     for (int j = 0; j < tool.teeth; ++j) {
       const double psi = tooth_direction(tool, j, k, theta);
       const Eigen::Vector2d radial(std::cos(psi), std::sin(psi));
-      ws.candidates.clear();  // only the cells the tooth's radial line crosses
-      surface.gather_segment(k, centre, centre + R * radial, ws.candidates);
       const Eigen::Vector2d tangential = tool.direction * Eigen::Vector2d(-radial.y(), radial.x());
-      const ChipHit hit = surface.chip(k, centre, radial, R, ws.candidates);
+      ChipHit hit;
+      ChipHit& kept = ws.frozen[size_t(k) * tool.teeth + j];
+      if (again) {
+        hit = surface.chip_again(k, centre, radial, R, kept);
+      } else {
+        ws.candidates.clear();  // only the cells the tooth's radial line crosses
+        surface.gather_segment(k, centre, centre + R * radial, ws.candidates);
+        hit = surface.chip(k, centre, radial, R, ws.candidates);
+        if (ws.freeze) kept = hit;
+      }
       ws.chip_thickness(j, k) = hit.thickness;
       if (hit.thickness <= 0) continue;
       const double h = hit.thickness;

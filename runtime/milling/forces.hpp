@@ -3,11 +3,13 @@
 // Engin & Altintas 2001). The chip thickness of each tooth on each axial disc comes from the
 // workpiece surface and the actual tool centre, so the feed follows the real tool motion.
 #include <Eigen/Dense>
+#include <cmath>
 #include <vector>
+
+#include "milling/surface.hpp"
 
 namespace robomill::milling {
 
-class Surface;
 
 // Rotation of the spindle seen from +z (x to the right, y up). Altintas' convention is clockwise.
 enum class Rotation { clockwise, counter_clockwise };
@@ -67,6 +69,12 @@ struct ForceWorkspace {
   Eigen::MatrixXd chip_thickness;   // teeth x discs, m (0 when the tooth is out of the material)
   Eigen::Matrix3d dforce_dcentre;   // d(F)/d(tool centre), N/m (z column is zero: 2.5D)
   std::vector<int> candidates;      // surface edges near the tool
+  // With `freeze`, every call at the spindle angle of the first call re-uses the edges that call
+  // hit, so the force is smooth over the trial states of one integrator step (the surface is a
+  // polyline: its kinks would otherwise make the force jump by a fraction of a percent).
+  bool freeze = false;
+  double frozen_angle = std::nan("");
+  std::vector<ChipHit> frozen;      // teeth x discs, column-major
 };
 
 // Force of the workpiece on the tool (N, ground frame) at spindle angle theta with the spindle axis

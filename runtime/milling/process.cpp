@@ -18,6 +18,7 @@ MillingProcess::MillingProcess(const Model& model, int tool_frame, std::array<in
       path_(std::move(path)),
       settings_(settings),
       ws_(tool) {
+  ws_.freeze = true;
   if (tool_frame < 0 || tool_frame >= model.nout)
     throw UserError("model " + model.name + " has no output frame " + std::to_string(tool_frame));
   for (int i : force_inputs)
@@ -52,6 +53,12 @@ void MillingProcess::evaluate(double t, const Eigen::VectorXd& q, const Eigen::V
 
 bool MillingProcess::input_jacobians(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                      Eigen::MatrixXd& du_dq, Eigen::MatrixXd& du_dqd) {
+  if (!settings_.provide_jacobian) return false;
+  return force_jacobian(t, q, qd, du_dq, du_dqd);
+}
+
+bool MillingProcess::force_jacobian(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                    Eigen::MatrixXd& du_dq, Eigen::MatrixXd& du_dqd) {
   const Eigen::Vector3d c = tool_centre(t, q, qd);  // also refreshes the output Jacobian
   cutting_force(tool_, law_, surface_, spindle_angle(t), c, ws_);
   if (du_dq.rows() != model_.nu || du_dq.cols() != model_.nq) du_dq.resize(model_.nu, model_.nq);
@@ -66,6 +73,7 @@ bool MillingProcess::input_jacobians(double t, const Eigen::VectorXd& q, const E
 void MillingProcess::accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
   const Eigen::Vector3d c = tool_centre(t, q, qd);
   accepted_force_ = cutting_force(tool_, law_, surface_, spindle_angle(t), c, ws_);
+  ws_.frozen_angle = std::nan("");  // the surface changes now
   erase_swept(tool_, surface_, spindle_angle(accepted_t_), accepted_centre_.head<2>(),
               spindle_angle(t), c.head<2>(), settings_.surface_angle_step,
               settings_.surface_overlap, erase_ws_);

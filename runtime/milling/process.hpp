@@ -18,6 +18,11 @@ struct ProcessSettings {
   double surface_angle_step = M_PI / 180;  // rad, tooth tip arcs are split into chords this fine
   double surface_overlap = 0.2 * M_PI / 180;  // rad, consecutive erasers overlap by this
   double spindle_angle0 = 0;                  // rad at t = 0
+  // Offer d(force)/d(q) to the integrator. Off by default: the force is only piecewise smooth
+  // (teeth entering and leaving), the exact Jacobian makes Newton cycle across those kinks, and at
+  // milling time steps the cutting stiffness is small next to M / (beta h^2), so the iteration
+  // converges fast without it.
+  bool provide_jacobian = false;
 };
 
 class MillingProcess : public InputProvider {
@@ -35,6 +40,9 @@ class MillingProcess : public InputProvider {
   bool input_jacobians(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                        Eigen::MatrixXd& du_dq, Eigen::MatrixXd& du_dqd) override;
   void accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
+  // d(inputs)/d(q), d(inputs)/d(qd) whatever provide_jacobian says.
+  bool force_jacobian(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                      Eigen::MatrixXd& du_dq, Eigen::MatrixXd& du_dqd);
 
   Eigen::Vector3d tool_centre(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
   double spindle_angle(double t) const { return settings_.spindle_angle0 + speed_ * t; }

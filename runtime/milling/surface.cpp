@@ -168,27 +168,91 @@ void Surface::gather_segment(int disc, const Vector2d& a, const Vector2d& b,
 ChipHit Surface::chip(int disc, const Vector2d& origin, const Vector2d& dir, double radius,
                       const std::vector<int>& candidates) const {
   const Disc& d = disc_[disc];
-  double best = -1;
+  // Crossings of the ray with the boundary: distance s along the ray, whether the ray enters the
+  // material there, and d(s)/d(origin).
+  auto nearest_below = [&](double limit, bool only_entering, double& s_best, bool& entering,
+                           Vector2d& ds, int& edge) {
+    s_best = -1;
+    for (int a : candidates) {
+      const Vector2d& pa = d.point[a];
+      const Vector2d e = d.point[d.next[a]] - pa;
+      double denom = cross(dir, e);
+      if (denom == 0) continue;
+      Vector2d w = pa - origin;
+      double s = cross(w, e) / denom;
+      if (s < 0 || s > limit || s <= s_best) continue;
+      double t = cross(w, dir) / denom;
+      if (t < 0 || t >= 1) continue;  // half-open: a ray through a vertex meets one edge
+      bool in = cross(e, dir) > 0;    // material is on the left of every edge
+      if (only_entering && !in) continue;
+      if (s >= limit && only_entering) continue;
+      s_best = s;
+      entering = in;
+      edge = a;
+      Vector2d n(-e.y(), e.x());
+      ds = -n / n.dot(dir);
+    }
+  };
+  ChipHit hit;
+  double s_last;
   bool entering = false;
-  Vector2d normal(0, 0);
-  for (int a : candidates) {
+  Vector2d ds_last;
+  int edge_last = -1, edge_in = -1;
+  nearest_below(radius, false, s_last, entering, ds_last, edge_last);
+  if (s_last < 0) return hit;
+  if (entering) {  // the tooth tip is in the material
+    hit.thickness = radius - s_last;
+    hit.dthickness_dcentre = -ds_last;
+    hit.mode = 1, hit.edge = edge_last;
+    return hit;
+  }
+  // The tip has just left the material through a surface at s_last < R: the chip fades out over
+  // a band of exit_band, so that the force is continuous in the tool position (Newton needs it).
+  const double gap = radius - s_last;
+  if (gap >= exit_band) return hit;
+  double s_in;
+  bool unused;
+  Vector2d ds_in;
+  nearest_below(s_last, true, s_in, unused, ds_in, edge_in);
+  if (s_in < 0) return hit;
+  const double weight = 1 - gap / exit_band, raw = s_last - s_in;
+  hit.thickness = weight * raw;
+  hit.dthickness_dcentre = weight * (ds_last - ds_in) + raw * ds_last / exit_band;
+  hit.mode = 2, hit.edge = edge_last, hit.edge_in = edge_in;
+  return hit;
+}
+
+ChipHit Surface::chip_again(int disc, const Vector2d& origin, const Vector2d& dir, double radius,
+                            const ChipHit& prev) const {
+  const Disc& d = disc_[disc];
+  ChipHit hit = prev;
+  hit.thickness = 0;
+  hit.dthickness_dcentre.setZero();
+  auto along = [&](int a, double& s, Vector2d& ds) {  // ray against the line of edge a
     const Vector2d& pa = d.point[a];
     const Vector2d e = d.point[d.next[a]] - pa;
-    double denom = cross(dir, e);
-    if (denom == 0) continue;
-    Vector2d w = pa - origin;
-    double s = cross(w, e) / denom;
-    if (s < 0 || s > radius || s <= best) continue;
-    double t = cross(w, dir) / denom;
-    if (t < 0 || t >= 1) continue;  // half-open: a ray through a vertex meets one edge
-    best = s;
-    entering = cross(e, dir) > 0;  // material is on the left of every edge
-    normal = Vector2d(-e.y(), e.x());
+    const Vector2d n(-e.y(), e.x());
+    const double nd = n.dot(dir);
+    if (nd == 0) return false;
+    s = n.dot(pa - origin) / nd;
+    ds = -n / nd;
+    return true;
+  };
+  double s, s_in;
+  Vector2d ds, ds_in;
+  if (prev.mode == 1 && along(prev.edge, s, ds)) {
+    if (s < radius) hit.thickness = radius - s, hit.dthickness_dcentre = -ds;
+  } else if (prev.mode == 2 && along(prev.edge, s, ds) && along(prev.edge_in, s_in, ds_in)) {
+    const double gap = radius - s, raw = s - s_in;
+    if (gap <= 0) {
+      hit.thickness = std::max(0.0, radius - s_in);
+      if (hit.thickness > 0) hit.dthickness_dcentre = -ds_in;
+    } else if (gap < exit_band && raw > 0) {
+      const double weight = 1 - gap / exit_band;
+      hit.thickness = weight * raw;
+      hit.dthickness_dcentre = weight * (ds - ds_in) + raw * ds / exit_band;
+    }
   }
-  ChipHit hit;
-  if (best < 0 || !entering) return hit;
-  hit.thickness = radius - best;
-  hit.dthickness_dcentre = normal / normal.dot(dir);
   return hit;
 }
 

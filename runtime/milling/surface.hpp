@@ -15,6 +15,9 @@ struct Tool;
 struct ChipHit {
   double thickness = 0;                                      // m
   Eigen::Vector2d dthickness_dcentre = Eigen::Vector2d::Zero();  // d(thickness)/d(ray origin)
+  // What was hit, to re-evaluate the same configuration at nearby trial states: 0 nothing, 1 the
+  // tip is in the material (edge: the entry crossing), 2 fading out (edge: exit, edge_in: entry).
+  int mode = 0, edge = -1, edge_in = -1;
 };
 
 struct EraseWorkspace {
@@ -54,9 +57,15 @@ class Surface {
                       std::vector<int>& out) const;
 
   // Material thickness ending at the point origin + radius*direction along the ray from origin
-  // (unit direction), among the candidate edges; 0 when that point is not in the material.
+  // (unit direction), among the candidate edges; 0 when that point is not in the material (except
+  // within exit_band of the surface it just left, where the chip fades out linearly).
   ChipHit chip(int disc, const Eigen::Vector2d& origin, const Eigen::Vector2d& direction,
                double radius, const std::vector<int>& candidates) const;
+
+  // The same chip thickness as `hit` found, with its edges' lines (not segments) for the ray: smooth
+  // in the ray origin, for the trial states of one integrator step.
+  ChipHit chip_again(int disc, const Eigen::Vector2d& origin, const Eigen::Vector2d& direction,
+                     double radius, const ChipHit& hit) const;
 
   // Removes the material inside a convex polygon (counter-clockwise). Returns false (and leaves
   // the disc unchanged) in the rare case the intersections are numerically inconsistent.
@@ -70,6 +79,7 @@ class Surface {
   double area(int disc) const;  // material area, m^2
   int edge_count(int disc) const;
   long failed_erasures() const { return failed_; }
+  double exit_band = 1e-6;  // m
 
  private:
   struct Disc {

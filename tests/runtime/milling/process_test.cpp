@@ -68,7 +68,8 @@ TEST_CASE("process input Jacobian equals finite differences of evaluate", "[mill
   p.start(0, q, qd);
   const double t = 0.94e-3;  // tooth 0 at 45 deg below +x, inside the cut
   Eigen::MatrixXd J, Jd;
-  REQUIRE(p.input_jacobians(t, q, qd, J, Jd));
+  CHECK_FALSE(p.input_jacobians(t, q, qd, J, Jd));  // off by default (see ProcessSettings)
+  REQUIRE(p.force_jacobian(t, q, qd, J, Jd));
   for (int j = 0; j < 2; ++j) {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(2), up = u, um = u;
     e[j] = 1e-9;
