@@ -58,7 +58,7 @@ class Printer {
       const std::vector<ex> terms = g_.sorted_operands(e);
       for (size_t i = 0; i < terms.size(); ++i) {
         const ex& term = terms[i];
-        bool negative = is_negative(term);
+        bool negative = g_.is_negative_term(term);
         if (i == 0) {
           s += negative ? "-" + print(-term, 1) : print(term, 0);
         } else {
@@ -77,15 +77,6 @@ class Printer {
   }
 
  private:
-  static bool is_negative(const ex& term) {
-    if (is_a<GiNaC::numeric>(term)) return ex_to<GiNaC::numeric>(term).is_negative();
-    if (is_a<GiNaC::mul>(term)) {
-      ex coeff = term.op(term.nops() - 1);
-      return is_a<GiNaC::numeric>(coeff) && ex_to<GiNaC::numeric>(coeff).is_negative();
-    }
-    return false;
-  }
-
   std::string print_mul(const ex& e, int context) {
     GiNaC::numeric coeff = 1;
     std::vector<ex> up, down;

@@ -87,30 +87,41 @@ void Graph::symbols_in(const ex& e, std::vector<ex>& out) const {
 // GiNaC stores a sum inside a product with a sign it picks by hash order: (a - b) k or -(b - a) k.
 // These helpers choose the sign from a run-independent key instead.
 std::string Graph::term_key(const ex& t) const {
-  if (is_a<GiNaC::mul>(t) && is_a<GiNaC::numeric>(t.op(t.nops() - 1)))
-    return canonical(t / t.op(t.nops() - 1));
-  if (is_a<GiNaC::numeric>(t)) return "#";
-  return canonical(t);
+  std::string key = canonical(t);  // the sign is not part of a term's place
+  return (!key.empty() && key[0] == '-') ? key.substr(1) : key;
+}
+
+bool Graph::is_negative_term(const ex& t) const {
+  const std::string key = canonical(t);
+  return !key.empty() && key[0] == '-';
 }
 
 bool Graph::leads_negative(const ex& sum) const {
   if (!is_a<GiNaC::add>(sum)) return false;
   std::string best;
-  bool negative = false, first = true;
+  bool negative = false;
   for (size_t i = 0; i < sum.nops(); ++i) {
-    const ex t = sum.op(i);
-    const std::string k = term_key(t);
-    if (first || k < best) {
+    const std::string k = term_key(sum.op(i));
+    if (i == 0 || k < best) {
       best = k;
-      first = false;
-      ex c = is_a<GiNaC::mul>(t) ? t.op(t.nops() - 1) : t;
-      negative = is_a<GiNaC::numeric>(c) && ex_to<GiNaC::numeric>(c).is_negative();
+      negative = is_negative_term(sum.op(i));
+    } else if (k == best) {
+      negative = negative && is_negative_term(sum.op(i));  // order-free rule for ties
     }
   }
   return negative;
 }
 
 std::string Graph::canonical(const ex& e) const {
+  if (is_a<GiNaC::symbol>(e)) return name_of(e);
+  if (e.nops() == 0) return canonical_uncached(e);
+  if (auto it = canonical_cache_.find(e); it != canonical_cache_.end()) return it->second;
+  std::string c = canonical_uncached(e);
+  canonical_cache_.emplace(e, c);
+  return c;
+}
+
+std::string Graph::canonical_uncached(const ex& e) const {
   if (is_a<GiNaC::symbol>(e)) return name_of(e);
   if (is_a<GiNaC::numeric>(e)) {
     std::ostringstream s;
@@ -131,6 +142,7 @@ std::string Graph::canonical(const ex& e) const {
       if (is_a<GiNaC::numeric>(f)) {
         GiNaC::numeric c = ex_to<GiNaC::numeric>(f);
         if (c.is_negative()) negative = !negative;
+        if (GiNaC::abs(c).is_equal(1)) continue;  // -x and x differ by the sign alone
         std::ostringstream s;
         s << GiNaC::abs(c);
         parts.push_back(s.str());
@@ -149,6 +161,7 @@ std::string Graph::canonical(const ex& e) const {
       }
       parts.push_back(c);
     }
+    if (parts.size() == 1) return (negative ? "-" : "") + parts[0];  // -x is x with a sign
     if (negative) head = "-*";
   } else if (is_a<GiNaC::power>(e)) {
     head = "^";
@@ -172,7 +185,7 @@ std::vector<ex> Graph::sorted_operands(const ex& e) const {
   const bool sum = is_a<GiNaC::add>(e);
   for (size_t i = 0; i < e.nops(); ++i)
     if (sum) {
-      keyed.emplace_back(term_key(e.op(i)) + "|" + canonical(e.op(i)), e.op(i));
+      keyed.emplace_back(term_key(e.op(i)) + (is_negative_term(e.op(i)) ? "|-" : "|+"), e.op(i));
     } else {
       std::string key = canonical(e.op(i));  // a factor's sign is not part of its place
       if (!key.empty() && key[0] == '-') key = key.substr(1);
@@ -240,6 +253,36 @@ ex Graph::hoist_functions(const ex& e, const std::string& hint) {
   return define(mapped, name);
 }
 
+// Every sum inside a product (or an integer power) gets the sign of its run-independent leading
+// term, so that GiNaC collects (a - b) x and -(b - a) x into one term and prints the same way on
+// every run.
+ex Graph::sign_normal(const ex& e) const {
+  if (e.nops() == 0 || is_a<GiNaC::function>(e)) return e;
+  if (is_a<GiNaC::add>(e)) {
+    ex sum = 0;
+    for (size_t i = 0; i < e.nops(); ++i) sum += sign_normal(e.op(i));
+    return sum;
+  }
+  if (is_a<GiNaC::mul>(e)) {
+    ex product = 1;
+    for (size_t i = 0; i < e.nops(); ++i) {
+      ex f = sign_normal(e.op(i));
+      if (leads_negative(f)) {
+        product = product * (-1) * (-f);
+      } else if (is_a<GiNaC::power>(f) && leads_negative(f.op(0)) && is_a<GiNaC::numeric>(f.op(1)) &&
+                 ex_to<GiNaC::numeric>(f.op(1)).is_integer()) {
+        const bool odd = ex_to<GiNaC::numeric>(f.op(1)).is_odd();
+        product = product * (odd ? -1 : 1) * GiNaC::pow(-f.op(0), f.op(1));
+      } else {
+        product = product * f;
+      }
+    }
+    return product;
+  }
+  if (is_a<GiNaC::power>(e)) return GiNaC::pow(sign_normal(e.op(0)), e.op(1));
+  return e;
+}
+
 ex Graph::define(const ex& e_in, const std::string& hint) {
   ex e;
   if (is_a<GiNaC::function>(e_in)) {
@@ -247,6 +290,7 @@ ex Graph::define(const ex& e_in, const std::string& hint) {
   } else {
     e = hoist_functions(e_in, hint);
   }
+  e = sign_normal(e);
   if (is_trivial(e)) return e;
   if (auto it = by_definition_.find(e); it != by_definition_.end()) return nodes_[it->second].symbol;
   Node n;

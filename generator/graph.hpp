@@ -63,9 +63,13 @@ class Graph {
   // Whether a sum's first term, in run-independent order, has a negative coefficient.
   bool leads_negative(const GiNaC::ex& sum) const;
   std::string term_key(const GiNaC::ex& term) const;
+  bool is_negative_term(const GiNaC::ex& term) const;
+  GiNaC::ex sign_normal(const GiNaC::ex& e) const;
 
  private:
   std::vector<uint64_t> dependencies(const GiNaC::ex& e) const;
+  std::string canonical_uncached(const GiNaC::ex& e) const;
+  mutable std::unordered_map<GiNaC::ex, std::string, ExHash, GiNaC::ex_is_equal> canonical_cache_;
   GiNaC::ex hoist_functions(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex map_operands(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex node_derivative(int node, int variable);

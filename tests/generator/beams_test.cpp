@@ -4,25 +4,11 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include <cstdlib>
-#include <filesystem>
-#include <unistd.h>
-
 #include "core/registry.hpp"
 
 using namespace robomill;
 
 namespace {
-// The validation beam is a model file outside models/: it reaches the runtime through
-// `robomill compile` (generated and compiled on first use), like any user's model.
-Model load_cantilever() {
-  static const std::string cache =
-      (std::filesystem::temp_directory_path() / ("robomill_beams_test_" + std::to_string(::getpid()))).string();
-  ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
-  Model m = load_model(std::string(ROBOMILL_SOURCE_DIR) + "/cases/validation/cantilever_beam.toml");
-  ::unsetenv("ROBOMILL_CACHE");
-  return m;
-}
 struct Linear {
   Eigen::MatrixXd M, K;
 };
@@ -40,7 +26,7 @@ Linear linearize_at_rest(const Model& model) {
 // sqrt(rho A / E I) = 3.53273 and 34.8069 (continuum 3.51602: the first is 0.48 % above); axial
 // omega = sqrt(3) sqrt(E/rho) / L.
 TEST_CASE("cantilever_beam: one-element natural frequencies equal the FEM closed forms", "[beams]") {
-  const Model model = load_cantilever();
+  const Model model = load_model("cantilever_beam");
   const Linear lin = linearize_at_rest(model);
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (lin.K + lin.K.transpose()), lin.M);
   REQUIRE(eig.info() == Eigen::Success);
@@ -58,7 +44,7 @@ TEST_CASE("cantilever_beam: one-element natural frequencies equal the FEM closed
 // Reference: static tip load P on a cantilever, deflection P L^3 / (3 E I) and rotation
 // P L^2 / (2 E I), exact for the cubic element.
 TEST_CASE("cantilever_beam: static tip deflection and rotation under a tip load", "[beams]") {
-  const Model model = load_cantilever();
+  const Model model = load_model("cantilever_beam");
   const Linear lin = linearize_at_rest(model);
   Data d(model);
   const Eigen::VectorXd z = Eigen::VectorXd::Zero(model.nq);
