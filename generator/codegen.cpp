@@ -13,6 +13,9 @@ using GiNaC::is_a;
 
 namespace {
 
+// Above this many temporaries the generated file asks GCC not to optimize (see the header it writes).
+constexpr long large_model_temporaries = 5000;
+
 const std::set<std::string>& reserved_names() {
   static const std::set<std::string> names = {
       "q", "qd", "qdd", "u", "c", "p", "t", "M", "f", "dfdq", "dfdqd", "dMqdd_dq", "dfdu", "energy",
@@ -219,6 +222,8 @@ class FunctionWriter {
         case VariableKind::acceleration: out << "  const double " << n << " = qdd[" << var.index << "];\n"; break;
         case VariableKind::input: out << "  const double " << n << " = u[" << var.index << "];\n"; break;
         case VariableKind::parameter: out << "  const double " << n << " = c[" << var.index << "];\n"; break;
+        case VariableKind::direction: out << "  const double " << n << " = dq[" << var.index << "];\n"; break;
+        case VariableKind::direction_rate: out << "  const double " << n << " = dqd[" << var.index << "];\n"; break;
         case VariableKind::time: uses_time = true; break;
       }
     }
@@ -226,7 +231,7 @@ class FunctionWriter {
     for (int n : constants)
       out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = c[" << slot_[n] << "];\n";
     if (!uses_time && signature.find("double t,") != std::string::npos) out << "  (void)t;\n";
-    for (const char* arg : {"q", "qd", "qdd", "u", "c"}) {
+    for (const char* arg : {"q", "qd", "qdd", "u", "c", "dq", "dqd"}) {
       const std::string decl = std::string("* ") + arg + ",";
       const std::string decl_end = std::string("* ") + arg + ")";
       if (signature.find(decl) == std::string::npos && signature.find(decl_end) == std::string::npos) continue;
@@ -237,7 +242,9 @@ class FunctionWriter {
                (arg == std::string("qd") && k == VariableKind::rate) ||
                (arg == std::string("qdd") && k == VariableKind::acceleration) ||
                (arg == std::string("u") && k == VariableKind::input) ||
-               (arg == std::string("c") && k == VariableKind::parameter);
+               (arg == std::string("c") && k == VariableKind::parameter) ||
+               (arg == std::string("dq") && k == VariableKind::direction) ||
+               (arg == std::string("dqd") && k == VariableKind::direction_rate);
       }
       if (arg == std::string("c")) used = used || !constants.empty();
       if (!used) out << "  (void)" << arg << ";\n";
@@ -328,15 +335,47 @@ std::string generate_cpp(const Equations& eq, const std::string& source_label,
       "double* M, double* f)",
       dyn, {{"M", n * n}}, stats.dynamics, temporaries);
 
-  std::vector<Target> jac = targets("dfdq", eq.dforces_dq);
-  for (auto& t : targets("dfdqd", eq.dforces_dqd)) jac.push_back(t);
-  for (auto& t : targets("dMqdd_dq", eq.dMqdd_dq)) jac.push_back(t);
-  for (auto& t : targets("dfdu", eq.dforces_du)) jac.push_back(t);
-  std::string jacobians = writer.write(
-      "void jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
-      "const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu)",
-      jac, {{"dfdq", n * n}, {"dfdqd", n * n}, {"dMqdd_dq", n * n}, {"dfdu", n * nu}}, stats.jacobians,
-      temporaries);
+  std::string jacobians;
+  if (!eq.tangent_jacobians) {
+    std::vector<Target> jac = targets("dfdq", eq.dforces_dq);
+    for (auto& t : targets("dfdqd", eq.dforces_dqd)) jac.push_back(t);
+    for (auto& t : targets("dMqdd_dq", eq.dMqdd_dq)) jac.push_back(t);
+    for (auto& t : targets("dfdu", eq.dforces_du)) jac.push_back(t);
+    jacobians = writer.write(
+        "void jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
+        "const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu)",
+        jac, {{"dfdq", n * n}, {"dfdqd", n * n}, {"dMqdd_dq", n * n}, {"dfdu", n * nu}}, stats.jacobians,
+        temporaries);
+  } else {
+    // Forward mode: one tangent evaluation per column of the Jacobians.
+    OperationCount tangent_ops, input_ops;
+    std::vector<Target> tan = targets("df", eq.tangent_forces);
+    for (auto& t : targets("dMqdd", eq.tangent_Mqdd)) tan.push_back(t);
+    jacobians = "// d f and d(M qdd) along the direction (dq, dqd): forward-mode derivative of dynamics().\n" +
+                writer.write("void tangent(const double* c, double t, const double* q, const double* qd, const double* qdd, "
+                             "const double* u, const double* dq, const double* dqd, double* df, double* dMqdd)",
+                             tan, {}, tangent_ops, temporaries) + "\n" +
+                writer.write("void input_jacobian(const double* c, double t, const double* q, const double* qd, "
+                             "const double* u, double* dfdu)",
+                             targets("dfdu", eq.dforces_du), {{"dfdu", n * nu}}, input_ops, temporaries);
+    const std::string N = std::to_string(n);
+    jacobians += "\nvoid jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
+                 "const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu) {\n"
+                 "  double dq[" + N + "] = {}, dqd[" + N + "] = {}, unused[" + N + "];\n"
+                 "  for (int k = 0; k < " + N + "; ++k) {\n"
+                 "    dq[k] = 1.0;\n"
+                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdq + " + N + " * k, dMqdd_dq + " + N + " * k);\n"
+                 "    dq[k] = 0.0;\n"
+                 "    dqd[k] = 1.0;\n"
+                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdqd + " + N + " * k, unused);\n"
+                 "    dqd[k] = 0.0;\n"
+                 "  }\n"
+                 "  input_jacobian(c, t, q, qd, u, dfdu);\n}\n";
+    stats.jacobians.additions = 2 * n * tangent_ops.additions + input_ops.additions;
+    stats.jacobians.multiplications = 2 * n * tangent_ops.multiplications + input_ops.multiplications;
+    stats.jacobians.divisions = 2 * n * tangent_ops.divisions + input_ops.divisions;
+    stats.jacobians.calls = 2 * n * tangent_ops.calls + input_ops.calls;
+  }
 
   std::string energy = writer.write(
       "void energy(const double* c, double t, const double* q, const double* qd, double* energy)",
@@ -403,6 +442,12 @@ std::string generate_cpp(const Equations& eq, const std::string& source_label,
        << line("energy", stats.energy) << line("outputs", stats.outputs)
        << line("constants (once)", stats.constants) << "// named temporaries: " << temporaries
        << "; constant block: " << n_constants << " values\n\n"
+       << (temporaries > large_model_temporaries
+               ? "// Thousands of temporaries per function: GCC's register allocator needs minutes for them at\n"
+                 "// -O1/-O2 (3.5 min and 3 GB for planar3r_flexible), while unoptimized they compile in seconds\n"
+                 "// and run within 10 % of clang -O2, the code being bound by its temporaries' memory traffic.\n"
+                 "#if defined(__GNUC__) && !defined(__clang__)\n#pragma GCC optimize(\"O0\")\n#endif\n"
+               : "")
        << "#include <cmath>\n\n#include \"robomill/model_abi.h\"\n\n"
        << "namespace " << name << "_equations {\nnamespace {\n\n"
        << body.str() << dynamics << "\n" << jacobians << "\n" << energy << "\n" << outputs << "\n"

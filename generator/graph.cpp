@@ -368,3 +368,38 @@ ex Graph::node_time_derivative(int n) {
 }
 
 }  // namespace robomill::gen
+
+namespace robomill::gen {
+
+ex Graph::directional_derivative(const ex& e) {
+  if (is_a<GiNaC::numeric>(e)) return 0;
+  std::vector<ex> syms;
+  symbols_in(e, syms);
+  ex result = 0;
+  for (const auto& s : syms) {
+    if (int v = variable_of(s); v >= 0) {
+      const Variable& var = variables_[v];
+      const VariableKind want = var.kind == VariableKind::coordinate ? VariableKind::direction
+                                : var.kind == VariableKind::rate     ? VariableKind::direction_rate
+                                                                     : VariableKind::time;
+      if (want == VariableKind::time) continue;
+      for (const auto& d : variables_)
+        if (d.kind == want && d.index == var.index) result += e.diff(var.symbol) * d.symbol;
+    } else if (int n = node_of(s); n >= 0 && !nodes_[n].constant) {
+      ex dn = node_directional_derivative(n);
+      if (!dn.is_zero()) result += e.diff(ex_to<GiNaC::symbol>(s)) * dn;
+    }
+  }
+  return result;
+}
+
+ex Graph::node_directional_derivative(int n) {
+  if (auto it = directional_memo_.find(n); it != directional_memo_.end()) return it->second;
+  const ex definition = nodes_[n].definition;
+  const std::string name = "tan_" + nodes_[n].name;
+  ex d = define(directional_derivative(definition), name);
+  directional_memo_[n] = d;
+  return d;
+}
+
+}  // namespace robomill::gen

@@ -15,7 +15,8 @@
 
 namespace robomill::gen {
 
-enum class VariableKind { coordinate, rate, acceleration, time, input, parameter };
+// direction / direction_rate: the perturbation dq, dqd of a tangent (forward-mode) evaluation.
+enum class VariableKind { coordinate, rate, acceleration, time, input, parameter, direction, direction_rate };
 
 struct ExHash {
   size_t operator()(const GiNaC::ex& e) const { return e.gethash(); }
@@ -46,6 +47,9 @@ class Graph {
   GiNaC::ex derivative(const GiNaC::ex& e, const GiNaC::symbol& x);
   // Time derivative along the motion: dq/dt = qd, dqd/dt = 0 (accelerations left out), dt/dt = 1.
   GiNaC::ex time_derivative(const GiNaC::ex& e);
+  // Directional derivative d e = sum_k de/dq_k dq_k + de/dqd_k dqd_k (the direction variables must
+  // exist): one tangent node per node, so the tangent code is about the size of the code it differentiates.
+  GiNaC::ex directional_derivative(const GiNaC::ex& e);
   bool depends_on(const GiNaC::ex& e, const GiNaC::symbol& x) const;
 
   const std::vector<Node>& nodes() const { return nodes_; }
@@ -74,6 +78,7 @@ class Graph {
   GiNaC::ex map_operands(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex node_derivative(int node, int variable);
   GiNaC::ex node_time_derivative(int node);
+  GiNaC::ex node_directional_derivative(int node);
   std::string unique_name(const std::string& hint);
 
   std::vector<Variable> variables_;
@@ -81,7 +86,7 @@ class Graph {
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> node_index_, variable_index_;
   std::unordered_map<GiNaC::ex, int, ExHash, GiNaC::ex_is_equal> by_definition_;
   std::map<std::pair<int, int>, GiNaC::ex> derivative_memo_;
-  std::map<int, GiNaC::ex> time_derivative_memo_;
+  std::map<int, GiNaC::ex> time_derivative_memo_, directional_memo_;
   std::map<std::string, int> name_use_;
   std::vector<uint64_t> parameter_mask_;
 };

@@ -15,6 +15,8 @@ using Vec3 = std::array<ex, 3>;
 namespace {
 
 const char* const axis_name[3] = {"x", "y", "z"};
+// Above this many coordinates the Jacobians are generated as tangent code (see Equations).
+constexpr int tangent_threshold = 8;
 
 // Kinematics of one frame: rotation to ground, origin in ground, angular velocity in own axes.
 struct FrameKinematics {
@@ -79,6 +81,12 @@ class Builder {
       numeric_[eq_.qd.back()] = c.rate;
       numeric_[eq_.qdd.back()] = 0;
     }
+    eq_.tangent_jacobians = eq_.n > tangent_threshold;
+    if (eq_.tangent_jacobians)
+      for (int i = 0; i < eq_.n; ++i) {
+        eq_.dq.push_back(g_.add_variable("tangent_" + spec_.coordinates[i].name, VariableKind::direction, i));
+        eq_.dqd.push_back(g_.add_variable("tangent_" + spec_.coordinates[i].name + "_dot", VariableKind::direction_rate, i));
+      }
     eq_.t = g_.add_variable("t", VariableKind::time, 0);
     table_["t"] = eq_.t;
     numeric_[eq_.t] = 0;
@@ -439,7 +447,9 @@ class Builder {
       BeamSection<ex> sec{parse(b.young, where), parse(b.shear, where), parse(b.density, where),
                           parse(b.area, where), parse(b.length, where) / b.elements,
                           parse(b.iyy, where), parse(b.izz, where), parse(b.torsion, where)};
-      const BeamMatrix<ex> Mraw = beam_mass(sec), Kraw = beam_stiffness(sec);
+      const BeamMatrix<ex> Mraw = beam_mass(sec, b.rotary_inertia ? BendingRotaryInertia::include
+                                                                   : BendingRotaryInertia::exclude);
+      const BeamMatrix<ex> Kraw = beam_stiffness(sec);
       const ex alpha = parse(b.rayleigh_mass, where), beta = parse(b.rayleigh_stiffness, where);
       ex Mb[12][12], Kb[12][12];
       for (int i = 0; i < 12; ++i)
@@ -653,7 +663,11 @@ class Builder {
     for (int j = 0; j < n; ++j) {
       ex mqdd = 0;
       for (int l = 0; l < n; ++l) mqdd += eq_.mass_matrix[j + n * l] * eq_.qdd[l];
-      for (int k = 0; k < n; ++k) {
+      if (eq_.tangent_jacobians) {
+        eq_.tangent_forces.push_back(g_.define(g_.directional_derivative(eq_.forces[j]), "tan_f_" + std::to_string(j)));
+        eq_.tangent_Mqdd.push_back(g_.define(g_.directional_derivative(mqdd), "tan_Mqdd_" + std::to_string(j)));
+      }
+      for (int k = 0; k < n && !eq_.tangent_jacobians; ++k) {
         const std::string dj = std::to_string(j) + "_d" + spec_.coordinates[k].name;
         eq_.dforces_dq[j + n * k] = g_.define(g_.derivative(eq_.forces[j], eq_.q[k]), "df_" + dj);
         eq_.dforces_dqd[j + n * k] = g_.define(g_.derivative(eq_.forces[j], eq_.qd[k]), "df_" + dj + "_dot");

@@ -27,6 +27,12 @@ struct Equations {
   std::vector<GiNaC::ex> mass_matrix;  // n x n, column-major
   std::vector<GiNaC::ex> forces;       // n
   std::vector<GiNaC::ex> dforces_dq, dforces_dqd, dMqdd_dq, dforces_du;
+  // Large models: the Jacobians come from tangent code, d f = df/dq dq + df/dqd dqd and
+  // d(M qdd) = d(M qdd)/dq dq, evaluated column by column (exact, forward mode), instead of
+  // n^2 symbolic derivatives that would make the generated file explode.
+  bool tangent_jacobians = false;
+  std::vector<GiNaC::symbol> dq, dqd;
+  std::vector<GiNaC::ex> tangent_forces, tangent_Mqdd;
   GiNaC::ex kinetic_energy, potential_energy;
   std::vector<OutputFrame> outputs;
 };

@@ -199,7 +199,7 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
       const toml::table& t = *v.as_table();
       int line = Reader::line_of(v);
       r.known_keys(t, {"name", "frame", "end_frame", "length", "area", "young", "shear", "density", "iyy", "izz",
-                       "torsion", "rayleigh_mass", "rayleigh_stiffness", "elements", "coordinates"},
+                       "torsion", "rayleigh_mass", "rayleigh_stiffness", "elements", "coordinates", "rotary_inertia"},
                    "a beam");
       BeamSpec b;
       b.line = line;
@@ -218,6 +218,10 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
       b.rayleigh_mass = r.expression(t, "rayleigh_mass", where, line, "0");
       b.rayleigh_stiffness = r.expression(t, "rayleigh_stiffness", where, line, "0");
       b.elements = static_cast<int>(r.number(t, "elements", 1));
+      if (const toml::node* ri = t.get("rotary_inertia")) {
+        if (!ri->is_boolean()) r.fail(Reader::line_of(*ri), where + ": 'rotary_inertia' must be true or false");
+        b.rotary_inertia = *ri->value<bool>();
+      }
       if (b.elements < 1) r.fail(line, where + ": 'elements' must be at least 1");
       const toml::array* c = t.get("coordinates") ? t.get("coordinates")->as_array() : nullptr;
       if (!c) r.fail(line, where + " needs 'coordinates': 6 names per element (declared in [[coordinates]])");

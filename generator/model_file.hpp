@@ -50,6 +50,7 @@ struct BeamSpec {
   Text length, area, young, shear, density, iyy, izz, torsion;
   Text rayleigh_mass, rayleigh_stiffness;  // damping C = alpha M + beta K (default none)
   int elements = 1;
+  bool rotary_inertia = false;             // rotary inertia of the sections in bending (Rayleigh beam)
   std::vector<std::string> coordinates;    // six per element, declared in [[coordinates]]
   int line = 0;
 };
