@@ -53,6 +53,12 @@ std::vector<double> zoa_critical_depth(const StabilityProblem& p, const std::vec
 struct SdmSettings {
   int intervals = 40;
 };
+// Workspace of matrix_exponential, so that the SDM's thousands of small exponentials allocate nothing.
+struct ExpmWorkspace {
+  Eigen::MatrixXd X, X2, X4, X6, U, V, sum;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+};
+
 class SdmWorkspace {
  public:
   SdmWorkspace(const StabilityProblem& p, const SdmSettings& s);
@@ -76,6 +82,8 @@ class SdmWorkspace {
   void set_depth(double depth);
   void apply_monodromy(const Eigen::VectorXd& in, Eigen::VectorXd& out);
   Eigen::MatrixXd Z_, expZ_, V_, H_;
+  ExpmWorkspace expm_;
+  Eigen::MatrixXd Kp_, SK_;
   std::vector<Eigen::MatrixXd> P_, Q0_, Q1_;  // per interval: y' = P y + Q0 X_oldest + Q1 X_next
   Eigen::VectorXd z_, w_;
 };
@@ -92,6 +100,7 @@ std::vector<double> critical_depths_from_grid(const Eigen::MatrixXd& radius,
                                               const std::vector<double>& depths);
 
 // Matrix exponential (scaling and squaring with a degree-6 Pade approximant).
+void matrix_exponential(const Eigen::MatrixXd& A, Eigen::MatrixXd& result, ExpmWorkspace& work);
 void matrix_exponential(const Eigen::MatrixXd& A, Eigen::MatrixXd& result);
 
 }  // namespace robomill::milling

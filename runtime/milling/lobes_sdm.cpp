@@ -28,19 +28,33 @@ Eigen::Matrix2d directional_integral(double Kt, double Kn, double a, double b) {
 
 }  // namespace
 
-void matrix_exponential(const Eigen::MatrixXd& A, Eigen::MatrixXd& result) {
+void matrix_exponential(const Eigen::MatrixXd& A, Eigen::MatrixXd& result, ExpmWorkspace& w) {
   // Degree-6 Pade approximant after scaling to a 1-norm below 1/2 (error below 1e-16 there).
   const double c[7] = {1.0, 0.5, 5.0 / 44, 1.0 / 66, 1.0 / 792, 1.0 / 15840, 1.0 / 665280};
-  const int n = int(A.rows());
-  double norm = A.cwiseAbs().colwise().sum().maxCoeff();
-  int s = norm > 0.5 ? int(std::ceil(std::log2(norm / 0.5))) : 0;
-  const Eigen::MatrixXd X = A * std::ldexp(1.0, -s);
-  const Eigen::MatrixXd X2 = X * X, X4 = X2 * X2, X6 = X4 * X2;
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd U = X * (c[1] * I + c[3] * X2 + c[5] * X4);
-  const Eigen::MatrixXd V = c[0] * I + c[2] * X2 + c[4] * X4 + c[6] * X6;
-  result = (V - U).partialPivLu().solve(V + U);
-  for (int i = 0; i < s; ++i) result = result * result;
+  const double norm = A.cwiseAbs().colwise().sum().maxCoeff();
+  const int s = norm > 0.5 ? int(std::ceil(std::log2(norm / 0.5))) : 0;
+  w.X = A * std::ldexp(1.0, -s);
+  w.X2.noalias() = w.X * w.X;
+  w.X4.noalias() = w.X2 * w.X2;
+  w.X6.noalias() = w.X4 * w.X2;
+  w.sum = c[3] * w.X2 + c[5] * w.X4;
+  w.sum.diagonal().array() += c[1];
+  w.U.noalias() = w.X * w.sum;
+  w.V = c[2] * w.X2 + c[4] * w.X4 + c[6] * w.X6;
+  w.V.diagonal().array() += c[0];
+  w.sum = w.V - w.U;
+  w.lu.compute(w.sum);
+  w.sum = w.V + w.U;
+  result = w.lu.solve(w.sum);
+  for (int i = 0; i < s; ++i) {
+    w.X.noalias() = result * result;
+    result.swap(w.X);
+  }
+}
+
+void matrix_exponential(const Eigen::MatrixXd& A, Eigen::MatrixXd& result) {
+  ExpmWorkspace w;
+  matrix_exponential(A, result, w);
 }
 
 SdmWorkspace::SdmWorkspace(const StabilityProblem& p, const SdmSettings& s)
@@ -90,7 +104,9 @@ void SdmWorkspace::set_speed(double speed) {
 
 void SdmWorkspace::set_depth(double depth) {
   const int m = settings_.intervals, d = d_, p = p_, n = n_;
-  Eigen::MatrixXd Kp(p, p);
+  Kp_.resize(p, p);
+  SK_.resize(n, p);
+  Eigen::MatrixXd& Kp = Kp_;
   for (int i = 0; i < m; ++i) {
     for (int r = 0; r < p; ++r)
       for (int c = 0; c < p; ++c) Kp(r, c) = K_[i](directions_[r], directions_[c]);
@@ -98,14 +114,15 @@ void SdmWorkspace::set_depth(double depth) {
     Z_.setZero();
     auto A = Z_.topLeftCorner(d, d);
     A.topRightCorner(n, n).setIdentity();
-    A.bottomLeftCorner(n, n) = depth * (S_.transpose() * Kp * S_);
+    SK_.noalias() = S_.transpose() * Kp;  // preallocated: thousands of these per lobe diagram
+    A.bottomLeftCorner(n, n).noalias() = depth * SK_ * S_;
     A.bottomLeftCorner(n, n).diagonal() -= stiffness_;
     A.bottomRightCorner(n, n).diagonal() = -damping_;
-    A.bottomRows(n) = mass_.cwiseInverse().asDiagonal() * A.bottomRows(n);
-    Z_.block(n, d, n, p) = mass_.cwiseInverse().asDiagonal() * (-depth * S_.transpose() * Kp);
+    Z_.block(n, d, n, p) = -depth * SK_;
+    for (int r = 0; r < n; ++r) Z_.block(n + r, 0, 1, d + p) /= mass_[r];
     Z_.topLeftCorner(d, d + p) *= dt_;
     Z_.block(d, d + p, p, p).setIdentity();  // the delayed term's slope over the interval
-    matrix_exponential(Z_, expZ_);
+    matrix_exponential(Z_, expZ_, expm_);
     P_[i] = expZ_.topLeftCorner(d, d);
     Q1_[i] = expZ_.block(0, d + p, d, p);
     Q0_[i] = expZ_.block(0, d, d, p) - Q1_[i];
