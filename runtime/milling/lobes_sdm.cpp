@@ -28,7 +28,29 @@ Eigen::Matrix2d directional_integral(double Kt, double Kn, double a, double b) {
 
 }  // namespace
 
+namespace {
+// The same Pade approximant on fixed-size matrices: the 1- and 2-direction single-mode tools give
+// 4 x 4 and 8 x 8 interval matrices, where Eigen's fixed sizes are several times faster.
+template <int N>
+void matrix_exponential_fixed(const Eigen::MatrixXd& A, Eigen::MatrixXd& result) {
+  using Mat = Eigen::Matrix<double, N, N>;
+  const double c[7] = {1.0, 0.5, 5.0 / 44, 1.0 / 66, 1.0 / 792, 1.0 / 15840, 1.0 / 665280};
+  const double norm = A.cwiseAbs().colwise().sum().maxCoeff();
+  const int s = norm > 0.5 ? int(std::ceil(std::log2(norm / 0.5))) : 0;
+  const Mat X = A * std::ldexp(1.0, -s);
+  const Mat X2 = X * X, X4 = X2 * X2, X6 = X4 * X2;
+  const Mat I = Mat::Identity();
+  const Mat U = X * (c[1] * I + c[3] * X2 + c[5] * X4);
+  const Mat V = c[0] * I + c[2] * X2 + c[4] * X4 + c[6] * X6;
+  Mat E = (V - U).partialPivLu().solve(V + U);
+  for (int i = 0; i < s; ++i) E = (E * E).eval();
+  result = E;
+}
+}  // namespace
+
 void matrix_exponential(const Eigen::MatrixXd& A, Eigen::MatrixXd& result, ExpmWorkspace& w) {
+  if (A.rows() == 4) return matrix_exponential_fixed<4>(A, result);
+  if (A.rows() == 8) return matrix_exponential_fixed<8>(A, result);
   // Degree-6 Pade approximant after scaling to a 1-norm below 1/2 (error below 1e-16 there).
   const double c[7] = {1.0, 0.5, 5.0 / 44, 1.0 / 66, 1.0 / 792, 1.0 / 15840, 1.0 / 665280};
   const double norm = A.cwiseAbs().colwise().sum().maxCoeff();
