@@ -336,70 +336,58 @@ ex Graph::node_derivative(int n, int v) {
   return d;
 }
 
-ex Graph::time_derivative(const ex& e) {
+// What each variable changes by along a field: the motion (dq/dt = qd, dt/dt = 1, dqd/dt left
+// out: the accelerations are the unknowns) or a tangent direction (dq, dqd).
+const std::vector<ex>& Graph::seeds(Field field) {
+  std::vector<ex>& seed = seeds_[static_cast<int>(field)];
+  if (seed.size() == variables_.size()) return seed;
+  seed.assign(variables_.size(), ex(0));
+  auto partner = [&](VariableKind kind, int index) -> ex {
+    for (const auto& r : variables_)
+      if (r.kind == kind && r.index == index) return r.symbol;
+    return 0;
+  };
+  for (size_t v = 0; v < variables_.size(); ++v) {
+    const Variable& var = variables_[v];
+    if (field == Field::motion) {
+      if (var.kind == VariableKind::time) seed[v] = 1;
+      if (var.kind == VariableKind::coordinate) seed[v] = partner(VariableKind::rate, var.index);
+    } else {
+      if (var.kind == VariableKind::coordinate) seed[v] = partner(VariableKind::direction, var.index);
+      if (var.kind == VariableKind::rate) seed[v] = partner(VariableKind::direction_rate, var.index);
+    }
+  }
+  return seed;
+}
+
+ex Graph::along(const ex& e, Field field) {
   if (is_a<GiNaC::numeric>(e)) return 0;
   std::vector<ex> syms;
   symbols_in(e, syms);
   ex result = 0;
   for (const auto& s : syms) {
     if (int v = variable_of(s); v >= 0) {
-      const Variable& var = variables_[v];
-      if (var.kind == VariableKind::time) {
-        result += e.diff(var.symbol);
-      } else if (var.kind == VariableKind::coordinate) {
-        for (const auto& r : variables_)
-          if (r.kind == VariableKind::rate && r.index == var.index) result += e.diff(var.symbol) * r.symbol;
-      }
+      const ex seed = seeds(field)[v];
+      if (!seed.is_zero()) result += e.diff(variables_[v].symbol) * seed;
     } else if (int n = node_of(s); n >= 0 && !nodes_[n].constant) {
-      ex dn = node_time_derivative(n);
+      ex dn = node_along(n, field);
       if (!dn.is_zero()) result += e.diff(ex_to<GiNaC::symbol>(s)) * dn;
     }
   }
   return result;
 }
 
-ex Graph::node_time_derivative(int n) {
-  if (auto it = time_derivative_memo_.find(n); it != time_derivative_memo_.end()) return it->second;
+ex Graph::node_along(int n, Field field) {
+  auto& memo = along_memo_[static_cast<int>(field)];
+  if (auto it = memo.find(n); it != memo.end()) return it->second;
   const ex definition = nodes_[n].definition;
-  const std::string name = nodes_[n].name + "_dot";
-  ex d = define(time_derivative(definition), name);
-  time_derivative_memo_[n] = d;
+  const std::string name = field == Field::motion ? nodes_[n].name + "_dot" : "tan_" + nodes_[n].name;
+  ex d = define(along(definition, field), name);
+  memo[n] = d;
   return d;
 }
 
-}  // namespace robomill::gen
-
-namespace robomill::gen {
-
-ex Graph::directional_derivative(const ex& e) {
-  if (is_a<GiNaC::numeric>(e)) return 0;
-  std::vector<ex> syms;
-  symbols_in(e, syms);
-  ex result = 0;
-  for (const auto& s : syms) {
-    if (int v = variable_of(s); v >= 0) {
-      const Variable& var = variables_[v];
-      const VariableKind want = var.kind == VariableKind::coordinate ? VariableKind::direction
-                                : var.kind == VariableKind::rate     ? VariableKind::direction_rate
-                                                                     : VariableKind::time;
-      if (want == VariableKind::time) continue;
-      for (const auto& d : variables_)
-        if (d.kind == want && d.index == var.index) result += e.diff(var.symbol) * d.symbol;
-    } else if (int n = node_of(s); n >= 0 && !nodes_[n].constant) {
-      ex dn = node_directional_derivative(n);
-      if (!dn.is_zero()) result += e.diff(ex_to<GiNaC::symbol>(s)) * dn;
-    }
-  }
-  return result;
-}
-
-ex Graph::node_directional_derivative(int n) {
-  if (auto it = directional_memo_.find(n); it != directional_memo_.end()) return it->second;
-  const ex definition = nodes_[n].definition;
-  const std::string name = "tan_" + nodes_[n].name;
-  ex d = define(directional_derivative(definition), name);
-  directional_memo_[n] = d;
-  return d;
-}
+ex Graph::time_derivative(const ex& e) { return along(e, Field::motion); }
+ex Graph::directional_derivative(const ex& e) { return along(e, Field::direction); }
 
 }  // namespace robomill::gen

@@ -77,8 +77,10 @@ class Graph {
   GiNaC::ex hoist_functions(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex map_operands(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex node_derivative(int node, int variable);
-  GiNaC::ex node_time_derivative(int node);
-  GiNaC::ex node_directional_derivative(int node);
+  enum class Field { motion, direction };
+  const std::vector<GiNaC::ex>& seeds(Field field);
+  GiNaC::ex along(const GiNaC::ex& e, Field field);
+  GiNaC::ex node_along(int node, Field field);
   std::string unique_name(const std::string& hint);
 
   std::vector<Variable> variables_;
@@ -86,7 +88,8 @@ class Graph {
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> node_index_, variable_index_;
   std::unordered_map<GiNaC::ex, int, ExHash, GiNaC::ex_is_equal> by_definition_;
   std::map<std::pair<int, int>, GiNaC::ex> derivative_memo_;
-  std::map<int, GiNaC::ex> time_derivative_memo_, directional_memo_;
+  std::map<int, GiNaC::ex> along_memo_[2];
+  std::vector<GiNaC::ex> seeds_[2];
   std::map<std::string, int> name_use_;
   std::vector<uint64_t> parameter_mask_;
 };
