@@ -552,9 +552,9 @@ class Builder {
   }
 
   int coordinate_index(const std::string& name, int line, const std::string& who) const {
-    for (int i = 0; i < eq_.n; ++i)
-      if (spec_.coordinates[i].name == name) return i;
-    fail(line, who + " names coordinate '" + name + "', which is not defined");
+    const int i = coordinate_position(name);
+    if (i < 0) fail(line, who + " names coordinate '" + name + "', which is not defined");
+    return i;
   }
   const BodySpec* body(const std::string& name, int line, const std::string& who) const {
     for (const auto& b : spec_.bodies)

@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.hpp"
+#include "core/toml_input.hpp"
 
 namespace robomill::gen {
 namespace {
@@ -18,16 +19,11 @@ class Reader {
   [[noreturn]] void fail(int line, const std::string& what) const {
     throw UserError(file_ + ":" + std::to_string(line) + ": " + what);
   }
-  static int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+  static int line_of(const toml::node& n) { return toml_line(n); }
 
-  // Every key of a table must be known: a misspelt key is a mistake, not something to ignore.
   void known_keys(const toml::table& t, std::initializer_list<const char*> keys,
                   const std::string& where) const {
-    for (auto&& [k, v] : t) {
-      bool ok = false;
-      for (auto* key : keys) ok = ok || k.str() == key;
-      if (!ok) fail(line_of(v), "unknown key '" + std::string(k.str()) + "' in " + where);
-    }
+    check_known_keys(t, keys, where, file_);
   }
 
   std::string string(const toml::table& t, const char* key, const std::string& where, int line,
@@ -94,12 +90,7 @@ class Reader {
 
 ModelSpec parse_model_text(const std::string& text, const std::string& file) {
   Reader r(file);
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    r.fail(static_cast<int>(e.source().begin.line), std::string(e.description()));
-  }
+  const toml::table root = parse_toml(text, file);
   ModelSpec m;
   m.file = file;
   m.source = text;

@@ -4,7 +4,11 @@
 
 #include <cmath>
 
+#include <fstream>
+#include <sstream>
+
 #include "core/error.hpp"
+#include "core/toml_input.hpp"
 
 namespace robomill::milling {
 namespace {
@@ -87,13 +91,11 @@ struct Reader {
 
 MillingCase read_milling_case(const std::string& path) {
   Reader r{path};
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw UserError(path + ":" + std::to_string(e.source().begin.line) + ": " +
-                    std::string(e.description()));
-  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UserError(path + ": cannot read the case file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const toml::table root = parse_toml(text.str(), path);
   MillingCase c;
   c.file = path;
   for (auto&& [k, v] : root)

@@ -4,7 +4,11 @@
 #include <filesystem>
 #include <toml++/toml.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "core/error.hpp"
+#include "core/toml_input.hpp"
 #include "core/registry.hpp"
 
 namespace robomill {
@@ -20,7 +24,7 @@ double TimeFunction::operator()(double t) const {
 }
 
 namespace {
-int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+int line_of(const toml::node& n) { return toml_line(n); }
 
 struct CaseReader {
   std::string file;
@@ -32,24 +36,18 @@ struct CaseReader {
     return *n.value<double>();
   }
   void known(const toml::table& t, std::initializer_list<const char*> keys, const std::string& where) const {
-    for (auto&& [k, v] : t) {
-      bool ok = false;
-      for (auto* key : keys) ok = ok || k.str() == key;
-      if (!ok) fail(line_of(v), "unknown key '" + std::string(k.str()) + "' in " + where);
-    }
+    check_known_keys(t, keys, where, file);
   }
 };
 }  // namespace
 
 CaseSpec read_case_file(const std::string& path) {
   CaseReader r{path};
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    if (!std::filesystem::exists(path)) throw UserError(path + ": no such case file");
-    r.fail(static_cast<int>(e.source().begin.line), std::string(e.description()));
-  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UserError(path + ": no such case file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const toml::table root = parse_toml(text.str(), path);
   CaseSpec c;
   c.file = path;
   r.known(root, {"model", "duration", "output_step", "description", "parameters", "initial", "inputs", "integrator"},
@@ -120,6 +118,11 @@ CaseSpec read_case_file(const std::string& path) {
   return c;
 }
 
+int initial_target(const Model& model, const std::string& name, bool& rate) {
+  rate = name.size() > 4 && name.compare(name.size() - 4, 4, "_dot") == 0;
+  return model.coordinate_index(rate ? name.substr(0, name.size() - 4) : name);
+}
+
 Model load_case_model(const CaseSpec& spec) {
   Model model = load_model(spec.model);
   auto line_of_key = [&](const std::string&) { return std::string(spec.file); };
@@ -129,10 +132,10 @@ Model load_case_model(const CaseSpec& spec) {
     set_parameter(model, name, value);
   }
   for (const auto& [name, value] : spec.initial) {
-    const bool rate = name.size() > 4 && name.substr(name.size() - 4) == "_dot";
-    const std::string coord = rate ? name.substr(0, name.size() - 4) : name;
-    if (model.coordinate_index(coord) < 0)
-      throw UserError(spec.file + ": [initial] '" + name + "': model " + model.name + " has no coordinate '" + coord + "'");
+    bool rate;
+    if (initial_target(model, name, rate) < 0)
+      throw UserError(spec.file + ": [initial] '" + name + "': model " + model.name + " has no coordinate '" +
+                      (rate ? name.substr(0, name.size() - 4) : name) + "'");
   }
   for (const auto& [name, f] : spec.inputs)
     if (model.input_index(name) < 0)

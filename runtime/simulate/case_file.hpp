@@ -42,6 +42,9 @@ struct CaseSpec {
 // Reads a case file; throws UserError("FILE:LINE: ...").
 CaseSpec read_case_file(const std::string& path);
 
+// The coordinate an [initial] entry sets ("q0" or "q0_dot", then rate = true), or -1.
+int initial_target(const Model& model, const std::string& name, bool& rate);
+
 // Loads the case's model, applies its parameters, and checks every name against it.
 Model load_case_model(const CaseSpec& spec);
 

@@ -59,8 +59,8 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   namespace fs = std::filesystem;
   Eigen::VectorXd q = model.initial_q, qd = model.initial_qd;
   for (const auto& [name, value] : spec.initial) {
-    const bool rate = name.size() > 4 && name.substr(name.size() - 4) == "_dot";
-    const int i = model.coordinate_index(rate ? name.substr(0, name.size() - 4) : name);
+    bool rate;
+    const int i = initial_target(model, name, rate);
     (rate ? qd : q)[i] = value;
   }
   TimeFunctionInputs case_inputs(model, spec);
