@@ -27,14 +27,18 @@ GravityCompensation::GravityCompensation(const Model& model, std::vector<int> jo
                     " at its initial pose (df/du does not reach every joint, or a coordinate is free)");
 }
 
-bool GravityCompensation::solve(double t, const Eigen::VectorXd& qj, Eigen::VectorXd& inputs) {
+bool GravityCompensation::solve(double t, const Eigen::VectorXd& qj, Eigen::VectorXd& inputs,
+                                const Eigen::VectorXd* load) {
   const int na = int(actuators_.size());
   for (int i = 0; i < na; ++i) q_[joints_[i]] = qj[i];
+  // an external load sets its own scale (a planar robot's gravity asks nothing of its joints)
+  const double load_tolerance = load ? 1e-12 * load->cwiseAbs().maxCoeff() : 0.0;
   for (int iteration = 0; iteration < 20; ++iteration) {
     compute_dynamics(model_, data_, t, q_, qd_, u_);
+    if (load) data_.forces += *load;
     residual_ = data_.forces.cwiseAbs().maxCoeff();
     if (tolerance_ < 0) tolerance_ = 1e-12 * residual_;  // the first call: the unheld load sets the scale
-    if (residual_ <= tolerance_) {
+    if (residual_ <= std::max({tolerance_, load_tolerance, 1e-30})) {  // 1e-30 N: nothing to hold
       for (int i = 0; i < na; ++i) inputs[i] = u_[actuators_[i]];
       return true;
     }

@@ -21,8 +21,9 @@ class GravityCompensation {
   GravityCompensation(const Model& model, std::vector<int> joints, std::vector<int> actuators,
                       const Eigen::VectorXd& rest);
   // Joint values qj in; the holding inputs (one per actuator) and the full static pose out.
-  // Returns false when Newton does not converge.
-  bool solve(double t, const Eigen::VectorXd& qj, Eigen::VectorXd& inputs);
+  // `load` (nq generalized forces, optional) is an external load held too: f(q, 0, u) + load = 0
+  // (the force compensation's Jᵀ F). Returns false when Newton does not converge.
+  bool solve(double t, const Eigen::VectorXd& qj, Eigen::VectorXd& inputs, const Eigen::VectorXd* load = nullptr);
   const Eigen::VectorXd& static_pose() const { return q_; }  // nq, after solve()
   double residual() const { return residual_; }
 

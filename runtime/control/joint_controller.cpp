@@ -34,6 +34,20 @@ JointController::JointController(const Model& model, const JointControllerSettin
   }
   if (s_.gravity_compensation)
     gravity_ = std::make_unique<GravityCompensation>(model, s_.joints, s_.inputs, s_.initial_q);
+  compensation_out_ = Eigen::VectorXd::Zero(n);
+  if (s_.force_compensation || s_.force_loop) {
+    if (!(s_.force_filter_hz > 0)) throw UserError("controller: force control needs the force sensor's filter_hz (Hz)");
+    sensor_ = std::make_unique<ForceSensor>(s_.force_filter_hz, nullptr);
+  }
+  if (s_.force_compensation) {
+    if (s_.force_frame < 0 || s_.force_frame >= model.nout) throw UserError("controller: force compensation needs the tool frame");
+    compensation_ = std::make_unique<ForceCompensation>(model, s_.force_frame, s_.joints, s_.inputs, s_.initial_q);
+  }
+  if (s_.force_loop) {
+    const double norm = s_.force_loop->direction.norm();
+    if (!(norm > 0) || !std::isfinite(norm)) throw UserError("controller: the force direction must be a non-zero vector");
+    s_.force_loop->direction /= norm;
+  }
 }
 
 double JointController::next_event_time(double) const {
@@ -46,7 +60,8 @@ void JointController::evaluate(double, const Eigen::VectorXd&, const Eigen::Vect
 }
 
 void JointController::solve_setpoint(double t, const Eigen::VectorXd& q) {
-  const Eigen::Vector3d p = s_.trajectory.position(t);
+  Eigen::Vector3d p = s_.trajectory.position(t);
+  if (s_.force_loop) p += loop_state_.shift * s_.force_loop->direction;  // the admittance's shift
   const Eigen::Matrix3d& R = s_.trajectory.rotation;
   auto stop = [&](const char* what, double residual) {
     char text[160];
@@ -98,9 +113,29 @@ void JointController::accept(double t, const Eigen::VectorXd& q, const Eigen::Ve
   const double due = next_event_time(t);
   if (t < due - 1e-9 / s_.sample_rate) return;
   const double h = 1 / s_.sample_rate;
+  if (s_.force_loop && t >= s_.force_loop->start_time - 1e-9 / s_.sample_rate) {
+    const double shift = force_loop_update(*s_.force_loop, loop_state_, sensor_->filtered(), h);
+    if (!(std::abs(shift) <= s_.force_loop->max_shift)) {
+      char text[300];
+      std::snprintf(text, sizeof text,
+                    "at t = %.9g s the force loop's set-point shift is %.4g m, beyond max_shift = %.4g m (force %.4g N "
+                    "against the set point %.4g N): the force gains make the loop unstable, or the set point cannot be reached",
+                    t, shift, s_.force_loop->max_shift, loop_state_.measured, s_.force_loop->setpoint);
+      throw IntegrationFailure(text, t);
+    }
+  }
   solve_setpoint(t, q);
   for (size_t i = 0; i < s_.joints.size(); ++i)
     output_[i] = pid_update(s_.gains[i], state_[i], feedback_setpoint_[i] - q[s_.feedback[i]], h) + feedforward_[i];
+  if (compensation_) {
+    if (!compensation_->solve(t, q, sensor_->filtered(), s_.force_compensation->gain, compensation_out_)) {
+      char text[200];
+      std::snprintf(text, sizeof text, "at t = %.9g s the force compensation did not converge (residual %.3g)", t,
+                    compensation_->residual());
+      throw IntegrationFailure(text, t);
+    }
+    output_ += compensation_out_;
+  }
   ++samples_;
 }
 

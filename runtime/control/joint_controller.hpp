@@ -5,12 +5,16 @@
 // set points, each joint's PID turns its error into an actuator input, held until the next
 // sample; with gravity compensation the inputs that hold the robot at the set point are added.
 // Samples happen on accepted steps only (the integrator ends a step on every sample time), never
-// inside a trial evaluation. A set point the IK cannot reach stops the run (IntegrationFailure
+// inside a trial evaluation. With a force sensor (control/force_control.hpp) the filtered tool force
+// can be compensated (Jᵀ F through the actuators' law, added to the PID outputs) and held at a set
+// point along one direction (the admittance shifts the set point before the inverse kinematics). A set point the IK cannot reach stops the run (IntegrationFailure
 // with the time, the set point and the residual). Nothing allocates per sample.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "control/force_control.hpp"
 #include "control/gravity_compensation.hpp"
 #include "control/inverse_kinematics.hpp"
 #include "control/numerical_ik.hpp"
@@ -38,6 +42,12 @@ struct JointControllerSettings {
   double start_time = 0.05;   // s, first sample; the inputs are 0 before
   LineTrajectory trajectory;
   Eigen::VectorXd initial_q;  // the run's initial coordinates (empty: the model's): warm start, rest pose
+  // Force-aware control: the sensor's cut-off (0: no sensor), compensation and the force loop; the
+  // Jacobian is the one of output frame `force_frame` (the tool frame).
+  double force_filter_hz = 0;
+  int force_frame = -1;
+  std::optional<ForceCompensationSettings> force_compensation;
+  std::optional<ForceLoopSettings> force_loop;
 };
 
 class JointController : public InputProvider {
@@ -58,12 +68,26 @@ class JointController : public InputProvider {
   // steps only, the first one a step later).
   void start(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
   NumericalIk* numerical_ik() { return ik_.get(); }
+  // The force sensor (null without one): it goes into the input stack after the provider whose
+  // accepted force it measures (set_force_source), so the controller samples the filtered force.
+  ForceSensor* force_sensor() { return sensor_.get(); }
+  void set_force_source(const Eigen::Vector3d* force, double t0) {
+    if (!sensor_) return;
+    sensor_->set_source(force);
+    sensor_->start(t0);
+  }
+  const Eigen::VectorXd& force_compensation() const { return compensation_out_; }  // inputs added, per joint
+  const ForceLoopState& force_loop_state() const { return loop_state_; }
 
  private:
   void solve_setpoint(double t, const Eigen::VectorXd& q);
   JointControllerSettings s_;
   std::unique_ptr<NumericalIk> ik_;
   std::unique_ptr<GravityCompensation> gravity_;
+  std::unique_ptr<ForceSensor> sensor_;
+  std::unique_ptr<ForceCompensation> compensation_;
+  ForceLoopState loop_state_;
+  Eigen::VectorXd compensation_out_;
   std::vector<PidState> state_;
   Eigen::VectorXd output_, setpoint_, feedback_setpoint_, feedforward_, candidate_;
   long samples_ = 0;

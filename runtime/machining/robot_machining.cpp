@@ -61,6 +61,55 @@ struct Reader : TomlReader {
   }
 };
 
+// [controller] force_compensation = { filter_hz, gain } and force = { direction, setpoint, kp, ki,
+// start_time, max_shift, filter_hz }: one sensor, so one filter_hz.
+void read_force_control(const Reader& r, const toml::table& ctl, ControllerSpec& c) {
+  if (const toml::table* fc = r.table(ctl, "force_compensation")) {
+    check_known_keys(*fc, {"filter_hz", "gain"}, "[controller] force_compensation", r.file);
+    control::ForceCompensationSettings s;
+    s.filter_hz = r.positive(*fc, "filter_hz", "force_compensation");
+    if (auto g = r.number(*fc, "gain")) {
+      if (*g < 0) r.fail(fc->get("gain"), "'gain' must not be negative (1: the whole measured force is cancelled)");
+      s.gain = *g;
+    }
+    c.force_filter_hz = s.filter_hz;
+    c.force_compensation = s;
+  }
+  if (const toml::table* f = r.table(ctl, "force")) {
+    check_known_keys(*f, {"direction", "setpoint", "kp", "ki", "start_time", "max_shift", "filter_hz"},
+                     "[controller] force", r.file);
+    control::ForceLoopSettings s;
+    const toml::node* dn = f->get("direction");
+    const toml::array* da = dn ? dn->as_array() : nullptr;
+    if (!da || (da->size() != 2 && da->size() != 3))
+      r.fail(dn ? dn : f, "force: 'direction' must be [dx, dy] or [dx, dy, dz] (ground axes)");
+    const std::vector<double> d = r.numbers(*f, "direction", "ground axes", da->size());
+    s.direction = Eigen::Vector3d(d[0], d[1], d.size() == 3 ? d[2] : 0.0);
+    if (!s.direction.allFinite() || !(s.direction.norm() > 0))
+      r.fail(dn, "force: 'direction' must be a finite, non-zero vector");
+    s.direction.normalize();
+    s.setpoint = r.number(*f, "setpoint", "force");
+    if (auto v = r.number(*f, "kp")) s.kp = *v;
+    if (auto v = r.number(*f, "ki")) s.ki = *v;
+    if (s.kp == 0 && s.ki == 0) r.fail(f, "force: give 'kp' (m/N) or 'ki' (m/(N s)), not both zero");
+    s.start_time = c.start_time;
+    if (auto v = r.number(*f, "start_time")) {
+      if (*v < 0) r.fail(f->get("start_time"), "force: 'start_time' must not be negative (s)");
+      s.start_time = *v;
+    }
+    if (f->get("max_shift")) s.max_shift = r.positive(*f, "max_shift", "force");
+    if (f->get("filter_hz")) {
+      const double hz = r.positive(*f, "filter_hz", "force");
+      if (c.force_compensation && hz != c.force_filter_hz)
+        r.fail(f->get("filter_hz"), "force: 'filter_hz' differs from force_compensation's: the controller has one force sensor");
+      c.force_filter_hz = hz;
+    }
+    if (!(c.force_filter_hz > 0))
+      r.fail(f, "force: give 'filter_hz' (Hz, the force sensor's cut-off) here or in force_compensation");
+    c.force_loop = s;
+  }
+}
+
 }  // namespace
 
 std::string MachiningSpec::where(const std::string& key) const {
@@ -86,13 +135,13 @@ MachiningSpec read_machining(const std::string& path) {
     check_known_keys(*ctl, {"joints", "actuators", "voltages", "feedback", "sample_rate", "start_time", "kp", "ki",
                             "kd", "derivative_cutoff", "output_limit", "link_lengths", "inverse_kinematics",
                             "task", "tool_frame", "ik_tolerance", "ik_max_iterations", "orientation_length",
-                            "singular_threshold", "gravity_compensation"},
+                            "singular_threshold", "gravity_compensation", "force_compensation", "force"},
                      "[controller]", path);
     if (ctl->get("actuators") && ctl->get("voltages"))
       r.fail(ctl->get("voltages"), "give 'actuators' or 'voltages' (the same key), not both");
     ControllerSpec c;
     remember(*ctl, "controller", {"joints", "actuators", "voltages", "feedback", "link_lengths", "task",
-                                  "tool_frame", "gravity_compensation", "inverse_kinematics"});
+                                  "tool_frame", "gravity_compensation", "inverse_kinematics", "force_compensation", "force"});
     if (spec.lines.count("controller.voltages")) spec.lines["controller.actuators"] = spec.lines["controller.voltages"];
     c.joints = r.names(*ctl, "joints");
     if (!ctl->get("kp")) r.fail(ctl, "[controller] needs 'kp' (V/rad), one per joint");
@@ -160,6 +209,7 @@ MachiningSpec read_machining(const std::string& path) {
     if (ctl->get("orientation_length")) c.numerical.orientation_length = r.positive(*ctl, "orientation_length", "[controller]");
     if (ctl->get("singular_threshold")) c.numerical.singular_threshold = r.positive(*ctl, "singular_threshold", "[controller]");
     if (auto v = r.count(*ctl, "ik_max_iterations", 1, 1000000)) c.numerical.max_iterations = *v;
+    read_force_control(r, *ctl, c);
     if (const toml::node* g = ctl->get("gravity_compensation")) {
       if (!g->is_boolean()) r.fail(g, "'gravity_compensation' must be true or false");
       c.gravity_compensation = *g->value<bool>();
@@ -329,6 +379,12 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     s.start_time = c.start_time;
     s.ik = c.ik;
     s.gravity_compensation = c.gravity_compensation;
+    s.force_filter_hz = c.force_filter_hz;
+    s.force_compensation = c.force_compensation;
+    s.force_loop = c.force_loop;
+    if ((c.force_compensation || c.force_loop) && !spec.milling)
+      fail(c.force_loop ? "controller.force" : "controller.force_compensation",
+           "[controller] force control needs [milling]: its sensor measures the cutting force");
     const std::string frame_name = !c.tool_frame.empty() ? c.tool_frame : spec.milling ? spec.milling->tool_frame : "tcp";
     const int frame = model.output_index(frame_name);
     if (frame < 0)
@@ -413,13 +469,15 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     }
     s.trajectory = trajectory_;
     s.initial_q = q0;
+    if (spec.milling) s.force_frame = model.output_index(spec.milling->tool_frame);  // where the force acts
     try {
       controller_ = std::make_unique<control::JointController>(model, s);
     } catch (const UserError& e) {
       fail(c.gravity_compensation ? "controller.gravity_compensation" : "controller", std::string("[controller] ") + e.what());
     }
     controller_->start(0, q0, qd0);
-    stack_.add(controller_.get());
+    // with a force sensor the controller samples after the cut's step (below)
+    if (!controller_->force_sensor()) stack_.add(controller_.get());
   }
   if (spec.milling) {
     const MillingSpec& m = *spec.milling;
@@ -489,6 +547,11 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     }
     process_->start(0, q0, qd0);
     stack_.add(process_.get());
+    if (controller_ && controller_->force_sensor()) {
+      controller_->set_force_source(&process_->accepted_force(), 0);
+      stack_.add(controller_->force_sensor());
+      stack_.add(controller_.get());
+    }
     recorder_ = std::make_unique<Recorder>(model, frame, *process_, 2 * M_PI / (tool.teeth * m.spindle_speed));
     stack_.add(recorder_.get());
   }
@@ -499,6 +562,10 @@ std::vector<std::string> RobotMachining::column_names() const {
   if (controller_) {
     for (const char* n : {"tcp_ref_x", "tcp_ref_y", "tcp_ref_z", "tcp_ref_rx", "tcp_ref_ry", "tcp_ref_rz"}) names.push_back(n);
     for (const std::string& j : joint_names_) names.push_back(j + "_ref");
+    if (controller_->settings().force_filter_hz > 0)
+      for (const char* n : {"sensed_Fx", "sensed_Fy", "sensed_Fz"}) names.push_back(n);
+    if (controller_->settings().force_loop)
+      for (const char* n : {"force_measured", "force_error", "force_shift"}) names.push_back(n);
   }
   if (process_)
     for (const char* n : {"cut_x", "cut_y", "chip_thickness_max"}) names.push_back(n);
@@ -509,11 +576,18 @@ std::vector<std::string> RobotMachining::column_names() const {
 void RobotMachining::column_values(double t, std::vector<double>& v) const {
   v.clear();
   if (controller_) {
-    const Eigen::Vector3d p = trajectory_.position(t);
+    Eigen::Vector3d p = trajectory_.position(t);  // the set point, with the force loop's shift
+    if (const auto& loop = controller_->settings().force_loop) p += controller_->force_loop_state().shift * loop->direction;
     const Eigen::Vector3d r = control::rotation_vector(trajectory_.rotation);
     v.insert(v.end(), {p[0], p[1], p[2], r[0], r[1], r[2]});
     const Eigen::VectorXd& qr = controller_->joint_setpoint();
     for (int i = 0; i < qr.size(); ++i) v.push_back(qr[i]);
+    if (const control::ForceSensor* sensor = controller_->force_sensor())
+      v.insert(v.end(), {sensor->filtered().x(), sensor->filtered().y(), sensor->filtered().z()});
+    if (controller_->settings().force_loop) {
+      const control::ForceLoopState& f = controller_->force_loop_state();
+      v.insert(v.end(), {f.measured, f.error, f.shift});
+    }
   }
   if (process_) {
     const Eigen::Vector3d& c = process_->accepted_centre();  // tool centre, workpiece coordinates
@@ -526,6 +600,7 @@ std::vector<std::pair<std::string, double>> RobotMachining::summary_values() con
   std::vector<std::pair<std::string, double>> out;
   if (controller_) {
     out.emplace_back("controller_samples", double(controller_->samples()));
+    if (controller_->settings().force_loop) out.emplace_back("force_setpoint_N", controller_->settings().force_loop->setpoint);
   }
   if (surface_) {
     double removed = 0;

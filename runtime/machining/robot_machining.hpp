@@ -33,6 +33,10 @@ struct ControllerSpec {
   std::string toolpath;                                // [trajectory] G-code file, absolute path
   control::ToolpathLimits toolpath_limits;
   std::optional<double> toolpath_spindle_rpm;          // the program's S word
+  // force_compensation = { filter_hz, gain }, force = { direction, setpoint, kp, ki, ... }
+  double force_filter_hz = 0;
+  std::optional<control::ForceCompensationSettings> force_compensation;
+  std::optional<control::ForceLoopSettings> force_loop;
 };
 
 struct MillingSpec {

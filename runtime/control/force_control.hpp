@@ -1,0 +1,93 @@
+#pragma once
+// Force-aware control of a robot's tool (the seed's outlook, Section IV.A: "an hybrid position and
+// force controller"), the parts the joint controller composes:
+// - ForceSensor: the measured tool force through a second-order low-pass at filter_hz (two equal
+//   first-order sections, critically damped: a strain-gauge sensor's anti-aliasing filter), advanced
+//   on every accepted step with each section's first-order-hold solution, read by the controller at
+//   its samples. Second order because the force of a one-tooth cutter is rich in harmonics: at
+//   8000 rpm and 100 Hz sampling the third (400 Hz) is sampled at the same phase every time, and a
+//   first-order filter at 10 Hz lets 1/40 of it through as a bias of the compensation.
+// - ForceCompensation: the actuator inputs that cancel a tool force, Jᵀ F through the generated
+//   tool-frame Jacobian, turned into inputs by the actuators' own law (the gravity compensation's
+//   Newton on the generated f and df/du).
+// - ForceLoop: a discrete admittance along one task direction n: the force error shifts the tool set
+//   point along n, a PI on the error (docs/case-file.md gives the laws and their discrete forms).
+// Nothing allocates per step or sample.
+#include <Eigen/Dense>
+#include <memory>
+#include <vector>
+
+#include "control/gravity_compensation.hpp"
+#include "core/model.hpp"
+#include "integrators/inputs.hpp"
+
+namespace robomill::control {
+
+// Each section: y' = (x - y) / T, T = 1 / (2 pi filter_hz) (the filter is 1/(T s + 1)^2). Over a
+// step of length dt with x linear from x0 to x1: y1 = a y0 + b0 x0 + b1 x1, a = exp(-dt/T),
+// b1 = 1 - T (1 - a)/dt, b0 = T (1 - a)/dt - a.
+class ForceSensor : public InputProvider {
+ public:
+  // `source`: the force on the tool (ground axes, N) at the last accepted step, owned elsewhere
+  // (the cutting process); read in accept(), which must run after the source's own accept().
+  ForceSensor(double filter_hz, const Eigen::Vector3d* source);
+  void evaluate(double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd&) override {}
+  void accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
+  void start(double t);  // the initial time; the filter starts at the source's value then
+  void set_source(const Eigen::Vector3d* source) { source_ = source; }
+  const Eigen::Vector3d& filtered() const { return filtered_; }
+  double time_constant() const { return tau_; }
+
+ private:
+  double tau_;
+  const Eigen::Vector3d* source_;
+  Eigen::Vector3d stage_ = Eigen::Vector3d::Zero(), filtered_ = Eigen::Vector3d::Zero(), last_ = Eigen::Vector3d::Zero();
+  double last_t_ = 0;
+};
+
+struct ForceCompensationSettings {
+  double filter_hz = 0;  // Hz, the sensor's cut-off
+  double gain = 1;       // fraction of the measured force cancelled
+};
+
+// The inputs that cancel `gain` times a tool force at the present joint values: the holding inputs
+// of f(q, 0, u) + gain Jᵀ F = 0 minus those of f(q, 0, u) = 0 (joints held, the model's other
+// coordinates free). For an input-affine actuator law (the DC motor, f = Km (U - Kb q')/Ra) the
+// difference is the same at every speed: U = -Ra (gain Jᵀ F)_j / Km.
+class ForceCompensation {
+ public:
+  ForceCompensation(const Model& model, int frame, std::vector<int> joints, std::vector<int> actuators,
+                    const Eigen::VectorXd& rest);
+  // q: the present coordinates (the Jacobian's pose); returns false when a Newton solve fails.
+  bool solve(double t, const Eigen::VectorXd& q, const Eigen::Vector3d& force, double gain, Eigen::VectorXd& inputs);
+  const Eigen::VectorXd& joint_torques() const { return torques_; }  // J_jᵀ F·gain at the last solve, N m
+  double residual() const { return hold_.residual(); }
+
+ private:
+  const Model& model_;
+  Data data_;
+  int frame_;
+  std::vector<int> joints_;
+  GravityCompensation hold_;
+  Eigen::VectorXd qj_, load_, with_, without_, torques_, zero_;
+};
+
+struct ForceLoopSettings {
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitY();  // unit, ground axes: the tool pushes the work along it
+  double setpoint = 0;      // N, the force the tool exerts along `direction`
+  double kp = 0;            // m/N
+  double ki = 0;            // m/(N s)
+  double start_time = 0;    // s, first sample of the loop (the shift is 0 before)
+  double max_shift = 0.01;  // m: a larger |shift| stops the run (an unstable loop or an unreachable set point)
+};
+
+struct ForceLoopState {
+  double integral = 0, shift = 0, error = 0, measured = 0;  // m, m, N, N
+};
+
+// One sample: measured force F on the tool (ground), period h. Returns the shift along the direction.
+// f_k = -n·F_k (the tool's push on the work), e_k = setpoint - f_k, I_k = I_k-1 + ki h e_k,
+// shift_k = kp e_k + I_k.
+double force_loop_update(const ForceLoopSettings& s, ForceLoopState& state, const Eigen::Vector3d& force, double h);
+
+}  // namespace robomill::control
