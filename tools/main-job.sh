@@ -19,6 +19,20 @@ for case in tracking milling milling_spring; do
   done
   "$python" tools/plot_machining.py "$out/${case}.png" "$out/${case}_rigid" rigid "$out/${case}_flexible" flexible
 done
+# Instead of the spring: force compensation (J^T F of a filtered force sensor) and a force loop on
+# the normal force (hybrid force/position control), beside the spring cases.
+for case in milling_compensated milling_force_control; do
+  for links in rigid flexible; do
+    build/robomill simulate "cases/paper/${case}_${links}.toml" --out "$out/${case}_${links}"
+    build/robomill plot "$out/${case}_${links}"
+  done
+done
+"$python" tools/plot_machining.py "$out/milling_force.png" "$out/milling_spring_rigid" "spring, rigid" \
+  "$out/milling_spring_flexible" "spring, flexible" "$out/milling_compensated_rigid" "compensated, rigid" \
+  "$out/milling_compensated_flexible" "compensated, flexible" "$out/milling_force_control_rigid" "force loop, rigid" \
+  "$out/milling_force_control_flexible" "force loop, flexible"
+# The paper's claims beside these runs' numbers (and Appendix C's time constants from M)
+"$python" tools/paper_report.py "$out" cases/paper build/robomill
 # The paper's outlook: a stability chart of the robot (rigid links, with the spring), axial depth
 # against spindle speed, each run judged by the chatter verdict; 30 steps per revolution at every
 # speed.
@@ -42,4 +56,5 @@ echo "results in $out6/: line.png and contour.png (3-D tool point error, tip dep
 echo "results in $out/: tracking.png (Figs. 11-12), milling.png (Figs. 13-15), milling_spring.png (Figs. 17-19);"
 echo "each run's timeseries.csv, summary.json and, for the milling runs, surface.csv and surface.png (Figs. 20-21);"
 echo "in each run directory, the PNGs of robomill plot (timeseries, tool_point, tracking, cutting_force, ...);"
-echo "chart.png and chart/sweep.csv: the rigid robot's chatter map over spindle speed and axial depth"
+echo "chart.png and chart/sweep.csv: the rigid robot's chatter map over spindle speed and axial depth;"
+echo "milling_force.png: the spring cases beside force compensation and the force loop; report.md: the paper's claims"

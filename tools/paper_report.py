@@ -231,9 +231,10 @@ def main(results, cases, robomill, out):
             "flexible behind at first; the same after some seconds",
             f"mean x error over the first second: rigid {fmt(early_r * 1e6, 'um')}, flexible {fmt(early_f * 1e6, 'um')}; "
             f"largest gap between them {fmt(peak * 1e6, 'um')}, over the last second {fmt(late * 1e6, 'um')}",
-            "agrees" if early_f < early_r and late < 0.5 * peak else
-            "differs: the flexible links add no lag the servo loop does not dominate (their first modes, tens of Hz, "
-            "are far above the loop's bandwidth)")
+            "agrees" if early_f < early_r - 0.01 * abs(early_r) and late < 0.5 * peak else
+            f"differs: the two lags are within {fmt(100 * abs(early_f - early_r) / abs(early_r), '%')} of each other; "
+            "the links' first modes (tens of Hz) are far above the servo loop's bandwidth (about 1 Hz), so they add "
+            "no visible lag")
         ey_r, ey_f = tr.error("y"), tf.error("y")
         fin_r = mean(rows_between(tr.t(), ey_r, tr.t()[-1] - 0.25))
         fin_f = mean(rows_between(tf.t(), ey_f, tf.t()[-1] - 0.25))
@@ -242,7 +243,9 @@ def main(results, cases, robomill, out):
             "larger for flexible; both settle to the same value",
             f"largest |y error|: rigid {fmt(max_r * 1e6, 'um')}, flexible {fmt(max_f * 1e6, 'um')}; "
             f"over the last 0.25 s: rigid {fmt(fin_r * 1e6, 'um')}, flexible {fmt(fin_f * 1e6, 'um')}",
-            ("agrees" if max_f >= max_r else "partly: settles to the same value, but the flexible robot's largest error is not larger")
+            ("agrees" if max_f > 1.01 * max_r else
+             f"partly: the same final value, but the flexible robot's largest error is within "
+             f"{fmt(100 * abs(max_f - max_r) / max_r, '%')} of the rigid one's (no visible bending)")
             if abs(fin_r - fin_f) < 0.1 * max(max_r, max_f) else "differs: the final values are not the same")
     else:
         row("Figs. 11-12: tracking without machining", "-", "not run", "-")

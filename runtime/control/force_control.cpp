@@ -14,7 +14,7 @@ ForceSensor::ForceSensor(double filter_hz, const Eigen::Vector3d* source) : sour
 void ForceSensor::start(double t) {
   last_t_ = t;
   last_ = source_ ? *source_ : Eigen::Vector3d::Zero();
-  stage_ = filtered_ = last_;
+  stage_ = filtered_ = Eigen::Vector3d::Zero();  // a zeroed sensor: a force present at t0 is a step
 }
 
 void ForceSensor::accept(double t, const Eigen::VectorXd&, const Eigen::VectorXd&) {
@@ -57,7 +57,7 @@ bool ForceCompensation::solve(double t, const Eigen::VectorXd& q, const Eigen::V
 }
 
 double force_loop_update(const ForceLoopSettings& s, ForceLoopState& state, const Eigen::Vector3d& force, double h) {
-  state.measured = -s.direction.dot(force);
+  state.measured = s.direction.dot(force);
   state.error = s.setpoint - state.measured;
   state.integral += s.ki * h * state.error;
   state.shift = s.kp * state.error + state.integral;

@@ -33,7 +33,7 @@ class ForceSensor : public InputProvider {
   ForceSensor(double filter_hz, const Eigen::Vector3d* source);
   void evaluate(double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd&) override {}
   void accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
-  void start(double t);  // the initial time; the filter starts at the source's value then
+  void start(double t);  // the initial time: the filter starts at rest (reading 0), the source's value held from t
   void set_source(const Eigen::Vector3d* source) { source_ = source; }
   const Eigen::Vector3d& filtered() const { return filtered_; }
   double time_constant() const { return tau_; }
@@ -73,8 +73,8 @@ class ForceCompensation {
 };
 
 struct ForceLoopSettings {
-  Eigen::Vector3d direction = Eigen::Vector3d::UnitY();  // unit, ground axes: the tool pushes the work along it
-  double setpoint = 0;      // N, the force the tool exerts along `direction`
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitY();  // unit, ground axes
+  double setpoint = 0;      // N, the force on the tool along `direction` (as the force inputs Fx, Fy, Fz)
   double kp = 0;            // m/N
   double ki = 0;            // m/(N s)
   double start_time = 0;    // s, first sample of the loop (the shift is 0 before)
@@ -86,8 +86,9 @@ struct ForceLoopState {
 };
 
 // One sample: measured force F on the tool (ground), period h. Returns the shift along the direction.
-// f_k = -n·F_k (the tool's push on the work), e_k = setpoint - f_k, I_k = I_k-1 + ki h e_k,
-// shift_k = kp e_k + I_k.
+// f_k = n·F_k, e_k = setpoint - f_k, I_k = I_k-1 + ki h e_k, shift_k = kp e_k + I_k. Positive gains
+// are stable where moving the set point along +n raises f (a cut whose pull into the material
+// weakens as the tool leaves it); elsewhere the gains are negative.
 double force_loop_update(const ForceLoopSettings& s, ForceLoopState& state, const Eigen::Vector3d& force, double h);
 
 }  // namespace robomill::control
