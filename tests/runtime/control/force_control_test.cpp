@@ -153,10 +153,11 @@ TEST_CASE("the discrete force loop on a linear 1-DOF plant follows its exact sam
   loop.kp = -1e-3;                            // m/N
   loop.ki = -0.05;                            // m/(N s)
   loop.start_time = s.start_time;
+  loop.max_shift = 0.1;  // m, well beyond the 10 mm the step asks
   s.force_loop = loop;
   const double ke = 200;  // N/m
-  const Run run = simulate(model, s, ke, 0, 3.0);
-  const std::vector<double> exact = exact_force_response(s, ke, 3.0);
+  const Run run = simulate(model, s, ke, 0, 8.0);
+  const std::vector<double> exact = exact_force_response(s, ke, 8.0);
   REQUIRE_FALSE(run.failed);
   REQUIRE(run.measured.size() == exact.size());
   double gap = 0;
@@ -197,8 +198,9 @@ TEST_CASE("force compensation cancels a constant tool force to the filter's deca
     worst = std::max(worst, std::abs(residual - bound));
     last_residual = residual;
   }
-  // the first-order hold is exact for a constant force: the bound is met to round-off
-  CHECK(worst < 1e-12 * F0);
+  // the first section's first-order hold is exact for a constant force; the second's input (the
+  // first's output) is not linear over a step, an error of order (dt/T)^2 / 12 = 7e-6 of F0
+  CHECK(worst < 1e-5 * F0);
   CHECK(std::abs(last_residual) < 1e-8 * F0);  // 0.54 s on, (1 + t/T) e^(-t/T) = 3e-21
 }
 
@@ -209,6 +211,7 @@ TEST_CASE("an unstable force gain stops the run with the time, the shift and the
   const Model model = carriage();
   JointControllerSettings s = carriage_controller(model);
   ForceLoopSettings loop;
+  loop.direction = Eigen::Vector3d::UnitX();
   loop.setpoint = -2.0;
   loop.ki = -5.0;  // ki h ke = 10
   loop.start_time = s.start_time;
