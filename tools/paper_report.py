@@ -7,7 +7,7 @@ usage: paper_report.py RESULTS_DIR CASES_DIR ROBOMILL [OUT.md]
 RESULTS_DIR holds the run directories tracking_{rigid,flexible}, milling_{rigid,flexible},
 milling_spring_{rigid,flexible} and, when run, milling_compensated_* and milling_force_control_*;
 CASES_DIR the case files they ran (for the spring's Kr and the set points); ROBOMILL the CLI
-(for Appendix C's time constants). Writes OUT.md (default RESULTS_DIR/report.md) atomically.
+(for Appendix C's time constants; "-" leaves them out). Writes OUT.md (default RESULTS_DIR/report.md) atomically.
 A run directory that is missing gives its rows as "not run".
 """
 import json
@@ -347,7 +347,7 @@ def main(results, cases, robomill, out):
                 f"largest {fmt(max(map(abs, err)), 'N')} (loop from t = {fmt(t0, 's')}); status {fc.s.get('status')}",
                 "held" if abs(mean(err)) < 0.05 * abs(setpoint) else "not held")
 
-    tc = time_constants(robomill, cases) if robomill else None
+    tc = time_constants(robomill, cases) if robomill != "-" else None
     lines = ["# The seed paper's claims beside robomill's runs", "",
              "Computed by `tools/paper_report.py` from the run files in this directory (timeseries.csv, "
              "summary.json, surface.csv) and the model's mass matrix (`robomill inspect`); the paper's "

@@ -1,0 +1,48 @@
+// tools/paper_report.py on small run directories: its numbers come from the run files.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+TEST_CASE("the paper report computes the force amplitude ratio from the runs' time series", "[tools][report]") {
+  // Reference: analytic. Two spring runs whose force is |F| = A |sin(pi t / T)|, T one spindle
+  // revolution (8000 rpm), A = 1 N (rigid) and 1.15 N (flexible): the peak per revolution is A,
+  // so the report must give +15 % for Fig. 19; the y error (a constant 3e-9 m) is its largest.
+  const fs::path dir = robomill::test::scratch_dir("paper_report");
+  const fs::path cases = dir / "cases";
+  fs::create_directories(cases);
+  std::ofstream(cases / "milling_spring_rigid.toml")
+      << "[parameters]\nKr = 9e8\n[trajectory]\nvelocity = [0.005, 0.0]\n"
+         "[milling]\nspindle_speed_rpm = 8000.0\n[milling.tool]\ndiameter = 0.01\n";
+  std::ofstream(cases / "tracking_rigid.toml") << "[controller]\nstart_time = 0.05\n";
+  const double period = 60.0 / 8000, step = period / 30;
+  for (const auto& [links, amplitude] : {std::pair<std::string, double>{"rigid", 1.0}, {"flexible", 1.15}}) {
+    const fs::path run = dir / ("milling_spring_" + links);
+    fs::create_directories(run);
+    std::ofstream csv(run / "timeseries.csv");
+    csv << "t,tcp_x,tcp_y,tcp_ref_x,tcp_ref_y,Fx,Fy,Fz,cut_x,chip_thickness_max\n";
+    for (int k = 0; k <= 3 * 8000 / 60 * 30; ++k) {  // 3 s
+      const double t = k * step, f = amplitude * std::abs(std::sin(M_PI * t / period));
+      char row[300];
+      std::snprintf(row, sizeof row, "%.12g,%.12g,%.12g,%.12g,0,%.12g,%.12g,0,%.12g,%g\n", t, 1.2 + 0.005 * t, 3e-9,
+                    1.2 + 0.005 * t, 0.6 * f, -0.8 * f, -0.01 + 0.005 * t, t > 1.05 ? 1e-5 : 0.0);
+      csv << row;
+    }
+    std::ofstream(run / "summary.json") << "{\"status\": \"complete\"}\n";
+  }
+  const auto r = robomill::test::run_command(std::string("'") + ROBOMILL_PYTHON + "' '" + ROBOMILL_SOURCE_DIR +
+                                             "/tools/paper_report.py' '" + dir.string() + "' '" + cases.string() + "' -");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string report = robomill::test::read_text(dir / "report.md");
+  INFO(report);
+  CHECK(report.find("rigid 1 N, flexible 1.15 N: +15 %") != std::string::npos);
+  CHECK(report.find("largest |y error| while cutting 3e-09 m") != std::string::npos);
+  CHECK(report.find("Figs. 11-12: tracking without machining | - | not run") != std::string::npos);
+  fs::remove_all(dir);
+}
