@@ -289,6 +289,19 @@ def main(results, cases, robomill, out):
             f"Fy of {fmt(PAPER_Y_DEVIATION_NO_SPRING / compliance, 'N')}; the deviation is the servo loop's compliance "
             "times a force of under a newton, and depends on how long the integrators have had")
 
+    mr, mf = runs["milling_rigid"], runs["milling_flexible"]
+    if mr.ok and mf.ok and len(mr.t()) == len(mf.t()):
+        # the links' share of the deviation: the same servo loop, so flexible - rigid is their bending
+        bend = max(abs(a - b) for a, b in zip(mr.c["tcp_y"], mf.c["tcp_y"]))
+        servo = max(map(abs, mr.error("y")))
+        fy = max(map(abs, mr.c["Fy"]))
+        row("Fig. 15: what the y deviation is made of (links against servo loop)",
+            "links' flexibility as the cause of the difference between the robots",
+            f"largest |y(flexible) - y(rigid)| {fmt(bend * 1e6, 'um')} against the largest y error {fmt(servo * 1e3, 'mm')} "
+            f"under a largest |Fy| of {fmt(fy, 'N')}: the links give {fmt(bend / fy * 1e6, 'um/N')}, the servo loop "
+            f"{fmt(servo / fy * 1e3, 'mm/N')}",
+            "the servo loop's compliance, not the links', makes the deviation (a ratio of "
+            f"{fmt(servo / bend if bend > 0 else math.inf)})")
     sr, sf = runs["milling_spring_rigid"], runs["milling_spring_flexible"]
     kr = case_value(cases, "milling_spring_rigid.toml", "parameters", "Kr")
     for links, s in (("rigid", sr), ("flexible", sf)):

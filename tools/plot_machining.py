@@ -32,6 +32,8 @@ def main(out, runs, tool_radius=0.005):
             t_f, force, force_label = force_envelope(c, directory)
             ax[1][0].plot(t_f, force, lw=0.8, label=label)
             ax[1][0].set_ylabel("cutting force " + force_label)
+            if "force_measured" in c:  # a force loop: the sensed force along its direction
+                ax[1][0].plot(t, c["force_measured"], "--", lw=0.8, label=label + ": n.F sensed (force loop)")
         surface = os.path.join(directory, "surface.csv")
         if os.path.exists(surface) and "cut_x" in c:
             pts = wall(surface, tool_radius, c["cut_x"][-1] - tool_radius)

@@ -64,32 +64,47 @@ JointControllerSettings carriage_controller(const Model& model) {
   return s;
 }
 
+GeneralizedAlphaSettings trapezoidal() {
+  GeneralizedAlphaSettings gs;
+  gs.step = 1e-4;  // 100 steps per sample
+  gs.rho_infinity = 1.0;
+  return gs;
+}
+
+// The controller with its sensor reading the wall, integrated from rest.
+struct Rig {
+  JointController controller;
+  Wall wall;
+  InputStack stack;
+  GeneralizedAlpha integrator;
+  Rig(const Model& model, const JointControllerSettings& s, double ke, double constant)
+      : controller(model, s), wall(model, ke, constant), integrator(model, trapezoidal()) {
+    wall.force.x() = constant - ke * model.initial_q[0];  // the force acts from t = 0
+    controller.set_force_source(&wall.force, 0);
+    stack.add(&wall);
+    stack.add(controller.force_sensor());
+    stack.add(&controller);
+    integrator.initialize(0, model.initial_q, model.initial_qd, Eigen::VectorXd::Zero(model.nu), &stack);
+  }
+  void advance(double t) {
+    while (integrator.time() < t - 1e-12) integrator.step(t);
+  }
+};
+
 struct Run {
   std::vector<double> x, measured;  // at the samples
   bool failed = false;
   double failed_at = 0;
 };
 
-Run simulate(const Model& model, const JointControllerSettings& s, double ke, double constant, double t_end) {
-  JointController controller(model, s);
-  Wall wall(model, ke, constant);
-  controller.set_force_source(&wall.force, 0);
-  InputStack stack;
-  stack.add(&wall);
-  stack.add(controller.force_sensor());
-  stack.add(&controller);
-  GeneralizedAlphaSettings gs;
-  gs.step = 1e-4;
-  gs.rho_infinity = 1.0;
-  GeneralizedAlpha integrator(model, gs);
-  integrator.initialize(0, model.initial_q, model.initial_qd, Eigen::VectorXd::Zero(model.nu), &stack);
+Run simulate(const Model& model, const JointControllerSettings& s, double ke, double t_end) {
+  Rig rig(model, s, ke, 0);
   Run run;
   try {
     for (int k = 0; s.start_time + k / s.sample_rate < t_end; ++k) {
-      const double tk = s.start_time + k / s.sample_rate;
-      while (integrator.time() < tk - 1e-12) integrator.step(tk);
-      run.x.push_back(integrator.q()[0]);
-      run.measured.push_back(controller.force_loop_state().measured);
+      rig.advance(s.start_time + k / s.sample_rate);
+      run.x.push_back(rig.integrator.q()[0]);
+      run.measured.push_back(rig.controller.force_loop_state().measured);
     }
   } catch (const IntegrationFailure& e) {
     run.failed = true;
@@ -156,7 +171,7 @@ TEST_CASE("the discrete force loop on a linear 1-DOF plant follows its exact sam
   loop.max_shift = 0.1;  // m, well beyond the 10 mm the step asks
   s.force_loop = loop;
   const double ke = 200;  // N/m
-  const Run run = simulate(model, s, ke, 0, 8.0);
+  const Run run = simulate(model, s, ke, 8.0);
   const std::vector<double> exact = exact_force_response(s, ke, 8.0);
   REQUIRE_FALSE(run.failed);
   REQUIRE(run.measured.size() == exact.size());
@@ -176,25 +191,14 @@ TEST_CASE("force compensation cancels a constant tool force to the filter's deca
   JointControllerSettings s = carriage_controller(model);
   s.force_compensation = ForceCompensationSettings{s.force_filter_hz, 1.0};
   const double F0 = 3.0, T = 1 / (2 * M_PI * s.force_filter_hz);
-  JointController controller(model, s);
-  Wall wall(model, 0, F0);
-  wall.force.x() = F0;  // the force acts from t = 0
-  controller.set_force_source(&wall.force, 0);
-  InputStack stack;
-  stack.add(&wall);
-  stack.add(controller.force_sensor());
-  stack.add(&controller);
-  GeneralizedAlphaSettings gs;
-  gs.step = 1e-4;
-  GeneralizedAlpha integrator(model, gs);
-  integrator.initialize(0, model.initial_q, model.initial_qd, Eigen::VectorXd::Zero(model.nu), &stack);
+  Rig rig(model, s, 0, F0);
   double worst = 0, last_residual = 0;
   for (int k = 0; k < 50; ++k) {
     const double tk = s.start_time + k / s.sample_rate;
-    while (integrator.time() < tk - 1e-12) integrator.step(tk);
+    rig.advance(tk);
     // the residual force on the carriage over the next sample, F0 + Kf U / Ra, against its bound
     const double bound = F0 * (1 + tk / T) * std::exp(-tk / T);
-    const double residual = F0 + Kf * controller.force_compensation()[0] / Ra;
+    const double residual = F0 + Kf * rig.controller.force_compensation()[0] / Ra;
     worst = std::max(worst, std::abs(residual - bound));
     last_residual = residual;
   }
@@ -219,7 +223,7 @@ TEST_CASE("an unstable force gain stops the run with the time, the shift and the
   s.force_loop = loop;
   const std::vector<double> exact = exact_force_response(s, 200, 1.0);
   CHECK(std::abs(exact.back()) > 1e3);  // the reference diverges too
-  const Run run = simulate(model, s, 200, 0, 5.0);
+  const Run run = simulate(model, s, 200, 5.0);
   CHECK(run.failed);
   CHECK(run.failed_at < 1.0);
 }
@@ -256,15 +260,15 @@ TEST_CASE("force control case mistakes name the file and line; an unstable loop 
   expect_error("direction = [0.0, 1.0]", "direction = [0.0, 0.0]", "force: 'direction' must be a finite, non-zero vector");
   expect_error("direction = [0.0, 1.0]", "direction = [0.0]", "force: 'direction' must be [dx, dy] or [dx, dy, dz]");
   expect_error("setpoint = -0.12", "setpoint = inf", "'setpoint' must be a finite number");
-  expect_error("kp = 0.02, ki = 0.02", "kp = 0.0, ki = 0.0", "force: give 'kp' (m/N) or 'ki' (m/(N s)), not both zero");
+  expect_error("kp = 0.0, ki = 0.02", "kp = 0.0, ki = 0.0", "force: give 'kp' (m/N) or 'ki' (m/(N s)), not both zero");
   expect_error("max_shift = 0.004", "max_shift = 0.0", "'max_shift' must be positive");
   expect_error("max_shift = 0.004", "max_shift = 0.004, gain = 2", "unknown key 'gain' in [controller] force");
-  expect_error("kp = 0.02, ki = 0.02", "kp = 0.02, ki = 0.02, filter_hz = 20.0",
+  expect_error("kp = 0.0, ki = 0.02", "kp = 0.0, ki = 0.02, filter_hz = 20.0",
                "force: 'filter_hz' differs from force_compensation's");
   // an unstable gain: shortened to 3 s, the loop from 2.1 s
   std::string body = text;
   body.replace(body.find("duration = 8.0"), 14, "duration = 3.0");
-  body.replace(body.find("kp = 0.02, ki = 0.02"), 20, "kp = 0.02, ki = 200.0");
+  body.replace(body.find("kp = 0.0, ki = 0.02"), 19, "kp = 0.0, ki = 200.0");
   const auto r = run(body);
   INFO(r.output);
   CHECK(r.exit_code == 3);
