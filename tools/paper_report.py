@@ -103,9 +103,11 @@ def first_contact(run):
     return math.nan
 
 
-def wall_roughness(run, radius):
-    """Peak-to-valley and mean deviation of the machined wall (y = -R behind the tool), um, over
-    the middle of the cut (the entry and the last tool radius left out)."""
+def wall_roughness(run, radius, window=0.5):
+    """Peak-to-valley and mean deviation (um) of the machined wall (y = -R behind the tool) about its
+    own course: the mean over +-window mm of x taken off, so that the servo loop's slow drift of the
+    path (millimetres without the spring) is not counted as finish; over the middle of the cut (the
+    entry and the last tool radius left out)."""
     path = os.path.join(run.dir, "surface.csv")
     if not os.path.exists(path):
         return math.nan, math.nan
@@ -113,9 +115,18 @@ def wall_roughness(run, radius):
     pts = [(x, y) for x, y in wall(path, radius, x_end) if x > 1e3 * radius]  # mm, um
     if len(pts) < 3:
         return math.nan, math.nan
-    ys = [y for _, y in pts]
-    m = mean(ys)
-    return max(ys) - min(ys), mean([abs(y - m) for y in ys])
+    residual, lo = [], 0
+    total, hi = 0.0, 0
+    for x, y in pts:  # a running mean over the window (points sorted by x)
+        while hi < len(pts) and pts[hi][0] <= x + window:
+            total += pts[hi][1]
+            hi += 1
+        while pts[lo][0] < x - window:
+            total -= pts[lo][1]
+            lo += 1
+        residual.append(y - total / (hi - lo))
+    m = mean(residual)
+    return max(residual) - min(residual), mean([abs(r - m) for r in residual])
 
 
 def path_deviation(run, reference):
@@ -276,7 +287,11 @@ def main(results, cases, robomill, out):
             "x speed falls towards 0",
             f"tool x speed over the last second {fmt(speed * 1e3, 'mm/s')} (set point {fmt(v_ref * 1e3, 'mm/s')}); "
             f"x error at the end {fmt(ex[-1] * 1e3, 'mm')}",
-            "agrees" if speed < 0.5 * v_ref else f"differs: the tool moves at {fmt(100 * speed / v_ref, '%')} of the set-point speed")
+            "agrees" if speed < 0.5 * v_ref else
+            f"differs: the tool moves at {fmt(100 * speed / v_ref, '%')} of the set-point speed; under a mean Fx of "
+            f"{fmt(mean(rows_between(m.t(), m.c['Fx'], t_end - 1.0)), 'N')} its x error changes by "
+            f"{fmt((ex[-1] - rows_between(m.t(), ex, t_end - 1.0)[0]) * 1e6, 'um')} over the last second: the loop's "
+            "integral action keeps pace with a force this small, nothing holds the tool back")
         ey = m.error("y")
         fy = mean(rows_between(m.t(), m.c["Fy"], t_end - 0.5))
         compliance = abs(mean(rows_between(m.t(), ey, t_end - 0.5)) / fy) if fy else math.nan
@@ -337,9 +352,12 @@ def main(results, cases, robomill, out):
             (rt_a, ra_a), (rt_b, ra_b) = wall_roughness(a, radius), wall_roughness(b, radius)
             row(f"Figs. 20-21 ({label}): the flexible links deteriorate the surface finish a little",
                 "flexible slightly worse",
-                f"machined wall peak-to-valley / mean deviation: rigid {fmt(rt_a, 'um')} / {fmt(ra_a, 'um')}, "
+                f"machined wall about its own course (1 mm running mean off), peak-to-valley / mean deviation: "
+                f"rigid {fmt(rt_a, 'um')} / {fmt(ra_a, 'um')}, "
                 f"flexible {fmt(rt_b, 'um')} / {fmt(ra_b, 'um')}",
-                "agrees" if rt_b > rt_a else "differs: the flexible robot's wall is not rougher")
+                "agrees" if rt_b > 1.01 * rt_a else
+                f"differs: the two walls are within {fmt(100 * abs(rt_b - rt_a) / rt_a, '%')} of each other (the links "
+                "bend by nanometres under the cut)")
 
     for links in ("rigid", "flexible"):
         cmp_, ref = runs["milling_compensated_" + links], runs["tracking_" + links]
