@@ -319,6 +319,21 @@ def main(results, cases, robomill, out):
             f"{fmt(servo / bend if bend > 0 else math.inf)})")
     sr, sf = runs["milling_spring_rigid"], runs["milling_spring_flexible"]
     kr = case_value(cases, "milling_spring_rigid.toml", "parameters", "Kr")
+    if sr.ok and sf.ok and mr.ok:
+        # Fig. 17: x tracking with the spring against without it, and rigid against flexible
+        end_spring, end_free = sr.error("x")[-1], mr.error("x")[-1]
+        lag_r = mean(rows_between(sr.t(), sr.error("x"), start, start + 1.0))
+        lag_f = mean(rows_between(sf.t(), sf.error("x"), start, start + 1.0))
+        row("Fig. 17: with the spring the x tracking improves; the rigid robot is still a bit faster, then both "
+            "follow the same trajectory", "improved; rigid slightly ahead at first",
+            f"x error at the end (rigid): {fmt(end_spring * 1e3, 'mm')} with the spring, {fmt(end_free * 1e3, 'mm')} "
+            f"without; mean x error over the first second: rigid {fmt(lag_r * 1e6, 'um')}, flexible {fmt(lag_f * 1e6, 'um')}",
+            ("agrees on the improvement" if abs(end_spring) < abs(end_free) else
+             "differs: not improved; the spring carries Fy only, the x force still pushes the tool back, on top of "
+             "the servo loop's lag behind the 5 mm/s ramp" +
+             (f" ({fmt(tr.error('x')[-1] * 1e3, 'mm')} without cutting, tracking run)" if tr.ok else "")) +
+            ("" if lag_f < lag_r - 0.01 * abs(lag_r) else
+             f"; the two robots' lags are within {fmt(100 * abs(lag_f - lag_r) / abs(lag_r), '%')} (no visible bending)"))
     for links, s in (("rigid", sr), ("flexible", sf)):
         if not s.ok:
             continue
