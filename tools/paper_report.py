@@ -414,8 +414,10 @@ def main(results, cases, robomill, out):
             lines += ["", "The paper's tau_0 and tau_1 come out together at (q0 does not matter):", "",
                       "| q1 (rad) | q2 (rad) | tau_0, tau_1, tau_2 there (s, `robomill inspect`) |", "|---|---|---|"]
             lines += [f"| {q1:.4f} | {q2:.4f} | {', '.join(f'{v:.4g}' for v in taus)} |" for q1, q2, taus in tc["solutions"]]
-            lines += ["", "None of them is the case's initial pose: the paper identified its transfer functions at "
-                      "another configuration (or with other inertias)."]
+            gap = min(math.hypot(q1 - tc["q_init"][1], q2 - tc["q_init"][2]) for q1, q2, _ in tc["solutions"])
+            lines += ["", f"The nearest is {gap:.3g} rad from the cases' initial pose in (q1, q2)" +
+                      (": the paper identified its transfer functions at another configuration (or with other "
+                       "inertias)." if gap > 0.01 else ": the paper's pose.")]
         else:
             lines += ["", "No pose gives the paper's tau_0 and tau_1 together."]
     text = "\n".join(lines) + "\n"

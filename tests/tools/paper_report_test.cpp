@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/model.hpp"
+#include "core/registry.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -44,5 +46,48 @@ TEST_CASE("the paper report computes the force amplitude ratio from the runs' ti
   CHECK(report.find("rigid 1 N, flexible 1.15 N: +15 %") != std::string::npos);
   CHECK(report.find("largest |y error| while cutting 3e-09 m") != std::string::npos);
   CHECK(report.find("Figs. 11-12: tracking without machining | - | not run") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the paper report's joint time constants equal J Ra / (Km Kb) from the model's M", "[tools][report]") {
+  // Reference: a second computation of M. The script reads M from `robomill inspect` (a fit over
+  // six poses, solved for the paper's values); here M comes from the generated model in process:
+  // tau_j = M_jj Ra / (Km Kb) at the initial pose, and the paper's 59.06 and 10.27 s at the poses
+  // the report names.
+  const fs::path dir = robomill::test::scratch_dir("paper_report_tau");
+  const auto r = robomill::test::run_command(std::string("'") + ROBOMILL_PYTHON + "' '" + ROBOMILL_SOURCE_DIR +
+                                             "/tools/paper_report.py' '" + dir.string() + "' '" + ROBOMILL_SOURCE_DIR +
+                                             "/cases/paper' '" + ROBOMILL_CLI + "'");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string report = robomill::test::read_text(dir / "report.md");
+  INFO(report);
+  const robomill::Model model = robomill::load_model("planar3r_rigid");
+  robomill::Data data(model);
+  const double scale = 0.17 / (0.77 * 0.77);  // Ra / (Km Kb), Appendix B
+  auto taus = [&](const Eigen::VectorXd& q) {
+    robomill::compute_dynamics(model, data, 0, q, Eigen::VectorXd::Zero(model.nq), Eigen::VectorXd::Zero(model.nu));
+    return Eigen::Vector3d(data.mass_matrix.diagonal() * scale);
+  };
+  const Eigen::Vector3d at_rest = taus(model.initial_q);
+  char row[100];
+  std::snprintf(row, sizeof row, "| q0 | 59.06 | %.4g |", at_rest[0]);
+  CHECK(report.find(row) != std::string::npos);
+  std::snprintf(row, sizeof row, "| q1 | 10.27 | %.4g |", at_rest[1]);
+  CHECK(report.find(row) != std::string::npos);
+  // every pose the report gives: | q1 | q2 | ...
+  size_t at = report.find("| q1 (rad) | q2 (rad) |");
+  REQUIRE(at != std::string::npos);
+  int poses = 0;
+  for (at = report.find("\n| ", report.find("|---|", at)); at != std::string::npos && report.compare(at, 3, "\n| ") == 0;
+       at = report.find('\n', at + 1)) {
+    double q1 = 0, q2 = 0;
+    if (std::sscanf(report.c_str() + at, "\n| %lf | %lf |", &q1, &q2) != 2) break;
+    const Eigen::Vector3d tau = taus(Eigen::Vector3d(0.0, q1, q2));
+    CHECK(tau[0] == Approx(59.06).epsilon(1e-3));  // q printed to 1e-4 rad
+    CHECK(tau[1] == Approx(10.27).epsilon(1e-3));
+    ++poses;
+  }
+  CHECK(poses == 4);  // two q2 of opposite signs, two q1 each
   fs::remove_all(dir);
 }
