@@ -161,3 +161,7 @@ add_test(NAME sweep_threads_shards_mpi
                  ${CMAKE_SOURCE_DIR}/tests/batch/pendulum_sweep.toml ${sweep_mpiexec})
 # seconds each; a hung mpirun must not hold CI
 set_tests_properties(sweep_kill_and_resume sweep_threads_shards_mpi PROPERTIES TIMEOUT 180)
+
+# ---------------------------------------------------------------- library use
+include(cmake/install.cmake)  # cmake --install, find_package(robomill), examples/cmake/
+include(cmake/python.cmake)   # import robomill (build/python), tests/python/

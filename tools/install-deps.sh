@@ -4,6 +4,8 @@ set -euo pipefail
 packages=(g++ cmake make pkg-config libginac-dev libcln-dev libeigen3-dev libsundials-dev catch2
           libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libbenchmark-dev liburdfdom-dev python3 python3-matplotlib)
 missing=()
+# `import robomill` (pybind11) and its tests (pytest)
+packages+=(python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)
 # MPI for `mpirun robomill sweep` (the build finds it; without it a sweep stays in one process)
 packages+=(openmpi-bin libopenmpi-dev)
 for p in "${packages[@]}"; do

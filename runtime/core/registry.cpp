@@ -39,7 +39,11 @@ Model load_model_library(const std::string& path) {
   std::shared_ptr<void> library(handle, [](void* h) { ::dlclose(h); });
   auto entry = reinterpret_cast<robomill_model_entry_fn>(::dlsym(handle, ROBOMILL_MODEL_ENTRY));
   if (!entry) throw UserError(path + ": not a robomill model library", 1);
-  return make_model(*entry(), library);
+  try {
+    return make_model(*entry(), library);  // refuses another interface version before reading the rest
+  } catch (const UserError& e) {
+    throw UserError(path + ": " + e.what(), e.exit_code);
+  }
 }
 
 Model load_model(const std::string& name_or_path, bool verbose) {

@@ -1,0 +1,122 @@
+"""robomill from Python: a model's equations of motion, simulation cases and sweeps.
+
+    import robomill
+    m = robomill.load("planar3r_rigid")          # or a model file: robomill.load("arm.toml")
+    M = m.mass_matrix([0.1, 0.2, 0.3])
+    series, summary = robomill.simulate("cases/paper/tracking_rigid.toml")
+
+See docs/python.md. Mistakes in the input raise ValueError with the CLI's message (FILE:LINE
+where there is one); a simulation that stops early raises SimulationError, which holds what it
+had computed.
+"""
+import csv
+import json
+import math
+import os
+import tempfile
+
+import numpy as np
+
+from ._robomill import Model, __version__, abi_version, load, shipped_models
+from . import _robomill
+
+__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "read_run", "SimulationError",
+           "abi_version", "__version__"]
+
+
+class SimulationError(RuntimeError):
+    """A run (or some runs of a sweep) that did not complete. `series` and `summary` (simulate) or
+    `table` and `counts` (sweep) hold what was computed."""
+
+    def __init__(self, message, **results):
+        super().__init__(message)
+        for key, value in results.items():
+            setattr(self, key, value)
+
+
+def _read_csv_columns(path):
+    """{column: numpy array} of a CSV file with a header; columns that are not all numbers stay strings."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return {}
+    header, body = rows[0], rows[1:]
+    columns = {}
+    for k, name in enumerate(header):
+        cells = [r[k] if k < len(r) else "" for r in body]
+        try:
+            columns[name] = np.array([float(c) for c in cells], dtype=float)
+        except ValueError:
+            columns[name] = np.array(cells, dtype=str)
+    return columns
+
+
+def read_run(run_dir):
+    """(series, summary) of a run directory written by `robomill simulate` or simulate():
+    timeseries.csv as {column: numpy array}, summary.json as a dict (with 'surface', the columns
+    of surface.csv, when the run cut a surface)."""
+    series = _read_csv_columns(os.path.join(run_dir, "timeseries.csv"))
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        summary = json.load(f)
+    surface = os.path.join(run_dir, "surface.csv")
+    if os.path.exists(surface):
+        summary["surface"] = _read_csv_columns(surface)
+    return series, summary
+
+
+def simulate(case, out=None):
+    """Runs a case file as `robomill simulate CASE --out OUT` does (same files in OUT; no PNG).
+
+    Returns (series, summary): the time series as {column: numpy array} and summary.json as a
+    dict. out=None: the files go to a temporary directory, removed afterwards. A run that stops
+    early raises SimulationError (with .series and .summary); Ctrl-C stops the run after its
+    current step and raises KeyboardInterrupt."""
+    case = os.fspath(case)
+    if out is None:
+        with tempfile.TemporaryDirectory(prefix="robomill-") as tmp:
+            return _simulate_into(case, tmp)
+    return _simulate_into(case, os.fspath(out))
+
+
+def _simulate_into(case, out):
+    state = _robomill._simulate(case, out)
+    series, summary = read_run(out)
+    if state["status"] == "interrupted":
+        raise KeyboardInterrupt("simulation interrupted at t = %g s" % summary.get("end_time", math.nan))
+    if state["status"] != "complete":
+        raise SimulationError("%s: simulation stopped early (%s): %s" % (case, state["status"], state["message"]),
+                              series=series, summary=summary)
+    return series, summary
+
+
+def _axis_text(key, values):
+    if isinstance(values, str):
+        return "%s=%s" % (key, values)
+    values = list(values)
+    if not values:
+        raise ValueError("sweep: axis '%s' has no values" % key)
+    return "%s=%s" % (key, ",".join(repr(float(v)) for v in values))
+
+
+def sweep(case, vary, out, threads=2, summary_only=False, resume=False, fresh=False, run_timeout=0.0):
+    """Runs a case over a grid, as `robomill sweep CASE --vary ... --out OUT` does.
+
+    vary: {key: values} (a list of numbers, or "FIRST:LAST:COUNT[:log]"), or a list of
+    "KEY=..." strings as given to --vary. Returns (table, counts): OUT/sweep.csv as
+    {column: numpy array} and the counts of runs (runs, complete, failed, not_run, kept, ran).
+    Runs that did not complete raise SimulationError (with .table and .counts)."""
+    if isinstance(vary, dict):
+        axes = [_axis_text(k, v) for k, v in vary.items()]
+    elif isinstance(vary, str):
+        axes = [vary]
+    else:
+        axes = list(vary)
+    out = os.fspath(out)
+    counts = _robomill._sweep(os.fspath(case), axes, out, int(threads), bool(summary_only), bool(resume),
+                              bool(fresh), float(run_timeout))
+    table = _read_csv_columns(os.path.join(out, "sweep.csv"))
+    if counts["complete"] < counts["runs"]:
+        raise SimulationError("%s: %d of %d runs did not complete (see %s/sweep.csv)"
+                              % (case, counts["runs"] - counts["complete"], counts["runs"], out),
+                              table=table, counts=counts)
+    return table, counts

@@ -1,0 +1,232 @@
+// robomill._robomill: the C++ side of `import robomill` (pybind11). A Model holds robomill's
+// Model and a Data workspace; every evaluation checks its arguments' sizes and values first and
+// raises ValueError (never an Eigen assertion or a crash). python/robomill/__init__.py adds the
+// parts written in Python (reading the result files into numpy arrays and dicts).
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "batch/sweep.hpp"
+#include "core/error.hpp"
+#include "core/registry.hpp"
+#include "loader.hpp"
+#include "machining/robot_machining.hpp"
+#include "simulate/case_file.hpp"
+#include "simulate/simulation.hpp"
+
+namespace py = pybind11;
+using robomill::UserError;
+
+namespace {
+
+// One model with its own workspace (not shared between threads, like robomill's Data).
+class PyModel {
+ public:
+  explicit PyModel(robomill::Model model) : model_(std::move(model)), data_(model_) {}
+
+  const robomill::Model& model() const { return model_; }
+
+  Eigen::MatrixXd mass_matrix(const Eigen::VectorXd& q, double t) {
+    check_state(q, nullptr, nullptr, t);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model_.nq);
+    robomill::compute_dynamics(model_, data_, t, q, zero, Eigen::VectorXd::Zero(model_.nu));
+    return data_.mass_matrix;
+  }
+
+  Eigen::VectorXd forces(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const std::optional<Eigen::VectorXd>& u,
+                         double t) {
+    const Eigen::VectorXd inputs = u ? *u : Eigen::VectorXd::Zero(model_.nu);
+    check_state(q, &qd, &inputs, t);
+    robomill::compute_dynamics(model_, data_, t, q, qd, inputs);
+    return data_.forces;
+  }
+
+  py::dict energy(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double t) {
+    check_state(q, &qd, nullptr, t);
+    robomill::compute_energy(model_, data_, t, q, qd);
+    py::dict d;
+    d["kinetic"] = data_.kinetic_energy;
+    d["potential"] = data_.potential_energy;
+    d["total"] = data_.kinetic_energy + data_.potential_energy;
+    return d;
+  }
+
+  py::dict output(const std::string& name, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double t) {
+    const int k = model_.output_index(name);
+    if (k < 0) throw UserError("model " + model_.name + " has no output '" + name + "'" + known(model_.output_names));
+    check_state(q, &qd, nullptr, t);
+    robomill::compute_outputs(model_, data_, t, q, qd);
+    py::dict d;
+    d["position"] = Eigen::Vector3d(data_.output_position.col(k));
+    d["rotation"] = Eigen::Matrix3d(data_.output_rotation.block(0, 3 * k, 3, 3));
+    d["velocity"] = Eigen::Vector3d(data_.output_velocity.col(k));
+    d["angular_velocity"] = Eigen::Vector3d(data_.output_angular_velocity.col(k));
+    d["jacobian"] = Eigen::MatrixXd(data_.output_jacobian.block(0, model_.nq * k, 6, model_.nq));
+    return d;
+  }
+
+  // All names are checked before any value changes, so a bad call changes nothing.
+  void set_parameters(const std::map<std::string, double>& values) {
+    for (const auto& [name, value] : values) {
+      if (model_.parameter_index(name) < 0)
+        throw UserError("model " + model_.name + " has no parameter '" + name + "'" + known(model_.parameter_names));
+      if (!std::isfinite(value))
+        throw UserError("parameter '" + name + "' of model " + model_.name + ": " + std::to_string(value) +
+                        " is not a finite number");
+    }
+    for (const auto& [name, value] : values) robomill::set_parameter(model_, name, value);
+  }
+
+  std::map<std::string, double> parameter_values() const {
+    std::map<std::string, double> d;
+    for (size_t i = 0; i < model_.parameter_names.size(); ++i) d[model_.parameter_names[i]] = model_.parameter_values[i];
+    return d;
+  }
+
+ private:
+  static std::string known(const std::vector<std::string>& names) {
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+    return " (it has: " + (s.empty() ? std::string("none") : s) + ")";
+  }
+  void check_vector(const char* what, const Eigen::VectorXd& v, int size, const std::vector<std::string>& names) const {
+    if (v.size() != size)
+      throw UserError(std::string(what) + " has " + std::to_string(v.size()) + " entries; model " + model_.name +
+                      " has " + std::to_string(size) + known(names));
+    for (int i = 0; i < size; ++i)
+      if (!std::isfinite(v[i]))
+        throw UserError(std::string(what) + "[" + std::to_string(i) + "] (" + names[i] + ") is not a finite number");
+  }
+  void check_state(const Eigen::VectorXd& q, const Eigen::VectorXd* qd, const Eigen::VectorXd* u, double t) const {
+    check_vector("q", q, model_.nq, model_.coordinate_names);
+    if (qd) check_vector("qd", *qd, model_.nq, model_.coordinate_names);
+    if (u) check_vector("u", *u, model_.nu, model_.input_names);
+    if (!std::isfinite(t)) throw UserError("t is not a finite number");
+  }
+
+  robomill::Model model_;
+  robomill::Data data_;
+};
+
+// A case file run as `robomill simulate CASE --out DIR` runs it, without the progress line and the
+// surface picture. Ctrl-C stops the run after its current step, as in the CLI.
+py::dict simulate_case(const std::string& file, const std::string& out_dir) {
+  robomill::CaseSpec spec = robomill::read_case_file(file);
+  const auto machining_spec = robomill::machining::read_machining(file);
+  robomill::machining::apply_to_case(machining_spec, spec);
+  const robomill::Model model = robomill::load_case_model(spec);
+  std::unique_ptr<robomill::machining::RobotMachining> machining;
+  if (!machining_spec.empty())
+    machining = std::make_unique<robomill::machining::RobotMachining>(machining_spec, spec, model);
+  std::atomic<bool> stop{false};
+  robomill::RunLimits limits;
+  limits.stop = &stop;
+  limits.progress = [&stop](double) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {
+      PyErr_Clear();  // raised as KeyboardInterrupt by the Python side from the status
+      stop = true;
+    }
+  };
+  robomill::SimulationSummary s;
+  {
+    py::gil_scoped_release release;
+    s = robomill::run_simulation(spec, model, out_dir, machining ? machining->inputs() : nullptr, machining.get(),
+                                 limits);
+    if (machining) machining->write_outputs(out_dir);  // also after a failed run: what was cut so far
+  }
+  py::dict d;
+  d["status"] = s.status;
+  d["message"] = s.message;
+  d["model"] = model.name;
+  return d;
+}
+
+py::dict sweep_case(const std::string& file, const std::vector<std::string>& vary, const std::string& out_dir,
+                    int threads, bool summary_only, bool resume, bool fresh, double run_timeout) {
+  if (vary.empty()) throw UserError("sweep: give at least one axis (KEY=FIRST:LAST:COUNT, or KEY: [values])");
+  std::vector<robomill::batch::Axis> axes;
+  for (const auto& v : vary) axes.push_back(robomill::batch::parse_axis(v));
+  if (threads < 1) throw UserError("sweep: threads must be at least 1, not " + std::to_string(threads));
+  robomill::batch::SweepSettings s;
+  s.threads = threads;
+  s.summary_only = summary_only;
+  s.resume = resume;
+  s.fresh = fresh;
+  s.run_timeout = run_timeout;
+  s.quiet = true;
+  robomill::batch::SweepResult r;
+  {
+    py::gil_scoped_release release;
+    r = robomill::batch::run_sweep(file, axes, out_dir, s);
+  }
+  py::dict d;
+  d["runs"] = r.runs;
+  d["kept"] = r.kept;
+  d["ran"] = r.ran;
+  d["complete"] = r.complete;
+  d["failed"] = r.failed;
+  d["not_run"] = r.not_run;
+  d["wall_seconds"] = r.wall_seconds;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_robomill, m) {
+  m.doc() = "robomill: equations of motion, simulation and sweeps of robot models (see docs/python.md)";
+  // Model files are generated and compiled on first use, cached by their hash, like the CLI.
+  robomill::install_model_file_loader();
+  // A mistake in the input (exit code 2 in the CLI) is a ValueError with the CLI's message (FILE:LINE
+  // where there is one); anything else robomill refuses (a model that does not compile, exit 1) a
+  // RuntimeError.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const UserError& e) {
+      PyErr_SetString(e.exit_code == 2 ? PyExc_ValueError : PyExc_RuntimeError, e.what());
+    }
+  });
+
+  py::class_<PyModel>(m, "Model", "A model's equations of motion M(q, t) qdd = f(q, qd, t, u), with its own workspace")
+      .def_property_readonly("name", [](const PyModel& p) { return p.model().name; })
+      .def_property_readonly("coordinates", [](const PyModel& p) { return p.model().coordinate_names; })
+      .def_property_readonly("inputs", [](const PyModel& p) { return p.model().input_names; })
+      .def_property_readonly("parameters", [](const PyModel& p) { return p.model().parameter_names; })
+      .def_property_readonly("outputs", [](const PyModel& p) { return p.model().output_names; })
+      .def_property_readonly("parameter_values", &PyModel::parameter_values, "{name: value} now in use")
+      .def_property_readonly("initial_q", [](const PyModel& p) { return Eigen::VectorXd(p.model().initial_q); })
+      .def_property_readonly("initial_qd", [](const PyModel& p) { return Eigen::VectorXd(p.model().initial_qd); })
+      .def_property_readonly("source_hash", [](const PyModel& p) { return p.model().source_hash; })
+      .def_property_readonly("generator_version", [](const PyModel& p) { return p.model().generator_version; })
+      .def("mass_matrix", &PyModel::mass_matrix, py::arg("q"), py::arg("t") = 0.0, "M(q, t), n x n")
+      .def("forces", &PyModel::forces, py::arg("q"), py::arg("qd"), py::arg("u") = py::none(), py::arg("t") = 0.0,
+           "f(q, qd, t, u) (u: zeros if None), so that M qdd = f")
+      .def("energy", &PyModel::energy, py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
+           "{'kinetic', 'potential', 'total'} in J")
+      .def("output", &PyModel::output, py::arg("name"), py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
+           "an output frame: position (3), rotation (3x3, frame axes in ground), velocity (3), angular_velocity (3), "
+           "jacobian (6 x n: rows vx vy vz wx wy wz)")
+      .def("set_parameters", &PyModel::set_parameters, py::arg("values"), "set parameters from {name: value}")
+      .def("__repr__", [](const PyModel& p) {
+        return "<robomill.Model " + p.model().name + ": " + std::to_string(p.model().nq) + " coordinates, " +
+               std::to_string(p.model().nu) + " inputs>";
+      });
+
+  m.def(
+      "load", [](const std::string& name_or_path) { return PyModel(robomill::load_model(name_or_path)); },
+      py::arg("model"), "a shipped model by name, or a model file (generated and compiled on first use)");
+  m.def("shipped_models", &robomill::shipped_model_names, "the names of the models compiled into robomill");
+  m.def("_simulate", &simulate_case, py::arg("case"), py::arg("out"));
+  m.def("_sweep", &sweep_case, py::arg("case"), py::arg("vary"), py::arg("out"), py::arg("threads"),
+        py::arg("summary_only"), py::arg("resume"), py::arg("fresh"), py::arg("run_timeout"));
+  m.attr("abi_version") = ROBOMILL_ABI_VERSION;
+  m.attr("__version__") = ROBOMILL_VERSION;
+}

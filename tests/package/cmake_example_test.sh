@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The CMake package as a user gets it: robomill installed with `cmake --install` into a fresh
+# prefix, examples/cmake configured against it with find_package(robomill), built and run (the
+# example checks M and f against the closed form and the energy of a free fall).
+# Then the installed Python package, imported from the prefix alone.
+# usage: cmake_example_test.sh BUILD_DIR EXAMPLE_DIR CXX_COMPILER PYTHON
+set -euo pipefail
+build=$1 example=$2 cxx=$3 python=$4
+work=$build/package-test
+rm -rf "$work"
+cmake --install "$build" --prefix "$work/prefix" > "$work.install.log" 2>&1 || { cat "$work.install.log"; exit 1; }
+# nothing of the build or source tree may be needed: no path into either in the installed package
+if grep -rl -e "$build" -e "$(cd "$example/../.." && pwd)/runtime" "$work/prefix/lib/cmake"; then
+  echo "the installed package names the build or source tree"; exit 1
+fi
+cmake -S "$example" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_CXX_COMPILER="$cxx" \
+      -DCMAKE_BUILD_TYPE=Release
+cmake --build "$work/build" -j2
+"$work/build/arm_example" "$work/run"
+test -s "$work/run/timeseries.csv"
+
+module=$(find "$work/prefix" -name "_robomill*.so" | head -1)
+if [ -n "$module" ]; then
+  site=$(dirname "$(dirname "$module")")
+  (cd "$work" && PYTHONPATH="$site" "$python" -c "
+import robomill, numpy
+assert robomill.__file__.startswith('$site'), robomill.__file__
+m = robomill.load('double_pendulum')
+print('installed Python package:', robomill.__file__, m, m.mass_matrix([0.1, 0.2]).tolist())
+")
+fi

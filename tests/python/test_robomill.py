@@ -1,0 +1,228 @@
+"""`import robomill`: the Python module against independent references (closed forms, the CLI's own
+output, a conservation law). Run by ctest (test `python_module`) with PYTHONPATH=build/python and
+ROBOMILL_CLI set; alone: PYTHONPATH=build/python ROBOMILL_CLI=build/robomill /usr/bin/python3 -m pytest tests/python
+"""
+import json
+import math
+import os
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+import robomill
+
+SOURCE = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
+CLI = os.environ.get("ROBOMILL_CLI", os.path.join(SOURCE, "build", "robomill"))
+
+
+def cli(*args):
+    return subprocess.run([CLI, *args], check=True, capture_output=True, text=True).stdout
+
+
+def write(path, text):
+    path.write_text(text)
+    return str(path)
+
+
+# ---------------------------------------------------------------- models
+
+def test_names():
+    m = robomill.load("planar3r_rigid")
+    assert m.name == "planar3r_rigid"
+    assert m.coordinates == ["q0", "q1", "q2"]
+    assert len(m.inputs) > 0 and len(m.parameters) > 0 and "tcp" in m.outputs
+    assert set(m.parameter_values) == set(m.parameters)
+    assert "pendulum" in robomill.shipped_models()
+
+
+def test_pendulum_closed_form():
+    # models/pendulum.toml: m L^2 qdd = -m g L sin(q) + torque; T = m L^2 qd^2 / 2, V = -m g L cos(q)
+    m = robomill.load("pendulum")
+    m.set_parameters({"L": 0.7, "m": 2.5, "g": 9.5})
+    L, mass, g = 0.7, 2.5, 9.5
+    for q, qd, tau in [(0.3, 1.2, 0.0), (-2.0, -0.4, 1.5), (3.0, 0.0, -0.7)]:
+        M = m.mass_matrix([q])
+        assert M.shape == (1, 1)
+        assert M[0, 0] == pytest.approx(mass * L * L, rel=1e-14)
+        f = m.forces([q], [qd], u=[tau])
+        assert f.shape == (1,)
+        assert f[0] == pytest.approx(-mass * g * L * math.sin(q) + tau, rel=1e-13, abs=1e-13)
+        e = m.energy([q], [qd])
+        assert e["kinetic"] == pytest.approx(0.5 * mass * L * L * qd * qd, rel=1e-14, abs=1e-14)
+        assert e["potential"] == pytest.approx(-mass * g * L * math.cos(q), rel=1e-13, abs=1e-13)
+        assert e["total"] == pytest.approx(e["kinetic"] + e["potential"], rel=1e-15)
+    assert m.parameter_values["L"] == 0.7
+
+
+def test_double_pendulum_mass_matrix_and_tip():
+    # models/double_pendulum.toml: textbook closed form with relative angles from the downward vertical
+    m = robomill.load("double_pendulum")
+    p = m.parameter_values
+    L1, L2, m1, m2 = p["L1"], p["L2"], p["m1"], p["m2"]
+    q, qd = np.array([0.6, -1.1]), np.array([0.4, 0.9])
+    c2 = math.cos(q[1])
+    M_ref = np.array([[(m1 + m2) * L1**2 + m2 * L2**2 + 2 * m2 * L1 * L2 * c2, m2 * L2**2 + m2 * L1 * L2 * c2],
+                      [m2 * L2**2 + m2 * L1 * L2 * c2, m2 * L2**2]])
+    np.testing.assert_allclose(m.mass_matrix(q), M_ref, rtol=1e-13, atol=1e-13)
+    tip = m.output("tip", q, qd)
+    a1, a12 = q[0], q[0] + q[1]
+    np.testing.assert_allclose(tip["position"], [L1 * math.sin(a1) + L2 * math.sin(a12),
+                                                 -L1 * math.cos(a1) - L2 * math.cos(a12), 0], atol=1e-14)
+    R = tip["rotation"]
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-14)
+    np.testing.assert_allclose(R[:2, :2], [[math.cos(a12), -math.sin(a12)], [math.sin(a12), math.cos(a12)]], atol=1e-14)
+    J = tip["jacobian"]
+    assert J.shape == (6, 2)
+    # a second method: central differences of the position
+    h = 1e-6
+    for k in range(2):
+        dq = np.zeros(2)
+        dq[k] = h
+        fd = (m.output("tip", q + dq, qd)["position"] - m.output("tip", q - dq, qd)["position"]) / (2 * h)
+        np.testing.assert_allclose(J[:3, k], fd, atol=1e-8)
+    np.testing.assert_allclose(tip["velocity"], J[:3] @ qd, atol=1e-14)
+    np.testing.assert_allclose(tip["angular_velocity"], [0, 0, qd.sum()], atol=1e-14)
+
+
+def test_mass_matrix_and_forces_equal_cli_inspect():
+    m = robomill.load("planar3r_rigid")
+    q, qd = [0.3, -0.8, 1.1], [0.5, -0.2, 0.7]
+    inspect = json.loads(cli("inspect", "planar3r_rigid", "--q", ",".join(map(repr, q)), "--qd", ",".join(map(repr, qd))))
+    np.testing.assert_allclose(m.mass_matrix(q), np.array(inspect["mass_matrix"]), rtol=1e-15, atol=1e-15)
+    np.testing.assert_allclose(m.forces(q, qd), np.array(inspect["forces"]), rtol=1e-15, atol=1e-15)
+    e = m.energy(q, qd)
+    assert e["kinetic"] == pytest.approx(inspect["kinetic_energy"], rel=1e-15)
+    assert e["potential"] == pytest.approx(inspect["potential_energy"], rel=1e-15)
+    tcp = m.output("tcp", q, qd)
+    for key in ("position", "rotation", "velocity", "angular_velocity", "jacobian"):
+        np.testing.assert_allclose(tcp[key], np.array(inspect["outputs"]["tcp"][key]), rtol=1e-15, atol=1e-15)
+
+
+def test_model_file_compiled_on_first_use_equals_shipped():
+    from_file = robomill.load(os.path.join(SOURCE, "models", "double_pendulum.toml"))
+    shipped = robomill.load("double_pendulum")
+    q, qd = [0.2, 0.5], [1.0, -0.3]
+    np.testing.assert_array_equal(from_file.mass_matrix(q), shipped.mass_matrix(q))
+    np.testing.assert_array_equal(from_file.forces(q, qd), shipped.forces(q, qd))
+
+
+def test_bad_input_raises_value_error(tmp_path):
+    m = robomill.load("pendulum")
+    with pytest.raises(ValueError, match="q has 2 entries; model pendulum has 1"):
+        m.mass_matrix([0.1, 0.2])
+    with pytest.raises(ValueError, match="u has 0 entries"):
+        m.forces([0.1], [0.0], u=[])
+    with pytest.raises(ValueError, match=r"qd\[0\] \(theta\) is not a finite number"):
+        m.energy([0.1], [math.nan])
+    with pytest.raises(ValueError, match="no output 'hand'"):
+        m.output("hand", [0.1], [0.0])
+    with pytest.raises(ValueError, match="no parameter 'Lx'"):
+        m.set_parameters({"L": 3.0, "Lx": 1.0})
+    assert m.parameter_values["L"] == 1.0  # nothing changed by the refused call
+    with pytest.raises(ValueError, match="not a finite number"):
+        m.set_parameters({"L": math.inf})
+    with pytest.raises(ValueError, match="unknown model 'no_such_robot'"):
+        robomill.load("no_such_robot")
+    model_file = write(tmp_path / "broken.toml", 'name = "broken"\n[parameters]\nL = "oops"\n')
+    with pytest.raises(ValueError, match=re.escape(model_file) + r":\d+"):
+        robomill.load(model_file)
+    case = write(tmp_path / "bad.toml", 'model = "pendulum"\nduration = 1.0\noutput_step = -0.01\n')
+    with pytest.raises(ValueError, match=re.escape(case) + r":3"):
+        robomill.simulate(case)
+    with pytest.raises(ValueError):
+        robomill.simulate(str(tmp_path / "missing.toml"))
+
+
+# ---------------------------------------------------------------- simulation
+
+def short_case(tmp_path, source, duration):
+    text = open(os.path.join(SOURCE, source)).read()
+    text, n = re.subn(r"(?m)^duration\s*=.*$", "duration = %r" % duration, text)
+    assert n == 1
+    return write(tmp_path / os.path.basename(source), text)
+
+
+def read_summary(path):
+    with open(path) as f:
+        s = json.load(f)
+    s.pop("wall_time_s")
+    return s
+
+
+@pytest.mark.parametrize("source,duration", [("tests/batch/pendulum_sweep.toml", 2.0),
+                                             ("cases/paper/milling_rigid.toml", 0.3)])
+def test_simulate_equals_cli(tmp_path, source, duration):
+    case = short_case(tmp_path, source, duration)
+    cli("simulate", case, "--out", str(tmp_path / "cli"), "--quiet")
+    series, summary = robomill.simulate(case, out=tmp_path / "py")
+    for name in ("timeseries.csv", "surface.csv"):
+        a, b = tmp_path / "cli" / name, tmp_path / "py" / name
+        assert a.exists() == b.exists()
+        if a.exists():
+            assert a.read_bytes() == b.read_bytes(), name
+    assert read_summary(tmp_path / "cli" / "summary.json") == read_summary(tmp_path / "py" / "summary.json")
+    # the returned arrays are the file's columns
+    header = (tmp_path / "cli" / "timeseries.csv").read_text().splitlines()[0].split(",")
+    assert list(series) == header
+    table = np.loadtxt(tmp_path / "cli" / "timeseries.csv", delimiter=",", skiprows=1)
+    for k, name in enumerate(header):
+        np.testing.assert_array_equal(series[name], table[:, k])
+    assert summary["status"] == "complete" and summary["rows"] == len(series["t"])
+    assert series["t"][-1] == pytest.approx(duration)
+    # without out, nothing is left behind and the result is the same
+    again, _ = robomill.simulate(case)
+    np.testing.assert_array_equal(again["t"], series["t"])
+
+
+def test_pendulum_run_keeps_its_energy(tmp_path):
+    # conservation law: no torque, no friction; generalized-alpha with rho_inf = 1 (trapezoidal) at 2e-4 s
+    case = short_case(tmp_path, "tests/batch/pendulum_sweep.toml", 5.0)
+    series, _ = robomill.simulate(case)
+    m = robomill.load("pendulum")
+    e = [m.energy([q], [qd])["total"] for q, qd in zip(series["theta"], series["theta_dot"])]
+    assert series["theta"][0] == 0.5
+    assert max(abs(v - e[0]) for v in e) < 1e-6 * abs(e[0])
+
+
+def test_failed_run_raises_with_what_it_had(tmp_path):
+    case = write(tmp_path / "stiff.toml", 'model = "pendulum"\nduration = 1.0\noutput_step = 0.01\n'
+                 '[initial]\ntheta = 3.0\ntheta_dot = 40.0\n'
+                 '[integrator]\nmethod = "cvode"\nmax_steps = 5\n')
+    with pytest.raises(robomill.SimulationError) as info:
+        robomill.simulate(case)
+    assert info.value.summary["status"] == "incomplete"
+    assert len(info.value.series["t"]) >= 1
+
+
+def test_sweep_runs_keep_their_energy(tmp_path):
+    case = short_case(tmp_path, "tests/batch/pendulum_sweep.toml", 1.0)
+    table, counts = robomill.sweep(case, {"parameters.L": [0.5, 2.0], "initial.theta": "0.2:0.4:2"},
+                                   out=tmp_path / "sweep", threads=2)
+    assert counts["runs"] == 4 and counts["complete"] == 4
+    assert sorted(zip(table["parameters.L"], table["initial.theta"])) == [(0.5, 0.2), (0.5, 0.4), (2.0, 0.2), (2.0, 0.4)]
+    assert list(table["status"]) == ["complete"] * 4
+    m = robomill.load("pendulum")
+    for r in range(4):
+        series, summary = robomill.read_run(str(tmp_path / "sweep" / "runs" / ("%04d" % table["run"][r])))
+        m.set_parameters({"L": table["parameters.L"][r]})
+        assert series["theta"][0] == table["initial.theta"][r]
+        e0 = m.energy([series["theta"][0]], [series["theta_dot"][0]])["total"]
+        e1 = m.energy([series["theta"][-1]], [series["theta_dot"][-1]])["total"]
+        assert abs(e1 - e0) < 1e-6 * abs(e0)
+    with pytest.raises(ValueError, match="no_such_key"):
+        robomill.sweep(case, {"parameters.no_such_key": [1, 2]}, out=tmp_path / "bad")
+
+
+# ---------------------------------------------------------------- docs/python.md runs
+
+def test_docs_python_md_runs(tmp_path, monkeypatch):
+    text = open(os.path.join(SOURCE, "docs", "python.md")).read()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) >= 3
+    monkeypatch.chdir(SOURCE)
+    monkeypatch.setenv("ROBOMILL_DOCS_OUT", str(tmp_path))
+    namespace = {}
+    for block in blocks:
+        exec(compile(block, "docs/python.md", "exec"), namespace)
