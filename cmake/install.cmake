@@ -43,6 +43,8 @@ install(DIRECTORY runtime/ DESTINATION ${ROBOMILL_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp"
   PATTERN "cli" EXCLUDE PATTERN "include" EXCLUDE)
 install(FILES runtime/include/robomill/model_abi.h DESTINATION ${ROBOMILL_INSTALL_INCLUDEDIR})
+file(GLOB ROBOMILL_DOCS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+install(FILES README.md ${ROBOMILL_DOCS} DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 install(EXPORT robomill-targets NAMESPACE robomill:: DESTINATION ${ROBOMILL_INSTALL_CMAKEDIR})
 # What the exported targets link, found again by find_package(robomill) through find_dependency.

@@ -19,6 +19,20 @@ cmake --build "$work/build" -j2
 "$work/build/arm_example" "$work/run"
 test -s "$work/run/timeseries.csv"
 
+# robomill_add_model refuses a model named like a shipped one (its symbols would clash) at configure time
+mkdir -p "$work/clash"
+cat > "$work/clash/CMakeLists.txt" <<CMAKE
+cmake_minimum_required(VERSION 3.25)
+project(clash LANGUAGES C CXX)
+find_package(robomill REQUIRED)
+add_executable(app "$example/arm_example.cpp")
+robomill_add_model(app "$example/../../models/pendulum.toml")
+CMAKE
+if cmake -S "$work/clash" -B "$work/clash/build" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/clash.log" 2>&1; then
+  echo "a model named like a shipped one was accepted"; exit 1
+fi
+grep -q "'pendulum' is the" "$work/clash.log" || { cat "$work/clash.log"; exit 1; }
+
 module=$(find "$work/prefix" -name "_robomill*.so" | head -1)
 if [ -n "$module" ]; then
   site=$(dirname "$(dirname "$module")")

@@ -7,6 +7,10 @@
  * Conventions: SI units; matrices are column-major (Eigen's default); `c` is the model's constant
  * block, filled once by `constants(p, c)` from the parameter values `p` (its layout belongs to the
  * model). The equations of motion are  M(q, t) qdd = f(q, qd, t, u).
+ *
+ * This is robomill's stable interface for models compiled outside it; every entry and the
+ * versioning rule: docs/model-abi.md. The version changes with any change to the table or to the
+ * meaning of an entry; abi_version stays the first field.
  */
 #ifndef ROBOMILL_MODEL_ABI_H
 #define ROBOMILL_MODEL_ABI_H
