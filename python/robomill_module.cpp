@@ -7,15 +7,18 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "batch/sweep.hpp"
 #include "core/error.hpp"
 #include "core/registry.hpp"
+#include "core/stop.hpp"
 #include "loader.hpp"
 #include "machining/robot_machining.hpp"
 #include "simulate/case_file.hpp"
@@ -162,12 +165,37 @@ py::dict sweep_case(const std::string& file, const std::vector<std::string>& var
   s.fresh = fresh;
   s.run_timeout = run_timeout;
   s.quiet = true;
+  // The sweep runs on a thread of its own while this one, holding the GIL between naps, watches for
+  // Ctrl-C: then the sweep is asked to stop as the CLI's signal handler would (the runs in flight
+  // are abandoned, sweep.csv of those done is written).
   robomill::batch::SweepResult r;
-  {
-    py::gil_scoped_release release;
-    r = robomill::batch::run_sweep(file, axes, out_dir, s);
+  std::exception_ptr error;
+  std::atomic<bool> done{false};
+  bool interrupted = false;
+  std::thread worker([&] {
+    try {
+      r = robomill::batch::run_sweep(file, axes, out_dir, s);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    done = true;
+  });
+  while (!done) {
+    {
+      py::gil_scoped_release release;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!interrupted && PyErr_CheckSignals() != 0) {
+      PyErr_Clear();  // raised as KeyboardInterrupt by the Python side
+      interrupted = true;
+      robomill::request_stop();
+    }
   }
+  worker.join();
+  robomill::clear_stop_request();  // the next sweep of this process starts afresh
+  if (error) std::rethrow_exception(error);
   py::dict d;
+  d["interrupted"] = interrupted || r.interrupted;
   d["runs"] = r.runs;
   d["kept"] = r.kept;
   d["ran"] = r.ran;

@@ -25,6 +25,10 @@ void install_stop_handlers() {
 
 const std::atomic<bool>& stop_requested() { return stop_flag; }
 void request_stop() { stop_flag.store(true); }
+void clear_stop_request() {
+  stop_flag.store(false);
+  stop_signal_number = 0;
+}
 int stop_signal() { return stop_signal_number; }
 
 }  // namespace robomill

@@ -10,6 +10,8 @@ void install_stop_handlers();
 // Set by the first SIGINT or SIGTERM after install_stop_handlers() (or by request_stop()).
 const std::atomic<bool>& stop_requested();
 void request_stop();
+// Clears a stop request, for a program that goes on after a stopped run (the Python module).
+void clear_stop_request();
 // The signal that asked (0: none, or request_stop()).
 int stop_signal();
 

@@ -215,6 +215,54 @@ def test_sweep_runs_keep_their_energy(tmp_path):
         robomill.sweep(case, {"parameters.no_such_key": [1, 2]}, out=tmp_path / "bad")
 
 
+def interrupt_after_start(tmp_path, script, marker):
+    """Runs `script` in a fresh interpreter, sends it SIGINT once `marker` exists, returns its stdout."""
+    import signal
+    import sys
+    import time
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, env=env)
+    deadline = time.monotonic() + 60
+    while not os.path.exists(marker) and time.monotonic() < deadline and child.poll() is None:
+        time.sleep(0.02)
+    time.sleep(0.3)
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=60)
+    assert child.returncode == 0, err
+    return out
+
+
+def test_ctrl_c_stops_a_simulation_and_keeps_its_rows(tmp_path):
+    # 2000 s of pendulum at 2e-4 s: about ten seconds of wall time; interrupted once its file exists
+    case = short_case(tmp_path, "tests/batch/pendulum_sweep.toml", 2000.0)
+    out = tmp_path / "run"
+    script = ("import robomill\n"
+              "try:\n    robomill.simulate(%r, out=%r)\n    print('not interrupted')\n"
+              "except KeyboardInterrupt as e:\n    print('interrupted:', e)\n" % (case, str(out)))
+    printed = interrupt_after_start(tmp_path, script, str(out / "timeseries.csv"))
+    assert "interrupted: simulation interrupted at t = " in printed
+    series, summary = robomill.read_run(str(out))
+    assert summary["status"] == "interrupted"
+    assert 0 < summary["end_time"] < 2000.0 and len(series["t"]) == summary["rows"]
+
+
+def test_ctrl_c_stops_a_sweep_which_goes_on_afterwards(tmp_path):
+    case = short_case(tmp_path, "tests/batch/pendulum_sweep.toml", 200.0)  # about 1 s per run
+    out = tmp_path / "sweep"
+    call = "robomill.sweep(%r, {'parameters.L': '0.5:2:8'}, out=%r, threads=2)" % (case, str(out))
+    script = ("import robomill\n"
+              "try:\n    %s\n    print('not interrupted')\n"
+              "except KeyboardInterrupt as e:\n    print('interrupted:', e)\n" % call)
+    printed = interrupt_after_start(tmp_path, script, str(out / "runs"))
+    assert "interrupted: sweep interrupted" in printed
+    done = robomill._read_csv_columns(str(out / "sweep.csv"))
+    assert list(done["status"]).count("complete") < 8
+    # the same call again goes on and completes (the stop request does not stick)
+    table, counts = eval(call)
+    assert counts["complete"] == 8 and counts["kept"] < 8
+
+
 # ---------------------------------------------------------------- docs/python.md runs
 
 def test_docs_python_md_runs(tmp_path, monkeypatch):
