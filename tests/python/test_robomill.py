@@ -270,7 +270,11 @@ def test_docs_python_md_runs(tmp_path, monkeypatch):
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert len(blocks) >= 3
     monkeypatch.chdir(SOURCE)
-    monkeypatch.setenv("ROBOMILL_DOCS_OUT", str(tmp_path))
     namespace = {}
-    for block in blocks:
-        exec(compile(block, "docs/python.md", "exec"), namespace)
+    try:
+        for block in blocks:
+            exec(compile(block, "docs/python.md", "exec"), namespace)
+    finally:
+        if "work" in namespace:  # the page's scratch directory
+            import shutil
+            shutil.rmtree(namespace["work"], ignore_errors=True)
