@@ -103,6 +103,12 @@ target_link_libraries(robomill_runtime PUBLIC
   robomill_models Eigen3::Eigen
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
   nlohmann_json::nlohmann_json CLI11::CLI11 tomlplusplus::tomlplusplus Threads::Threads ${CMAKE_DL_LIBS})
+# three.js for the replay page (Debian's libjs-three), read when a page is written
+find_path(ROBOMILL_THREE_DIR three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH)
+if(NOT ROBOMILL_THREE_DIR)
+  set(ROBOMILL_THREE_DIR /usr/share/javascript/three)
+endif()
+target_compile_definitions(robomill_runtime PUBLIC ROBOMILL_THREE_DIR="${ROBOMILL_THREE_DIR}")
 target_compile_definitions(robomill_runtime PUBLIC
   ROBOMILL_PYTHON="${ROBOMILL_PYTHON}"
   ROBOMILL_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools"
@@ -161,3 +167,8 @@ add_test(NAME sweep_threads_shards_mpi
                  ${CMAKE_SOURCE_DIR}/tests/batch/pendulum_sweep.toml ${sweep_mpiexec})
 # seconds each; a hung mpirun must not hold CI
 set_tests_properties(sweep_kill_and_resume sweep_threads_shards_mpi PROPERTIES TIMEOUT 180)
+# the replay page in headless Chromium (software WebGL): frames drawn, no console errors, a screenshot
+add_test(NAME replay_page_browser
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/replay/browser_test.sh $<TARGET_FILE:robomill> ${ROBOMILL_PYTHON}
+                 ${CMAKE_SOURCE_DIR}/tests/replay/milling_flexible_short.toml ${CMAKE_BINARY_DIR}/replay_test)
+set_tests_properties(replay_page_browser PROPERTIES TIMEOUT 300)

@@ -12,8 +12,9 @@
 //   jacobians                 2225  (931 +, 1288 *, 0 /, 6 calls)
 //   energy                     110  (31 +, 73 *, 0 /, 6 calls)
 //   outputs                     73  (23 +, 44 *, 0 /, 6 calls)
+//   frames (replay)             25  (5 +, 14 *, 0 /, 6 calls)
 //   constants (once)           113  (9 +, 88 *, 16 /, 0 calls)
-// named temporaries: 633; constant block: 41 values
+// named temporaries: 650; constant block: 41 values
 
 // Long functions are cut into parts (about 400 temporaries each, so that GCC compiles them at -O2 in
 // seconds).
@@ -1516,6 +1517,60 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   jacobian[35] = R_tip_3_22;
 }
 
+void frames(const double* c, double t, const double* q, double* position, double* rotation, double* rest_length) {
+  const double u1 = q[0];
+  const double u2 = q[1];
+  const double u3 = q[2];
+  const double u4 = q[3];
+  const double u5 = q[4];
+  const double u6 = q[5];
+  const double L = c[5];
+  (void)t;
+  const double p_tip_1_x = L + u1;
+  const double cos_u4 = std::cos(u4);
+  const double sin_u4 = std::sin(u4);
+  const double cos_u5 = std::cos(u5);
+  const double sin_u5 = std::sin(u5);
+  const double R_tip_3_10 = sin_u4 * sin_u5;
+  const double R_tip_3_12 = -cos_u5 * sin_u4;
+  const double R_tip_3_20 = -cos_u4 * sin_u5;
+  const double R_tip_3_22 = cos_u4 * cos_u5;
+  const double cos_u6 = std::cos(u6);
+  const double sin_u6 = std::sin(u6);
+  const double R_tip_00 = cos_u5 * cos_u6;
+  const double R_tip_01 = -cos_u5 * sin_u6;
+  const double R_tip_10 = R_tip_3_10 * cos_u6 + cos_u4 * sin_u6;
+  const double R_tip_11 = -R_tip_3_10 * sin_u6 + cos_u4 * cos_u6;
+  const double R_tip_20 = R_tip_3_20 * cos_u6 + sin_u4 * sin_u6;
+  const double R_tip_21 = -R_tip_3_20 * sin_u6 + cos_u6 * sin_u4;
+  position[0] = 0.0;
+  position[1] = 0.0;
+  position[2] = 0.0;
+  rotation[0] = 1.0;
+  rotation[1] = 0.0;
+  rotation[2] = 0.0;
+  rotation[3] = 0.0;
+  rotation[4] = 1.0;
+  rotation[5] = 0.0;
+  rotation[6] = 0.0;
+  rotation[7] = 0.0;
+  rotation[8] = 1.0;
+  rest_length[0] = 0.0;
+  position[3] = p_tip_1_x;
+  position[4] = u2;
+  position[5] = u3;
+  rotation[9] = R_tip_00;
+  rotation[10] = R_tip_10;
+  rotation[11] = R_tip_20;
+  rotation[12] = R_tip_01;
+  rotation[13] = R_tip_11;
+  rotation[14] = R_tip_21;
+  rotation[15] = sin_u5;
+  rotation[16] = R_tip_3_12;
+  rotation[17] = R_tip_3_22;
+  rest_length[1] = L;
+}
+
 const char* const coordinate_names[] = {"u1", "u2", "u3", "u4", "u5", "u6"};
 const double initial_q[] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 const double initial_qd[] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
@@ -1523,12 +1578,15 @@ const char* const input_names[] = {"Fx", "Fy", "Fz"};
 const char* const parameter_names[] = {"A", "E", "Iyy", "Izz", "J", "L", "nu", "rho"};
 const double parameter_defaults[] = {0.014999999999999999, 210000000000.0, 2.8124999999999999e-05, 2.8124999999999999e-05, 4.7530000000000001e-05, 1.0, 0.29999999999999999, 7800.0};
 const char* const output_names[] = {"tip"};
+const char* const frame_names[] = {"root", "tip"};
+const int frame_parents[] = {-1, 0};
 
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "cantilever_beam", "91e163ecdde5f5a760de9875dc4b73d0bbf5c0acc62cd74eaa37164e4a557a4c", "0.1.0",
     6, 3, 8, 41, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
-    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians};
+    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
+    2, frame_names, frame_parents, frames};
 
 }  // namespace
 }  // namespace cantilever_beam_equations

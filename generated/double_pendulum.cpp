@@ -12,8 +12,9 @@
 //   jacobians                  191  (62 +, 125 *, 0 /, 4 calls)
 //   energy                      30  (7 +, 19 *, 0 /, 4 calls)
 //   outputs                     52  (16 +, 32 *, 0 /, 4 calls)
+//   frames (replay)             19  (5 +, 10 *, 0 /, 4 calls)
 //   constants (once)             3  (1 +, 2 *, 0 /, 0 calls)
-// named temporaries: 190; constant block: 8 values
+// named temporaries: 201; constant block: 8 values
 
 #include <cmath>
 
@@ -353,6 +354,51 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   jacobian[11] = 1.0;
 }
 
+void frames(const double* c, double t, const double* q, double* position, double* rotation, double* rest_length) {
+  const double theta1 = q[0];
+  const double theta2 = q[1];
+  const double L1 = c[0];
+  const double L2 = c[1];
+  (void)t;
+  const double cos_theta1 = std::cos(theta1);
+  const double sin_theta1 = std::sin(theta1);
+  const double p_elbow_x = L1 * sin_theta1;
+  const double p_elbow_y = -L1 * cos_theta1;
+  const double cos_theta2 = std::cos(theta2);
+  const double sin_theta2 = std::sin(theta2);
+  const double R_tip_1_00 = cos_theta1 * cos_theta2 - sin_theta1 * sin_theta2;
+  const double R_tip_1_01 = -cos_theta1 * sin_theta2 - cos_theta2 * sin_theta1;
+  const double R_tip_1_10 = cos_theta1 * sin_theta2 + cos_theta2 * sin_theta1;
+  const double p_tip_x = -L2 * R_tip_1_01 + p_elbow_x;
+  const double p_tip_y = -L2 * R_tip_1_00 + p_elbow_y;
+  position[0] = p_elbow_x;
+  position[1] = p_elbow_y;
+  position[2] = 0.0;
+  rotation[0] = cos_theta1;
+  rotation[1] = sin_theta1;
+  rotation[2] = 0.0;
+  rotation[3] = -sin_theta1;
+  rotation[4] = cos_theta1;
+  rotation[5] = 0.0;
+  rotation[6] = 0.0;
+  rotation[7] = 0.0;
+  rotation[8] = 1.0;
+  rest_length[0] = 0.0;
+  position[3] = p_tip_x;
+  position[4] = p_tip_y;
+  position[5] = 0.0;
+  rotation[9] = R_tip_1_00;
+  rotation[10] = R_tip_1_10;
+  rotation[11] = 0.0;
+  rotation[12] = R_tip_1_01;
+  rotation[13] = R_tip_1_00;
+  rotation[14] = 0.0;
+  rotation[15] = 0.0;
+  rotation[16] = 0.0;
+  rotation[17] = 1.0;
+  rest_length[1] = 0.0;
+}
+
 const char* const coordinate_names[] = {"theta1", "theta2"};
 const double initial_q[] = {0.59999999999999998, -0.40000000000000002};
 const double initial_qd[] = {0.0, 0.0};
@@ -360,12 +406,15 @@ const char* const input_names[] = {"torque1", "torque2"};
 const char* const parameter_names[] = {"L1", "L2", "g", "m1", "m2"};
 const double parameter_defaults[] = {1.0, 0.69999999999999996, 9.8100000000000005, 1.5, 0.80000000000000004};
 const char* const output_names[] = {"tip"};
+const char* const frame_names[] = {"elbow", "tip"};
+const int frame_parents[] = {-1, 0};
 
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "double_pendulum", "d7833de3e3c2a0f98275a3a59c5d5465bdb8a846771a80a43c2ff61e06e4ac67", "0.1.0",
     2, 2, 5, 8, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
-    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians};
+    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
+    2, frame_names, frame_parents, frames};
 
 }  // namespace
 }  // namespace double_pendulum_equations

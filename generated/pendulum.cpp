@@ -12,8 +12,9 @@
 //   jacobians                    4  (0 +, 3 *, 0 /, 1 calls)
 //   energy                       8  (0 +, 7 *, 0 /, 1 calls)
 //   outputs                      9  (0 +, 7 *, 0 /, 2 calls)
+//   frames (replay)              4  (0 +, 2 *, 0 /, 2 calls)
 //   constants (once)             2  (0 +, 2 *, 0 /, 0 calls)
-// named temporaries: 26; constant block: 5 values
+// named temporaries: 30; constant block: 5 values
 
 #include <cmath>
 
@@ -142,6 +143,29 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   jacobian[5] = 1.0;
 }
 
+void frames(const double* c, double t, const double* q, double* position, double* rotation, double* rest_length) {
+  const double theta = q[0];
+  const double L = c[0];
+  (void)t;
+  const double cos_theta = std::cos(theta);
+  const double sin_theta = std::sin(theta);
+  const double p_bob_x = L * sin_theta;
+  const double p_bob_y = -L * cos_theta;
+  position[0] = p_bob_x;
+  position[1] = p_bob_y;
+  position[2] = 0.0;
+  rotation[0] = cos_theta;
+  rotation[1] = sin_theta;
+  rotation[2] = 0.0;
+  rotation[3] = -sin_theta;
+  rotation[4] = cos_theta;
+  rotation[5] = 0.0;
+  rotation[6] = 0.0;
+  rotation[7] = 0.0;
+  rotation[8] = 1.0;
+  rest_length[0] = 0.0;
+}
+
 const char* const coordinate_names[] = {"theta"};
 const double initial_q[] = {0.5};
 const double initial_qd[] = {0.0};
@@ -149,12 +173,15 @@ const char* const input_names[] = {"torque"};
 const char* const parameter_names[] = {"L", "g", "m"};
 const double parameter_defaults[] = {1.0, 9.8100000000000005, 1.0};
 const char* const output_names[] = {"bob"};
+const char* const frame_names[] = {"bob"};
+const int frame_parents[] = {-1};
 
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "pendulum", "d5f3dd6885a2729747464458222d1cd71b8890666935815e31ef391e425c7903", "0.1.0",
     1, 1, 3, 5, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
-    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians};
+    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
+    1, frame_names, frame_parents, frames};
 
 }  // namespace
 }  // namespace pendulum_equations

@@ -12,8 +12,9 @@
 //   jacobians               777111  (337440 +, 438429 *, 210 /, 1032 calls)
 //   energy                     963  (346 +, 593 *, 0 /, 24 calls)
 //   outputs                   1822  (689 +, 1109 *, 0 /, 24 calls)
+//   frames (replay)            254  (86 +, 144 *, 0 /, 24 calls)
 //   constants (once)           522  (85 +, 376 *, 61 /, 0 calls)
-// named temporaries: 4921; constant block: 161 values
+// named temporaries: 5017; constant block: 161 values
 
 // Long functions are cut into parts (about 400 temporaries each, so that GCC compiles them at -O2 in
 // seconds).
@@ -12780,6 +12781,208 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   jacobian[125] = R_tcp_3_22;
 }
 
+void frames(const double* c, double t, const double* q, double* position, double* rotation, double* rest_length) {
+  const double q0 = q[0];
+  const double q1 = q[1];
+  const double q2 = q[2];
+  const double q3 = q[3];
+  const double q4 = q[4];
+  const double q5 = q[5];
+  const double q6 = q[6];
+  const double q7 = q[7];
+  const double q8 = q[8];
+  const double q9 = q[9];
+  const double q10 = q[10];
+  const double q11 = q[11];
+  const double q12 = q[12];
+  const double q13 = q[13];
+  const double q14 = q[14];
+  const double q15 = q[15];
+  const double q16 = q[16];
+  const double q17 = q[17];
+  const double q18 = q[18];
+  const double q19 = q[19];
+  const double q20 = q[20];
+  const double L1 = c[17];
+  const double L2 = c[18];
+  const double L3 = c[19];
+  (void)t;
+  const double cos_q0 = std::cos(q0);
+  const double sin_q0 = std::sin(q0);
+  const double p_link1_end_1_x = (L1 + q3) * cos_q0 - q4 * sin_q0;
+  const double p_link1_end_1_y = (L1 + q3) * sin_q0 + cos_q0 * q4;
+  const double cos_q6 = std::cos(q6);
+  const double sin_q6 = std::sin(q6);
+  const double R_link1_end_2_01 = -cos_q6 * sin_q0;
+  const double R_link1_end_2_02 = sin_q0 * sin_q6;
+  const double R_link1_end_2_11 = cos_q0 * cos_q6;
+  const double R_link1_end_2_12 = -cos_q0 * sin_q6;
+  const double cos_q7 = std::cos(q7);
+  const double sin_q7 = std::sin(q7);
+  const double R_link1_end_3_00 = -R_link1_end_2_02 * sin_q7 + cos_q0 * cos_q7;
+  const double R_link1_end_3_02 = R_link1_end_2_02 * cos_q7 + cos_q0 * sin_q7;
+  const double R_link1_end_3_10 = -R_link1_end_2_12 * sin_q7 + cos_q7 * sin_q0;
+  const double R_link1_end_3_12 = R_link1_end_2_12 * cos_q7 + sin_q0 * sin_q7;
+  const double R_link1_end_3_20 = -cos_q6 * sin_q7;
+  const double R_link1_end_3_22 = cos_q6 * cos_q7;
+  const double cos_q8 = std::cos(q8);
+  const double sin_q8 = std::sin(q8);
+  const double R_link1_end_00 = R_link1_end_2_01 * sin_q8 + R_link1_end_3_00 * cos_q8;
+  const double R_link1_end_01 = R_link1_end_2_01 * cos_q8 - R_link1_end_3_00 * sin_q8;
+  const double R_link1_end_10 = R_link1_end_2_11 * sin_q8 + R_link1_end_3_10 * cos_q8;
+  const double R_link1_end_11 = R_link1_end_2_11 * cos_q8 - R_link1_end_3_10 * sin_q8;
+  const double R_link1_end_20 = R_link1_end_3_20 * cos_q8 + sin_q6 * sin_q8;
+  const double R_link1_end_21 = -R_link1_end_3_20 * sin_q8 + cos_q8 * sin_q6;
+  const double cos_q1 = std::cos(q1);
+  const double sin_q1 = std::sin(q1);
+  const double R_link2_00 = R_link1_end_00 * cos_q1 + R_link1_end_01 * sin_q1;
+  const double R_link2_01 = -R_link1_end_00 * sin_q1 + R_link1_end_01 * cos_q1;
+  const double R_link2_10 = R_link1_end_10 * cos_q1 + R_link1_end_11 * sin_q1;
+  const double R_link2_11 = -R_link1_end_10 * sin_q1 + R_link1_end_11 * cos_q1;
+  const double R_link2_20 = R_link1_end_20 * cos_q1 + R_link1_end_21 * sin_q1;
+  const double R_link2_21 = -R_link1_end_20 * sin_q1 + R_link1_end_21 * cos_q1;
+  const double p_link2_end_1_x = (L2 + q9) * R_link2_00 + R_link1_end_3_02 * q11 + R_link2_01 * q10 + p_link1_end_1_x;
+  const double p_link2_end_1_y = (L2 + q9) * R_link2_10 + R_link1_end_3_12 * q11 + R_link2_11 * q10 + p_link1_end_1_y;
+  const double p_link2_end_1_z = (L2 + q9) * R_link2_20 + R_link1_end_3_22 * q11 + R_link2_21 * q10 + q5;
+  const double cos_q12 = std::cos(q12);
+  const double sin_q12 = std::sin(q12);
+  const double R_link2_end_2_01 = R_link1_end_3_02 * sin_q12 + R_link2_01 * cos_q12;
+  const double R_link2_end_2_02 = R_link1_end_3_02 * cos_q12 - R_link2_01 * sin_q12;
+  const double R_link2_end_2_11 = R_link1_end_3_12 * sin_q12 + R_link2_11 * cos_q12;
+  const double R_link2_end_2_12 = R_link1_end_3_12 * cos_q12 - R_link2_11 * sin_q12;
+  const double R_link2_end_2_21 = R_link1_end_3_22 * sin_q12 + R_link2_21 * cos_q12;
+  const double R_link2_end_2_22 = R_link1_end_3_22 * cos_q12 - R_link2_21 * sin_q12;
+  const double cos_q13 = std::cos(q13);
+  const double sin_q13 = std::sin(q13);
+  const double R_link2_end_3_00 = R_link2_00 * cos_q13 - R_link2_end_2_02 * sin_q13;
+  const double R_link2_end_3_02 = R_link2_00 * sin_q13 + R_link2_end_2_02 * cos_q13;
+  const double R_link2_end_3_10 = R_link2_10 * cos_q13 - R_link2_end_2_12 * sin_q13;
+  const double R_link2_end_3_12 = R_link2_10 * sin_q13 + R_link2_end_2_12 * cos_q13;
+  const double R_link2_end_3_20 = R_link2_20 * cos_q13 - R_link2_end_2_22 * sin_q13;
+  const double R_link2_end_3_22 = R_link2_20 * sin_q13 + R_link2_end_2_22 * cos_q13;
+  const double cos_q14 = std::cos(q14);
+  const double sin_q14 = std::sin(q14);
+  const double R_link2_end_00 = R_link2_end_2_01 * sin_q14 + R_link2_end_3_00 * cos_q14;
+  const double R_link2_end_01 = R_link2_end_2_01 * cos_q14 - R_link2_end_3_00 * sin_q14;
+  const double R_link2_end_10 = R_link2_end_2_11 * sin_q14 + R_link2_end_3_10 * cos_q14;
+  const double R_link2_end_11 = R_link2_end_2_11 * cos_q14 - R_link2_end_3_10 * sin_q14;
+  const double R_link2_end_20 = R_link2_end_2_21 * sin_q14 + R_link2_end_3_20 * cos_q14;
+  const double R_link2_end_21 = R_link2_end_2_21 * cos_q14 - R_link2_end_3_20 * sin_q14;
+  const double cos_q2 = std::cos(q2);
+  const double sin_q2 = std::sin(q2);
+  const double R_link3_00 = R_link2_end_00 * cos_q2 + R_link2_end_01 * sin_q2;
+  const double R_link3_01 = -R_link2_end_00 * sin_q2 + R_link2_end_01 * cos_q2;
+  const double R_link3_10 = R_link2_end_10 * cos_q2 + R_link2_end_11 * sin_q2;
+  const double R_link3_11 = -R_link2_end_10 * sin_q2 + R_link2_end_11 * cos_q2;
+  const double R_link3_20 = R_link2_end_20 * cos_q2 + R_link2_end_21 * sin_q2;
+  const double R_link3_21 = -R_link2_end_20 * sin_q2 + R_link2_end_21 * cos_q2;
+  const double p_tcp_1_x = (L3 + q15) * R_link3_00 + R_link2_end_3_02 * q17 + R_link3_01 * q16 + p_link2_end_1_x;
+  const double p_tcp_1_y = (L3 + q15) * R_link3_10 + R_link2_end_3_12 * q17 + R_link3_11 * q16 + p_link2_end_1_y;
+  const double p_tcp_1_z = (L3 + q15) * R_link3_20 + R_link2_end_3_22 * q17 + R_link3_21 * q16 + p_link2_end_1_z;
+  const double cos_q18 = std::cos(q18);
+  const double sin_q18 = std::sin(q18);
+  const double R_tcp_2_01 = R_link2_end_3_02 * sin_q18 + R_link3_01 * cos_q18;
+  const double R_tcp_2_02 = R_link2_end_3_02 * cos_q18 - R_link3_01 * sin_q18;
+  const double R_tcp_2_11 = R_link2_end_3_12 * sin_q18 + R_link3_11 * cos_q18;
+  const double R_tcp_2_12 = R_link2_end_3_12 * cos_q18 - R_link3_11 * sin_q18;
+  const double R_tcp_2_21 = R_link2_end_3_22 * sin_q18 + R_link3_21 * cos_q18;
+  const double R_tcp_2_22 = R_link2_end_3_22 * cos_q18 - R_link3_21 * sin_q18;
+  const double cos_q19 = std::cos(q19);
+  const double sin_q19 = std::sin(q19);
+  const double R_tcp_3_00 = R_link3_00 * cos_q19 - R_tcp_2_02 * sin_q19;
+  const double R_tcp_3_02 = R_link3_00 * sin_q19 + R_tcp_2_02 * cos_q19;
+  const double R_tcp_3_10 = R_link3_10 * cos_q19 - R_tcp_2_12 * sin_q19;
+  const double R_tcp_3_12 = R_link3_10 * sin_q19 + R_tcp_2_12 * cos_q19;
+  const double R_tcp_3_20 = R_link3_20 * cos_q19 - R_tcp_2_22 * sin_q19;
+  const double R_tcp_3_22 = R_link3_20 * sin_q19 + R_tcp_2_22 * cos_q19;
+  const double cos_q20 = std::cos(q20);
+  const double sin_q20 = std::sin(q20);
+  const double R_tcp_00 = R_tcp_2_01 * sin_q20 + R_tcp_3_00 * cos_q20;
+  const double R_tcp_01 = R_tcp_2_01 * cos_q20 - R_tcp_3_00 * sin_q20;
+  const double R_tcp_10 = R_tcp_2_11 * sin_q20 + R_tcp_3_10 * cos_q20;
+  const double R_tcp_11 = R_tcp_2_11 * cos_q20 - R_tcp_3_10 * sin_q20;
+  const double R_tcp_20 = R_tcp_2_21 * sin_q20 + R_tcp_3_20 * cos_q20;
+  const double R_tcp_21 = R_tcp_2_21 * cos_q20 - R_tcp_3_20 * sin_q20;
+  position[0] = 0.0;
+  position[1] = 0.0;
+  position[2] = 0.0;
+  rotation[0] = cos_q0;
+  rotation[1] = sin_q0;
+  rotation[2] = 0.0;
+  rotation[3] = -sin_q0;
+  rotation[4] = cos_q0;
+  rotation[5] = 0.0;
+  rotation[6] = 0.0;
+  rotation[7] = 0.0;
+  rotation[8] = 1.0;
+  rest_length[0] = 0.0;
+  position[3] = p_link1_end_1_x;
+  position[4] = p_link1_end_1_y;
+  position[5] = q5;
+  rotation[9] = R_link1_end_00;
+  rotation[10] = R_link1_end_10;
+  rotation[11] = R_link1_end_20;
+  rotation[12] = R_link1_end_01;
+  rotation[13] = R_link1_end_11;
+  rotation[14] = R_link1_end_21;
+  rotation[15] = R_link1_end_3_02;
+  rotation[16] = R_link1_end_3_12;
+  rotation[17] = R_link1_end_3_22;
+  rest_length[1] = L1;
+  position[6] = p_link1_end_1_x;
+  position[7] = p_link1_end_1_y;
+  position[8] = q5;
+  rotation[18] = R_link2_00;
+  rotation[19] = R_link2_10;
+  rotation[20] = R_link2_20;
+  rotation[21] = R_link2_01;
+  rotation[22] = R_link2_11;
+  rotation[23] = R_link2_21;
+  rotation[24] = R_link1_end_3_02;
+  rotation[25] = R_link1_end_3_12;
+  rotation[26] = R_link1_end_3_22;
+  rest_length[2] = 0.0;
+  position[9] = p_link2_end_1_x;
+  position[10] = p_link2_end_1_y;
+  position[11] = p_link2_end_1_z;
+  rotation[27] = R_link2_end_00;
+  rotation[28] = R_link2_end_10;
+  rotation[29] = R_link2_end_20;
+  rotation[30] = R_link2_end_01;
+  rotation[31] = R_link2_end_11;
+  rotation[32] = R_link2_end_21;
+  rotation[33] = R_link2_end_3_02;
+  rotation[34] = R_link2_end_3_12;
+  rotation[35] = R_link2_end_3_22;
+  rest_length[3] = L2;
+  position[12] = p_link2_end_1_x;
+  position[13] = p_link2_end_1_y;
+  position[14] = p_link2_end_1_z;
+  rotation[36] = R_link3_00;
+  rotation[37] = R_link3_10;
+  rotation[38] = R_link3_20;
+  rotation[39] = R_link3_01;
+  rotation[40] = R_link3_11;
+  rotation[41] = R_link3_21;
+  rotation[42] = R_link2_end_3_02;
+  rotation[43] = R_link2_end_3_12;
+  rotation[44] = R_link2_end_3_22;
+  rest_length[4] = 0.0;
+  position[15] = p_tcp_1_x;
+  position[16] = p_tcp_1_y;
+  position[17] = p_tcp_1_z;
+  rotation[45] = R_tcp_00;
+  rotation[46] = R_tcp_10;
+  rotation[47] = R_tcp_20;
+  rotation[48] = R_tcp_01;
+  rotation[49] = R_tcp_11;
+  rotation[50] = R_tcp_21;
+  rotation[51] = R_tcp_3_02;
+  rotation[52] = R_tcp_3_12;
+  rotation[53] = R_tcp_3_22;
+  rest_length[5] = L3;
+}
+
 const char* const coordinate_names[] = {"q0", "q1", "q2", "q3", "q4", "q5", "q6", "q7", "q8", "q9", "q10", "q11", "q12", "q13", "q14", "q15", "q16", "q17", "q18", "q19", "q20"};
 const double initial_q[] = {-0.72150840272438999, 1.57072279738307, -2.4200107214535702, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 const double initial_qd[] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
@@ -12787,12 +12990,15 @@ const char* const input_names[] = {"U0", "U1", "U2", "Fx", "Fy", "Fz"};
 const char* const parameter_names[] = {"Cr", "E", "Iaxial_shaft", "Itrans_shaft", "Ixx_case", "Iyy1", "Iyy2", "Iyy3", "Iyy_case", "Izz1", "Izz2", "Izz3", "Izz_case", "J_factor", "Kb", "Km", "Kr", "L1", "L2", "L3", "Ra", "g", "g_plane", "m1", "m2", "m3", "m_case", "m_shaft", "nu", "rho", "y_spring"};
 const double parameter_defaults[] = {0.0, 210000000000.0, 0.0030000000000000001, 0.0061999999999999998, 0.099500000000000005, 2.8124999999999999e-05, 4.2187500000000002e-05, 1.8065999999999999e-05, 0.099500000000000005, 2.8124999999999999e-05, 4.2187500000000002e-05, 1.8065999999999999e-05, 0.035900000000000001, 1.6899999999999999, 0.77000000000000002, 0.77000000000000002, 0.0, 1.0, 0.68000000000000005, 0.14999999999999999, 0.17000000000000001, 0.0, 0.0, 117.0, 119.34, 16.23, 17.0, 1.0, 0.29999999999999999, 7800.0, 0.0};
 const char* const output_names[] = {"tcp"};
+const char* const frame_names[] = {"link1", "link1_end", "link2", "link2_end", "link3", "tcp"};
+const int frame_parents[] = {-1, 0, 1, 2, 3, 4};
 
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "planar3r_flexible", "634ada2021d7b76721f6abf1e5e0d8dd0e94463c6eee38724f7104b8d51168ab", "0.1.0",
     21, 6, 31, 161, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
-    output_names, constants, dynamics, jacobians, energy, outputs, nullptr};
+    output_names, constants, dynamics, jacobians, energy, outputs, nullptr,
+    6, frame_names, frame_parents, frames};
 
 }  // namespace
 }  // namespace planar3r_flexible_equations

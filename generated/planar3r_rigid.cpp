@@ -12,8 +12,9 @@
 //   jacobians                 1117  (453 +, 658 *, 0 /, 6 calls)
 //   energy                     161  (44 +, 111 *, 0 /, 6 calls)
 //   outputs                    109  (38 +, 65 *, 0 /, 6 calls)
+//   frames (replay)             37  (11 +, 20 *, 0 /, 6 calls)
 //   constants (once)            86  (20 +, 64 *, 2 /, 0 calls)
-// named temporaries: 704; constant block: 63 values
+// named temporaries: 723; constant block: 63 values
 
 // Long functions are cut into parts (about 400 temporaries each, so that GCC compiles them at -O2 in
 // seconds).
@@ -1356,6 +1357,113 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   jacobian[17] = 1.0;
 }
 
+void frames(const double* c, double t, const double* q, double* position, double* rotation, double* rest_length) {
+  const double q0 = q[0];
+  const double q1 = q[1];
+  const double q2 = q[2];
+  const double L1 = c[15];
+  const double L2 = c[16];
+  const double L3 = c[17];
+  (void)t;
+  const double cos_q0 = std::cos(q0);
+  const double sin_q0 = std::sin(q0);
+  const double p_link1_end_x = L1 * cos_q0;
+  const double p_link1_end_y = L1 * sin_q0;
+  const double cos_q1 = std::cos(q1);
+  const double sin_q1 = std::sin(q1);
+  const double R_link2_00 = cos_q0 * cos_q1 - sin_q0 * sin_q1;
+  const double R_link2_01 = -cos_q0 * sin_q1 - cos_q1 * sin_q0;
+  const double R_link2_10 = cos_q0 * sin_q1 + cos_q1 * sin_q0;
+  const double p_link2_end_x = L2 * R_link2_00 + p_link1_end_x;
+  const double p_link2_end_y = L2 * R_link2_10 + p_link1_end_y;
+  const double cos_q2 = std::cos(q2);
+  const double sin_q2 = std::sin(q2);
+  const double R_link3_00 = R_link2_00 * cos_q2 + R_link2_01 * sin_q2;
+  const double R_link3_01 = -R_link2_00 * sin_q2 + R_link2_01 * cos_q2;
+  const double R_link3_10 = R_link2_00 * sin_q2 + R_link2_10 * cos_q2;
+  const double R_link3_11 = R_link2_00 * cos_q2 - R_link2_10 * sin_q2;
+  const double p_tcp_x = L3 * R_link3_00 + p_link2_end_x;
+  const double p_tcp_y = L3 * R_link3_10 + p_link2_end_y;
+  position[0] = 0.0;
+  position[1] = 0.0;
+  position[2] = 0.0;
+  rotation[0] = cos_q0;
+  rotation[1] = sin_q0;
+  rotation[2] = 0.0;
+  rotation[3] = -sin_q0;
+  rotation[4] = cos_q0;
+  rotation[5] = 0.0;
+  rotation[6] = 0.0;
+  rotation[7] = 0.0;
+  rotation[8] = 1.0;
+  rest_length[0] = 0.0;
+  position[3] = p_link1_end_x;
+  position[4] = p_link1_end_y;
+  position[5] = 0.0;
+  rotation[9] = cos_q0;
+  rotation[10] = sin_q0;
+  rotation[11] = 0.0;
+  rotation[12] = -sin_q0;
+  rotation[13] = cos_q0;
+  rotation[14] = 0.0;
+  rotation[15] = 0.0;
+  rotation[16] = 0.0;
+  rotation[17] = 1.0;
+  rest_length[1] = 0.0;
+  position[6] = p_link1_end_x;
+  position[7] = p_link1_end_y;
+  position[8] = 0.0;
+  rotation[18] = R_link2_00;
+  rotation[19] = R_link2_10;
+  rotation[20] = 0.0;
+  rotation[21] = R_link2_01;
+  rotation[22] = R_link2_00;
+  rotation[23] = 0.0;
+  rotation[24] = 0.0;
+  rotation[25] = 0.0;
+  rotation[26] = 1.0;
+  rest_length[2] = 0.0;
+  position[9] = p_link2_end_x;
+  position[10] = p_link2_end_y;
+  position[11] = 0.0;
+  rotation[27] = R_link2_00;
+  rotation[28] = R_link2_10;
+  rotation[29] = 0.0;
+  rotation[30] = R_link2_01;
+  rotation[31] = R_link2_00;
+  rotation[32] = 0.0;
+  rotation[33] = 0.0;
+  rotation[34] = 0.0;
+  rotation[35] = 1.0;
+  rest_length[3] = 0.0;
+  position[12] = p_link2_end_x;
+  position[13] = p_link2_end_y;
+  position[14] = 0.0;
+  rotation[36] = R_link3_00;
+  rotation[37] = R_link3_10;
+  rotation[38] = 0.0;
+  rotation[39] = R_link3_01;
+  rotation[40] = R_link3_11;
+  rotation[41] = 0.0;
+  rotation[42] = 0.0;
+  rotation[43] = 0.0;
+  rotation[44] = 1.0;
+  rest_length[4] = 0.0;
+  position[15] = p_tcp_x;
+  position[16] = p_tcp_y;
+  position[17] = 0.0;
+  rotation[45] = R_link3_00;
+  rotation[46] = R_link3_10;
+  rotation[47] = 0.0;
+  rotation[48] = R_link3_01;
+  rotation[49] = R_link3_11;
+  rotation[50] = 0.0;
+  rotation[51] = 0.0;
+  rotation[52] = 0.0;
+  rotation[53] = 1.0;
+  rest_length[5] = 0.0;
+}
+
 const char* const coordinate_names[] = {"q0", "q1", "q2"};
 const double initial_q[] = {-0.72150840272438999, 1.57072279738307, -2.4200107214535702};
 const double initial_qd[] = {0.0, 0.0, 0.0};
@@ -1363,12 +1471,15 @@ const char* const input_names[] = {"U0", "U1", "U2", "Fx", "Fy", "Fz"};
 const char* const parameter_names[] = {"Cr", "Iaxial_shaft", "Itrans_shaft", "Ixx_case", "Iyy1", "Iyy2", "Iyy3", "Iyy_case", "Izz1", "Izz2", "Izz3", "Izz_case", "Kb", "Km", "Kr", "L1", "L2", "L3", "Ra", "g", "g_plane", "m1", "m2", "m3", "m_case", "m_shaft", "rho", "y_spring"};
 const double parameter_defaults[] = {0.0, 0.0030000000000000001, 0.0061999999999999998, 0.099500000000000005, 2.8124999999999999e-05, 4.2187500000000002e-05, 1.8065999999999999e-05, 0.099500000000000005, 2.8124999999999999e-05, 4.2187500000000002e-05, 1.8065999999999999e-05, 0.035900000000000001, 0.77000000000000002, 0.77000000000000002, 0.0, 1.0, 0.68000000000000005, 0.14999999999999999, 0.17000000000000001, 9.8100000000000005, 0.0, 117.0, 119.34, 16.23, 17.0, 1.0, 7800.0, 0.0};
 const char* const output_names[] = {"tcp"};
+const char* const frame_names[] = {"link1", "link1_end", "link2", "link2_end", "link3", "tcp"};
+const int frame_parents[] = {-1, 0, 1, 2, 3, 4};
 
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "planar3r_rigid", "65ecd0aa1aa259962d612446585c62116406e7c05139afa44882b03558dec6cc", "0.1.0",
     3, 6, 28, 63, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
-    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians};
+    output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
+    6, frame_names, frame_parents, frames};
 
 }  // namespace
 }  // namespace planar3r_rigid_equations

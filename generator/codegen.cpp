@@ -399,6 +399,12 @@ std::string quoted_list(const std::vector<std::string>& names) {
   if (names.empty()) s += "nullptr";
   return s + "}";
 }
+std::string int_list(const std::vector<int>& v) {
+  std::string s = "{";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  if (v.empty()) s += "0";
+  return s + "}";
+}
 std::string number_list(const std::vector<double>& v) {
   std::string s = "{";
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number(GiNaC::numeric(v[i]));
@@ -544,6 +550,25 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
               "  (void)c; (void)t; (void)q; (void)qd; (void)position; (void)rotation; (void)velocity;\n"
               "  (void)angular_velocity; (void)jacobian;\n}\n";
   }
+  // Every frame's pose, for a replay of the motion (robomill replay); read at the output rate only.
+  const int nframes = static_cast<int>(eq.frames.size());
+  std::vector<Target> poses;
+  std::vector<std::string> frame_names;
+  std::vector<int> frame_parents;
+  for (int k = 0; k < nframes; ++k) {
+    const auto& f = eq.frames[k];
+    for (int i = 0; i < 3; ++i) poses.push_back({"position", 3 * k + i, f.position[i]});
+    for (int i = 0; i < 9; ++i) poses.push_back({"rotation", 9 * k + i, f.rotation[i]});
+    poses.push_back({"rest_length", k, f.rest_length});
+    frame_names.push_back(f.name);
+    frame_parents.push_back(f.parent);
+  }
+  std::string frames = keep(writer.write(
+      "void frames(const double* c, double t, const double* q, double* position, double* rotation, double* rest_length)",
+      poses, {}, stats.frames, temporaries));
+  if (nframes == 0)
+    frames = "void frames(const double* c, double t, const double* q, double* position, double* rotation, "
+             "double* rest_length) {\n  (void)c; (void)t; (void)q; (void)position; (void)rotation; (void)rest_length;\n}\n";
   stats.temporaries = temporaries;
 
   std::vector<std::string> coordinate_names, input_names, parameter_names, output_names;
@@ -602,7 +627,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
   file << "// M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).\n"
        << "// operation count per evaluation:\n"
        << line("dynamics (M and f)", stats.dynamics) << line("jacobians", stats.jacobians)
-       << line("energy", stats.energy) << line("outputs", stats.outputs)
+       << line("energy", stats.energy) << line("outputs", stats.outputs) << line("frames (replay)", stats.frames)
        << line("constants (once)", stats.constants) << "// named temporaries: " << temporaries
        << "; constant block: " << n_constants << " values\n\n"
        << (parts.empty() ? "" : "// Long functions are cut into parts (about " + std::to_string(part_temporaries) +
@@ -613,20 +638,23 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
        << "#include <cmath>\n" << (parts.empty() ? "" : "#include <vector>\n") << "\n#include \"robomill/model_abi.h\"\n\n"
        << "namespace " << name << "_equations {\n" << (parts.empty() ? "" : arguments + declarations + local_parts)
        << "namespace {\n\n"
-       << body.str() << dynamics << "\n" << (fused.empty() ? "" : fused + "\n") << jacobians << "\n" << energy << "\n" << outputs << "\n"
+       << body.str() << dynamics << "\n" << (fused.empty() ? "" : fused + "\n") << jacobians << "\n" << energy << "\n" << outputs << "\n" << frames << "\n"
        << "const char* const coordinate_names[] = " << quoted_list(coordinate_names) << ";\n"
        << "const double initial_q[] = " << number_list(q0) << ";\n"
        << "const double initial_qd[] = " << number_list(qd0) << ";\n"
        << "const char* const input_names[] = " << quoted_list(input_names) << ";\n"
        << "const char* const parameter_names[] = " << quoted_list(parameter_names) << ";\n"
        << "const double parameter_defaults[] = " << number_list(p0) << ";\n"
-       << "const char* const output_names[] = " << quoted_list(output_names) << ";\n\n"
+       << "const char* const output_names[] = " << quoted_list(output_names) << ";\n"
+       << "const char* const frame_names[] = " << quoted_list(frame_names) << ";\n"
+       << "const int frame_parents[] = " << int_list(frame_parents) << ";\n\n"
        << "const robomill_model_desc description = {\n"
        << "    ROBOMILL_ABI_VERSION, \"" << name << "\", \"" << source_hash << "\", \"" << ROBOMILL_VERSION << "\",\n"
        << "    " << n << ", " << nu << ", " << np << ", " << n_constants << ", " << nout << ",\n"
        << "    coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,\n"
        << "    output_names, constants, dynamics, jacobians, energy, outputs, "
-       << (fused.empty() ? "nullptr" : "dynamics_and_jacobians") << "};\n\n"
+       << (fused.empty() ? "nullptr" : "dynamics_and_jacobians") << ",\n"
+       << "    " << nframes << ", frame_names, frame_parents, frames};\n\n"
        << "}  // namespace\n}  // namespace " << name << "_equations\n\n"
        << "extern \"C\" const robomill_model_desc* robomill_model_" << name << "() {\n"
        << "  return &" << name << "_equations::description;\n}\n\n"

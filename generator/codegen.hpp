@@ -15,7 +15,7 @@ struct OperationCount {
 };
 
 struct CodeStatistics {
-  OperationCount dynamics, jacobians, energy, outputs, constants;
+  OperationCount dynamics, jacobians, energy, outputs, constants, frames;
   long temporaries = 0;
 };
 

@@ -221,6 +221,7 @@ class Builder {
           u.push_back(table_[c]);
         }
         const ex Le = parse(b.length, where + " length") / b.elements;
+        beam_rest_length_[f.name] = Le;
         beam_chains_[f.name] = {Elementary{'d', {Le + u[0], u[1], u[2]}}, Elementary{'x', {u[3]}},
                                 Elementary{'y', {u[4]}}, Elementary{'z', {u[5]}}};
         beam_frames_.push_back(f);
@@ -1256,6 +1257,21 @@ class Builder {
         }
       eq_.outputs.push_back(out);
     }
+    std::map<std::string, int> index;
+    for (const auto& name : frame_order_) {
+      const FrameKinematics& k = frames_.at(name);
+      FramePose f;
+      f.name = name;
+      const std::string& parent = parent_.at(name);
+      f.parent = parent == "ground" ? -1 : index.at(parent);
+      for (int i = 0; i < 3; ++i) {
+        f.position[i] = k.p[i];
+        for (int j = 0; j < 3; ++j) f.rotation[i + 3 * j] = k.R[i][j];
+      }
+      if (auto it = beam_rest_length_.find(name); it != beam_rest_length_.end()) f.rest_length = it->second;
+      index[name] = static_cast<int>(eq_.frames.size());
+      eq_.frames.push_back(f);
+    }
   }
 
   const ModelSpec& spec_;
@@ -1269,6 +1285,7 @@ class Builder {
   std::map<std::string, std::vector<Elementary>> chains_, beam_chains_;
   std::vector<FrameSpec> beam_frames_;
   std::vector<std::string> frame_order_;
+  std::map<std::string, ex> beam_rest_length_;  // beam node frame -> element length
   std::vector<ex> mass_, force_;
   ex kinetic_, potential_;
   Vec3 gravity_;

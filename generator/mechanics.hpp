@@ -18,6 +18,16 @@ struct OutputFrame {
   std::vector<GiNaC::ex> jacobian;                                // 6 x n, column-major
 };
 
+// Every frame's pose (the model's frames and the beams' node frames, parents before children), for
+// a replay of the motion; no velocities or Jacobians.
+struct FramePose {
+  std::string name;
+  int parent = -1;                        // index in Equations::frames, -1: ground
+  std::array<GiNaC::ex, 3> position;      // ground axes
+  std::array<GiNaC::ex, 9> rotation;      // column-major
+  GiNaC::ex rest_length = 0;              // a beam node: the element's length, else 0
+};
+
 struct Equations {
   ModelSpec spec;
   Graph graph;
@@ -35,6 +45,7 @@ struct Equations {
   std::vector<GiNaC::ex> tangent_forces, tangent_Mqdd;
   GiNaC::ex kinetic_energy, potential_energy;
   std::vector<OutputFrame> outputs;
+  std::vector<FramePose> frames;
 };
 
 // recursive: Newton–Euler and composite-body passes over the frame tree, each beam element a body

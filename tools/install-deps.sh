@@ -6,6 +6,8 @@ packages=(g++ cmake make pkg-config libginac-dev libcln-dev libeigen3-dev libsun
 missing=()
 # MPI for `mpirun robomill sweep` (the build finds it; without it a sweep stays in one process)
 packages+=(openmpi-bin libopenmpi-dev)
+# the replay page: three.js inlined into it, and headless Chromium for its test
+packages+=(libjs-three chromium)
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done

@@ -14,7 +14,9 @@ out=results/paper
 mkdir -p "$out"
 for case in tracking milling milling_spring; do
   for links in rigid flexible; do
-    build/robomill simulate "cases/paper/${case}_${links}.toml" --out "$out/${case}_${links}"
+    replay=()  # the flexible robot's cut also as a 3-D replay page (replay.html)
+    [ "${case}_${links}" != milling_flexible ] || replay=(--replay)
+    build/robomill simulate "cases/paper/${case}_${links}.toml" --out "$out/${case}_${links}" "${replay[@]}"
     build/robomill plot "$out/${case}_${links}"
   done
   "$python" tools/plot_machining.py "$out/${case}.png" "$out/${case}_rigid" rigid "$out/${case}_flexible" flexible
@@ -33,7 +35,9 @@ out6=results/robot6
 mkdir -p "$out6"
 for case in line contour; do
   for arm in rigid compliant; do
-    build/robomill simulate "cases/robot6/${case}_${arm}.toml" --out "$out6/${case}_${arm}"
+    replay=()  # the arm's pocket corner also as a 3-D replay page (replay.html)
+    [ "${case}_${arm}" != contour_rigid ] || replay=(--replay)
+    build/robomill simulate "cases/robot6/${case}_${arm}.toml" --out "$out6/${case}_${arm}" "${replay[@]}"
     build/robomill plot "$out6/${case}_${arm}"
   done
   "$python" tools/plot_robot6.py "$out6/${case}.png" "$out6/${case}_rigid" rigid "$out6/${case}_compliant" joint-compliant
@@ -43,3 +47,4 @@ echo "results in $out/: tracking.png (Figs. 11-12), milling.png (Figs. 13-15), m
 echo "each run's timeseries.csv, summary.json and, for the milling runs, surface.csv and surface.png (Figs. 20-21);"
 echo "in each run directory, the PNGs of robomill plot (timeseries, tool_point, tracking, cutting_force, ...);"
 echo "chart.png and chart/sweep.csv: the rigid robot's chatter map over spindle speed and axial depth"
+echo "3-D replays (open in a browser, offline): $out/milling_flexible/replay.html, $out6/contour_rigid/replay.html"

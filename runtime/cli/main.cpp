@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", ROBOMILL_VERSION);
   robomill::cli::add_model_verbs(app);
   robomill::cli::add_simulation_verbs(app);
+  robomill::cli::add_replay_verbs(app);
   robomill::cli::add_milling_verbs(app);
   robomill::cli::add_linear_verbs(app);
   robomill::cli::add_batch_verbs(app);

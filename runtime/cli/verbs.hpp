@@ -7,6 +7,7 @@
 namespace robomill::cli {
 void add_model_verbs(CLI::App& app);       // generate, compile, models, inspect
 void add_simulation_verbs(CLI::App& app);  // simulate
+void add_replay_verbs(CLI::App& app);      // replay (runtime/cli/simulation_verbs.cpp)
 void add_milling_verbs(CLI::App& app);     // lobes, mill (runtime/cli/milling_verbs.cpp)
 void add_linear_verbs(CLI::App& app);      // modes, frf (runtime/cli/linear_verbs.cpp)
 void add_batch_verbs(CLI::App& app);       // sweep (runtime/cli/batch_verbs.cpp)

@@ -20,6 +20,7 @@ int Model::coordinate_index(const std::string& n) const { return find(coordinate
 int Model::input_index(const std::string& n) const { return find(input_names, n); }
 int Model::parameter_index(const std::string& n) const { return find(parameter_names, n); }
 int Model::output_index(const std::string& n) const { return find(output_names, n); }
+int Model::frame_index(const std::string& n) const { return find(frame_names, n); }
 
 Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library) {
   // The version comes first in every version of the table, so it can be read before the rest.
@@ -39,6 +40,11 @@ Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library)
   m.input_names = copy_names(desc.input_names, m.nu);
   m.parameter_names = copy_names(desc.parameter_names, desc.n_parameters);
   m.output_names = copy_names(desc.output_names, m.nout);
+  if (desc.frames && desc.n_frames > 0) {
+    m.nframes = desc.n_frames;
+    m.frame_names = copy_names(desc.frame_names, m.nframes);
+    m.frame_parents.assign(desc.frame_parents, desc.frame_parents + m.nframes);
+  }
   m.initial_q = Eigen::Map<const Eigen::VectorXd>(desc.initial_q, m.nq);
   m.initial_qd = Eigen::Map<const Eigen::VectorXd>(desc.initial_qd, m.nq);
   m.parameter_values.assign(desc.parameter_defaults, desc.parameter_defaults + desc.n_parameters);
@@ -68,7 +74,10 @@ Data::Data(const Model& m)
       output_rotation(3, 3 * m.nout),
       output_velocity(3, m.nout),
       output_angular_velocity(3, m.nout),
-      output_jacobian(6, m.nq * m.nout) {}
+      output_jacobian(6, m.nq * m.nout),
+      frame_position(3, m.nframes),
+      frame_rotation(3, 3 * m.nframes),
+      frame_rest_length(m.nframes) {}
 
 void compute_dynamics(const Model& m, Data& d, double t, const Eigen::VectorXd& q,
                       const Eigen::VectorXd& qd, const Eigen::VectorXd& u) {
@@ -110,6 +119,11 @@ void compute_outputs(const Model& m, Data& d, double t, const Eigen::VectorXd& q
   m.functions.outputs(m.constants.data(), t, q.data(), qd.data(), d.output_position.data(),
                       d.output_rotation.data(), d.output_velocity.data(),
                       d.output_angular_velocity.data(), d.output_jacobian.data());
+}
+
+void compute_frames(const Model& m, Data& d, double t, const Eigen::VectorXd& q) {
+  m.functions.frames(m.constants.data(), t, q.data(), d.frame_position.data(), d.frame_rotation.data(),
+                     d.frame_rest_length.data());
 }
 
 }  // namespace robomill

@@ -18,7 +18,9 @@ struct Model {
   int nq = 0;    // configuration parameters
   int nu = 0;    // inputs
   int nout = 0;  // output frames
-  std::vector<std::string> coordinate_names, input_names, parameter_names, output_names;
+  int nframes = 0;  // every frame (0: the model does not describe them)
+  std::vector<std::string> coordinate_names, input_names, parameter_names, output_names, frame_names;
+  std::vector<int> frame_parents;  // index of each frame's parent, -1: ground
   Eigen::VectorXd initial_q, initial_qd;
   std::vector<double> parameter_values;
   std::vector<double> constants;  // derived from parameter_values by `functions.constants`
@@ -29,6 +31,7 @@ struct Model {
   int input_index(const std::string& name) const;
   int parameter_index(const std::string& name) const;
   int output_index(const std::string& name) const;
+  int frame_index(const std::string& name) const;
 };
 
 // Builds a Model from a function table (copies the names; constants from the default parameters).
@@ -48,6 +51,9 @@ struct Data {
   Eigen::MatrixXd output_velocity;          // 3 x nout
   Eigen::MatrixXd output_angular_velocity;  // 3 x nout
   Eigen::MatrixXd output_jacobian;          // 6 x nq*nout (block k)
+  Eigen::MatrixXd frame_position;           // 3 x nframes
+  Eigen::MatrixXd frame_rotation;           // 3 x 3*nframes
+  Eigen::VectorXd frame_rest_length;        // nframes (beam node frames: the element length)
 };
 
 void compute_dynamics(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
@@ -63,5 +69,7 @@ void compute_energy(const Model& model, Data& data, double t, const Eigen::Vecto
                     const Eigen::VectorXd& qd);
 void compute_outputs(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
                      const Eigen::VectorXd& qd);
+// Every frame's pose (model.nframes > 0).
+void compute_frames(const Model& model, Data& data, double t, const Eigen::VectorXd& q);
 
 }  // namespace robomill

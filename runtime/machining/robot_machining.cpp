@@ -447,6 +447,26 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       fail("milling.axial_depth", std::string("[milling] ") + e.what());
     }
     surface_ = std::make_unique<milling::Surface>(m.workpiece, tool.discs, tool.radius / 4);
+    MachiningScene scene;
+    scene.tool_frame = m.tool_frame;
+    scene.tool_axis = m.tool_axis;
+    scene.tool_radius = tool.radius;
+    scene.depth_limit = depth_limit;
+    scene.axial_depth = m.axial_depth;
+    scene.discs = tool.discs;
+    scene.box = m.box.has_value();
+    if (m.box) {
+      scene.size = *m.box;
+      scene.origin = m.pose_origin;
+      scene.rotation = m.pose_rotation;
+    } else {
+      const auto& w = m.workpiece;  // Surface::rectangle(width, height): [0, width] x [-height, 0]
+      double lx = 0, ly = 0;
+      for (const auto& p : w) lx = std::max(lx, p.x()), ly = std::max(ly, -p.y());
+      scene.size = Eigen::Vector3d(lx, ly, 0);
+      scene.origin = Eigen::Vector3d(m.workpiece_origin.x(), m.workpiece_origin.y(), 0);
+    }
+    scene_ = scene;
     for (int k = 0; k < tool.discs; ++k) initial_area_.push_back(surface_->area(k));
     disc_thickness_ = tool.disc_thickness;
     milling::ProcessSettings ps;

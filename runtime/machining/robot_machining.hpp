@@ -67,6 +67,18 @@ struct MachiningSpec {
   std::string where(const std::string& key) const;
 };
 
+// What a replay of the run draws of the cut (runtime/replay): the tool and the workpiece.
+struct MachiningScene {
+  std::string tool_frame;
+  Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();  // tool frame axes, spindle to tip
+  double tool_radius = 0, depth_limit = 0, axial_depth = 0;  // m; the discs span depth_limit
+  int discs = 0;
+  bool box = false;  // in space: [0, lx] x [-ly, 0] x [-lz, 0]; planar: [0, lx] x [-ly, 0] at z = 0
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // lx, ly, lz (planar: lz = 0), m
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // workpiece frame in ground
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+};
+
 // Reads the [controller], [trajectory] and [milling] tables of a case file (FILE:LINE errors).
 MachiningSpec read_machining(const std::string& path);
 
@@ -91,6 +103,7 @@ class RobotMachining : public OutputColumns {
   void write_outputs(const std::string& out_dir) const;
   const milling::Surface* surface() const { return surface_.get(); }
   const control::JointController* controller() const { return controller_.get(); }
+  const std::optional<MachiningScene>& scene() const { return scene_; }
 
  private:
   InputStack stack_;
@@ -98,6 +111,7 @@ class RobotMachining : public OutputColumns {
   std::vector<std::string> joint_names_;
   std::vector<int> task_;
   control::LineTrajectory trajectory_;
+  std::optional<MachiningScene> scene_;  // when milling
   std::unique_ptr<milling::Surface> surface_;
   std::unique_ptr<milling::MillingProcess> process_;
   std::vector<double> initial_area_;

@@ -48,7 +48,7 @@ CaseSpec read_case_file(const std::string& path) {
   c.file = path;
   // [controller], [trajectory] and [milling] belong to robot machining (machining/robot_machining)
   r.known(root, {"model", "duration", "output_step", "description", "parameters", "initial", "inputs", "integrator",
-                 "controller", "trajectory", "milling"},
+                 "controller", "trajectory", "milling", "frames"},
           "the case file");
   const toml::node* model = root.get("model");
   if (!model || !model->is_string()) r.fail(1, "the case needs 'model' (a shipped model name or a model file)");
@@ -63,6 +63,11 @@ CaseSpec read_case_file(const std::string& path) {
   if (const auto* n = root.get("output_step")) {
     c.output_step = r.number(*n, "'output_step'");
     if (!(c.output_step > 0)) r.fail(line_of(*n), "'output_step' must be positive (s)");
+  }
+  if (const auto* n = root.get("frames")) {
+    if (!n->is_boolean()) r.fail(line_of(*n), "'frames' must be true or false (record every frame's pose in frames.csv)");
+    c.record_frames = *n->value<bool>();
+    c.lines["frames"] = line_of(*n);
   }
   if (const auto* t = root["parameters"].as_table())
     for (auto&& [k, v] : *t) {

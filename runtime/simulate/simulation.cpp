@@ -14,6 +14,7 @@
 #include "integrators/cvode.hpp"
 #include "integrators/generalized_alpha.hpp"
 #include "core/sha256.hpp"
+#include "control/numerical_ik.hpp"
 
 namespace robomill {
 namespace {
@@ -63,6 +64,36 @@ class CsvWriter {
   long rows_ = 0;
 };
 
+// DIR/frames.csv: every frame's origin (ground axes) and rotation vector per output row, from
+// the model's frames() (a path independent of outputs()), and DIR/frames.json, the frames' tree.
+class FrameWriter {
+ public:
+  FrameWriter(const std::string& dir, const Model& model) : out_((std::filesystem::path(dir) / "frames.csv").string()) {
+    const std::string path = (std::filesystem::path(dir) / "frames.csv").string();
+    if (!out_) throw UserError(path + ": cannot write");
+    out_ << "t";
+    for (const auto& f : model.frame_names)
+      for (const char* c : {"_x", "_y", "_z", "_rx", "_ry", "_rz"}) out_ << "," << f << c;
+    out_ << "\n";
+  }
+  void row(double t, const Data& data) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", t);
+    out_ << buf;
+    for (int k = 0; k < data.frame_position.cols(); ++k) {
+      const Eigen::Vector3d r = control::rotation_vector(data.frame_rotation.block<3, 3>(0, 3 * k));
+      for (int i = 0; i < 3; ++i) std::snprintf(buf, sizeof buf, ",%.10g", data.frame_position(i, k)), out_ << buf;
+      for (int i = 0; i < 3; ++i) std::snprintf(buf, sizeof buf, ",%.10g", r[i]), out_ << buf;
+    }
+    out_ << "\n";
+    if (++rows_ % 256 == 0) out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+  long rows_ = 0;
+};
+
 // Last in the inputs' stack: after each accepted step it ends the run when its limits say so.
 // (It owns no input, so it changes nothing the integrator computes.)
 struct RunStopped {
@@ -89,6 +120,24 @@ class LimitWatch : public InputProvider {
 
 }  // namespace
 
+void write_frames_json(const std::string& out_dir, const Model& model) {
+  Data data(model);
+  Eigen::VectorXd q = model.initial_q;
+  compute_frames(model, data, 0, q);  // the rest lengths are constants
+  nlohmann::json j;
+  j["model"] = model.name;
+  j["model_hash"] = model.source_hash;
+  j["columns"] = "t, then per frame x, y, z (origin, ground axes, m) and rx, ry, rz (rotation vector, rad)";
+  nlohmann::json list = nlohmann::json::array();
+  for (int k = 0; k < model.nframes; ++k)
+    list.push_back({{"name", model.frame_names[k]},
+                    {"parent", model.frame_parents[k] < 0 ? std::string("ground") : model.frame_names[model.frame_parents[k]]},
+                    {"rest_length", data.frame_rest_length[k]}});
+  j["frames"] = list;
+  j["outputs"] = model.output_names;
+  write_file_atomically((std::filesystem::path(out_dir) / "frames.json").string(), j.dump(2) + "\n");
+}
+
 std::string file_sha256(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return "";
@@ -110,9 +159,17 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   inputs.add(&watch);
   const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(model.nu);
 
+  if (spec.record_frames && model.nframes == 0)
+    throw UserError(spec.where("frames") + ": model " + model.name +
+                    " does not describe its frames (a hand-written model): it has no frames.csv to record");
   fs::create_directories(out_dir);
   CsvWriter csv((fs::path(out_dir) / "timeseries.csv").string(), model, columns);
   Data data(model);
+  std::unique_ptr<FrameWriter> frames;
+  if (spec.record_frames) {
+    frames = std::make_unique<FrameWriter>(out_dir, model);
+    write_frames_json(out_dir, model);
+  }
   SimulationSummary summary;
   const auto start = std::chrono::steady_clock::now();
   const long n_rows = static_cast<long>(std::floor(spec.duration / spec.output_step + 1e-9));
@@ -146,6 +203,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
     inputs.evaluate(0, q, qd, u_now);
     compute_outputs(model, data, 0, q, qd);
     csv.row(0, q, qd, data, u_now);
+    if (frames) compute_frames(model, data, 0, q), frames->row(0, data);
     for (long k = 1; k <= n_rows; ++k) {
       const double t_out = k * spec.output_step;
       if (cvode) {
@@ -160,6 +218,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
       }
       compute_outputs(model, data, t, *qs, *qds);
       csv.row(t, *qs, *qds, data, *us);
+      if (frames) compute_frames(model, data, t, *qs), frames->row(t, data);
       if (limits.progress) limits.progress(t);
       watch.check();
     }

@@ -11,8 +11,9 @@
 #ifndef ROBOMILL_MODEL_ABI_H
 #define ROBOMILL_MODEL_ABI_H
 
-/* 2: dynamics_and_jacobians added at the end. A library of another version is refused. */
-#define ROBOMILL_ABI_VERSION 2
+/* 2: dynamics_and_jacobians added at the end. 3: every frame's pose (frames) added at the end.
+ * A library of another version is refused. */
+#define ROBOMILL_ABI_VERSION 3
 
 #ifdef __cplusplus
 extern "C" {
@@ -56,6 +57,16 @@ typedef struct robomill_model_desc {
   void (*dynamics_and_jacobians)(const double* c, double t, const double* q, const double* qd,
                                  const double* qdd, const double* u, double* M, double* f,
                                  double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu);
+  /* Every frame of the model (its frames and the beams' node frames), parents before children, for
+   * a replay of the motion: frame_parents[k] is the index of frame k's parent (-1: ground).
+   * n_frames = 0 and frames = NULL: the model does not describe its frames (a hand-written one). */
+  int n_frames;
+  const char* const* frame_names;
+  const int* frame_parents;
+  /* per frame k: position[3k..] and rotation[9k..] (as outputs), rest_length[k]: a beam node
+   * frame's element length (its undeformed offset along its parent's x axis), else 0 */
+  void (*frames)(const double* c, double t, const double* q, double* position, double* rotation,
+                 double* rest_length);
 } robomill_model_desc;
 
 /* A shared library built by `robomill compile` exports this one symbol. */

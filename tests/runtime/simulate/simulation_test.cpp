@@ -7,6 +7,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "core/registry.hpp"
 #include "simulate/simulation.hpp"
 #include "test_support.hpp"
 
@@ -108,5 +109,65 @@ TEST_CASE("a run's time limit and a stop request end it cleanly, with the rows i
   CHECK(s.status == "interrupted");
   CHECK(s.steps == 1);
   CHECK(read(dir / "stopped" / "summary.json").find("\"status\": \"interrupted\"") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("frames.csv records every frame; its tool frame is the timeseries' tool point", "[simulate][replay]") {
+  // Reference: a second path through the generated code. frames.csv comes from the model's
+  // frames() (every frame's pose), timeseries.csv's tcp columns from outputs(); the tool frame's
+  // rotation is checked against outputs() at the row's recorded state, and the beams' rest
+  // lengths against the model's link lengths (one element per link).
+  const fs::path dir = scratch("frames");
+  std::ofstream(dir / "case.toml") << "model = \"planar3r_flexible\"\nduration = 0.02\noutput_step = 0.002\nframes = true\n"
+                                      "[initial]\nq0 = 0.3\nq1 = -0.8\nq2 = 0.4\nq1_dot = 2.0\n"
+                                      "[inputs]\nU0 = 40.0\n[integrator]\nstep = 2e-4\nrho_infinity = 0.8\n";
+  const auto r = robomill::test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                             " --quiet --out " + (dir / "out").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto frames = robomill::test::read_csv(dir / "out" / "frames.csv");
+  const auto series = robomill::test::read_csv(dir / "out" / "timeseries.csv");
+  const robomill::Model model = robomill::load_model("planar3r_flexible");
+  REQUIRE(model.nframes == 6);  // link1..3 and the three beams' end nodes (link1_end, link2_end, tcp)
+  REQUIRE(frames.names.size() == 1 + 6 * 6);
+  REQUIRE(frames.rows.size() == 11);
+  REQUIRE(frames.rows.size() == series.rows.size());
+  robomill::Data data(model);
+  const int tcp = model.output_index("tcp");
+  double worst_position = 0, worst_rotation = 0, deflection = 0;
+  for (size_t row = 0; row < frames.rows.size(); ++row) {
+    REQUIRE(frames.number(row, "t") == series.number(row, "t"));
+    for (const char* axis : {"_x", "_y", "_z"})
+      worst_position = std::max(worst_position, std::abs(frames.number(row, std::string("tcp") + axis) -
+                                                         series.number(row, std::string("tcp") + axis)));
+    Eigen::VectorXd q(model.nq), qd = Eigen::VectorXd::Zero(model.nq);
+    for (int i = 0; i < model.nq; ++i) q[i] = series.number(row, model.coordinate_names[i]);
+    robomill::compute_outputs(model, data, series.number(row, "t"), q, qd);
+    const Eigen::AngleAxisd aa(data.output_rotation.block<3, 3>(0, 3 * tcp));
+    const Eigen::Vector3d rv = aa.angle() * aa.axis();
+    for (int i = 0; i < 3; ++i)
+      worst_rotation = std::max(worst_rotation, std::abs(frames.number(row, std::string("tcp_r") + "xyz"[i]) - rv[i]));
+    // the beam is deformed: link1_end is not at L1 along link1's x axis
+    const double dx = frames.number(row, "link1_end_x") - frames.number(row, "link1_x");
+    const double dy = frames.number(row, "link1_end_y") - frames.number(row, "link1_y");
+    deflection = std::max(deflection, std::abs(std::hypot(dx, dy) - 1.0));
+  }
+  CHECK(worst_position < 1e-8);   // both printed with 10 significant digits, ~1.5 m
+  CHECK(worst_rotation < 1e-7);   // q printed with 10 digits
+  CHECK(deflection > 0);
+  const std::string json = read(dir / "out" / "frames.json");
+  CHECK(json.find("\"name\": \"tcp\",\n      \"parent\": \"link3\",\n      \"rest_length\": 0.15") != std::string::npos);
+  CHECK(json.find("\"name\": \"link2\",\n      \"parent\": \"link1_end\",\n      \"rest_length\": 0.0") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("'frames' in a case file must be true or false", "[simulate][replay]") {
+  const fs::path dir = scratch("frames_bad");
+  std::ofstream(dir / "case.toml") << "model = \"pendulum\"\nduration = 0.1\nframes = 1\n";
+  const auto r = robomill::test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                             " --out " + (dir / "out").string());
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("case.toml:3: 'frames' must be true or false") != std::string::npos);
+  CHECK(!fs::exists(dir / "out"));
   fs::remove_all(dir);
 }
