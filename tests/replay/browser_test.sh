@@ -52,6 +52,11 @@ if abs(state.get("t0", {}).get("time", -1) - float(rows[0][0])) > 1e-12: problem
 # the surface grows: nothing machined at t = 0 of this run, some segments at the end
 end = state.get("end", {})
 if not (end.get("surface_segments", 0) > state.get("t0", {}).get("surface_segments", 0)): problems.append("the machined surface does not grow: %s" % state)
+# the deformation scale (a flexible model): rigid at 0, the tool point moved at 10
+if any(f.get("rest_length", 0) > 0 for f in frames):
+    sc = state.get("scale_check", {})
+    if not sc.get("rigid_deviation", 1) < 1e-9: problems.append("scale 0 leaves the beams deformed: %s" % sc)
+    if not sc.get("tool_shift_at_10", 0) > 0: problems.append("scale 10 does not move the tool point: %s" % sc)
 bad = [l for l in open(log, errors="replace") if ":CONSOLE" in l or "Uncaught" in l]
 if bad: problems.append("console output: %s" % bad[:5])
 import matplotlib.image
