@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <iterator>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -59,6 +61,25 @@ Table read_csv(const fs::path& path) {
     if (row.size() != t.header.size())
       throw UserError(path.string() + ":" + std::to_string(number) + ": " + std::to_string(row.size()) +
                       " values, the header has " + std::to_string(t.header.size()));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+// frames.bin: rows of `columns` float64 values (little-endian, as written on this machine).
+Table read_binary(const fs::path& path, int columns) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UserError(path.string() + ": cannot read");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t row_bytes = sizeof(double) * size_t(columns);
+  if (bytes.size() % row_bytes != 0)
+    throw UserError(path.string() + ": " + std::to_string(bytes.size()) + " bytes, not rows of " + std::to_string(columns) +
+                    " float64 values (a run cut off while writing?)");
+  Table t;
+  t.header.assign(size_t(columns), "");
+  for (size_t at = 0; at < bytes.size(); at += row_bytes) {
+    std::vector<double> row(static_cast<size_t>(columns), 0.0);
+    std::memcpy(row.data(), bytes.data() + at, row_bytes);
     t.rows.push_back(std::move(row));
   }
   return t;
@@ -171,8 +192,8 @@ void write_scene_json(const std::string& run_dir, const machining::MachiningScen
 std::string write_replay(const std::string& run_dir, const ReplaySettings& settings) {
   const fs::path dir(run_dir);
   if (!fs::is_directory(dir)) throw UserError(run_dir + ": not a run directory");
-  if (!fs::exists(dir / "frames.csv") || !fs::exists(dir / "frames.json"))
-    throw UserError(run_dir + ": no frames.csv/frames.json: simulate with --frames (or --replay, or frames = true in the case)");
+  if (!fs::exists(dir / "frames.json"))
+    throw UserError(run_dir + ": no frames.json: simulate with --frames (or --replay, or frames = true in the case)");
   if (settings.max_samples < 2) throw UserError("--max-samples must be at least 2");
   if (!(settings.deformation_scale >= 0) || !std::isfinite(settings.deformation_scale))
     throw UserError("--scale must be a finite number >= 0");
@@ -183,13 +204,18 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
   const std::string orbit = read_text(three_dir / "examples/js/controls/OrbitControls.js");
 
   const nlohmann::json meta = read_json(dir / "frames.json");
-  const Table frames = read_csv(dir / "frames.csv");
   const auto& list = meta.at("frames");
   const int nf = int(list.size());
+  const fs::path frames_path = dir / meta.value("file", "frames.csv");
+  if (!fs::exists(frames_path))
+    throw UserError(run_dir + ": no " + frames_path.filename().string() + ": simulate with --frames (or --replay, or frames = true in the case)");
+  Table frames;
+  if (frames_path.extension() == ".bin") frames = read_binary(frames_path, 1 + 6 * nf);
+  else frames = read_csv(frames_path);
   if (int(frames.header.size()) != 1 + 6 * nf)
-    throw UserError((dir / "frames.csv").string() + ":1: " + std::to_string(frames.header.size()) +
+    throw UserError(frames_path.string() + ":1: " + std::to_string(frames.header.size()) +
                     " columns, frames.json lists " + std::to_string(nf) + " frames (1 + 6 each)");
-  if (frames.rows.empty()) throw UserError((dir / "frames.csv").string() + ": no rows");
+  if (frames.rows.empty()) throw UserError(frames_path.string() + ": no rows");
   std::map<std::string, int> index;
   for (int k = 0; k < nf; ++k) index[list[k].at("name").get<std::string>()] = k;
 
@@ -314,6 +340,7 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
   head["frames"] = frame_list;
   head["tool"] = tool;
   head["source_rows"] = rows;
+  head["frames_file"] = frames_path.filename().string();
   head["stride"] = stride;
   head["scale"] = settings.deformation_scale;
   head["scene"] = milling ? scene : nlohmann::json();

@@ -65,8 +65,14 @@ CaseSpec read_case_file(const std::string& path) {
     if (!(c.output_step > 0)) r.fail(line_of(*n), "'output_step' must be positive (s)");
   }
   if (const auto* n = root.get("frames")) {
-    if (!n->is_boolean()) r.fail(line_of(*n), "'frames' must be true or false (record every frame's pose in frames.csv)");
-    c.record_frames = *n->value<bool>();
+    if (n->is_boolean()) {
+      c.record_frames = *n->value<bool>();
+    } else if (n->is_string() && (*n->value<std::string>() == "csv" || *n->value<std::string>() == "binary")) {
+      c.record_frames = true;
+      c.frames_format = *n->value<std::string>();
+    } else {
+      r.fail(line_of(*n), "'frames' must be true, false, \"csv\" or \"binary\" (record every frame's pose: frames.csv or frames.bin)");
+    }
     c.lines["frames"] = line_of(*n);
   }
   if (const auto* t = root["parameters"].as_table())

@@ -39,6 +39,7 @@ struct CaseSpec {
   std::vector<std::pair<std::string, TimeFunction>> inputs;
   IntegratorSettings integrator;
   bool record_frames = false;  // `frames = true`: DIR/frames.csv, every frame's pose per row
+  std::string frames_format = "auto";  // auto (binary when large), csv or binary (`frames = "binary"`)
   std::map<std::string, int> lines;  // "parameters.Kr" -> its line in the file
   // "FILE:LINE" of a key (just "FILE" if unknown), for errors found after reading
   std::string where(const std::string& key) const {

@@ -65,32 +65,42 @@ class CsvWriter {
 };
 
 // DIR/frames.csv: every frame's origin (ground axes) and rotation vector per output row, from
-// the model's frames() (a path independent of outputs()), and DIR/frames.json, the frames' tree.
+// the model's frames() (a path independent of outputs()); or the same values as rows of float64
+// (little-endian) in DIR/frames.bin, 8 bytes a value instead of about 12 of text.
 class FrameWriter {
  public:
-  FrameWriter(const std::string& dir, const Model& model) : out_((std::filesystem::path(dir) / "frames.csv").string()) {
-    const std::string path = (std::filesystem::path(dir) / "frames.csv").string();
-    if (!out_) throw UserError(path + ": cannot write");
+  FrameWriter(const std::string& dir, const Model& model, bool binary)
+      : path_((std::filesystem::path(dir) / (binary ? "frames.bin" : "frames.csv")).string()),
+        out_(path_, binary ? std::ios::binary : std::ios::out), binary_(binary) {
+    if (!out_) throw UserError(path_ + ": cannot write");
+    if (binary_) return;
     out_ << "t";
     for (const auto& f : model.frame_names)
       for (const char* c : {"_x", "_y", "_z", "_rx", "_ry", "_rz"}) out_ << "," << f << c;
     out_ << "\n";
   }
   void row(double t, const Data& data) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.10g", t);
-    out_ << buf;
+    values_.assign(1, t);
     for (int k = 0; k < data.frame_position.cols(); ++k) {
       const Eigen::Vector3d r = control::rotation_vector(data.frame_rotation.block<3, 3>(0, 3 * k));
-      for (int i = 0; i < 3; ++i) std::snprintf(buf, sizeof buf, ",%.10g", data.frame_position(i, k)), out_ << buf;
-      for (int i = 0; i < 3; ++i) std::snprintf(buf, sizeof buf, ",%.10g", r[i]), out_ << buf;
+      for (int i = 0; i < 3; ++i) values_.push_back(data.frame_position(i, k));
+      for (int i = 0; i < 3; ++i) values_.push_back(r[i]);
     }
-    out_ << "\n";
+    if (binary_) {
+      out_.write(reinterpret_cast<const char*>(values_.data()), std::streamsize(values_.size() * sizeof(double)));
+    } else {
+      char buf[32];
+      for (size_t i = 0; i < values_.size(); ++i) std::snprintf(buf, sizeof buf, i ? ",%.10g" : "%.10g", values_[i]), out_ << buf;
+      out_ << "\n";
+    }
     if (++rows_ % 256 == 0) out_.flush();
   }
 
  private:
+  std::string path_;
   std::ofstream out_;
+  bool binary_;
+  std::vector<double> values_;
   long rows_ = 0;
 };
 
@@ -120,13 +130,15 @@ class LimitWatch : public InputProvider {
 
 }  // namespace
 
-void write_frames_json(const std::string& out_dir, const Model& model) {
+void write_frames_json(const std::string& out_dir, const Model& model, bool binary) {
   Data data(model);
   Eigen::VectorXd q = model.initial_q;
   compute_frames(model, data, 0, q);  // the rest lengths are constants
   nlohmann::json j;
   j["model"] = model.name;
   j["model_hash"] = model.source_hash;
+  j["file"] = binary ? "frames.bin" : "frames.csv";
+  j["format"] = binary ? "float64 little-endian, one row of 1 + 6 x frames values per output row" : "csv";
   j["columns"] = "t, then per frame x, y, z (origin, ground axes, m) and rx, ry, rz (rotation vector, rad)";
   nlohmann::json list = nlohmann::json::array();
   for (int k = 0; k < model.nframes; ++k)
@@ -167,8 +179,12 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   Data data(model);
   std::unique_ptr<FrameWriter> frames;
   if (spec.record_frames) {
-    frames = std::make_unique<FrameWriter>(out_dir, model);
-    write_frames_json(out_dir, model);
+    // auto: binary above 2 million values (about 25 MB of text)
+    const double values = (spec.duration / spec.output_step + 1) * 6.0 * model.nframes;
+    const bool binary = spec.frames_format == "binary" || (spec.frames_format == "auto" && values > 2e6);
+    for (const char* stale : {"frames.csv", "frames.bin"}) fs::remove(fs::path(out_dir) / stale);
+    frames = std::make_unique<FrameWriter>(out_dir, model, binary);
+    write_frames_json(out_dir, model, binary);
   }
   SimulationSummary summary;
   const auto start = std::chrono::steady_clock::now();

@@ -47,8 +47,9 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
                                  InputProvider* extra = nullptr,
                                  const OutputColumns* columns = nullptr, const RunLimits& limits = {});
 
-// DIR/frames.json: the model's frames (name, parent, rest_length) as frames.csv lists them.
-void write_frames_json(const std::string& out_dir, const Model& model);
+// DIR/frames.json: the model's frames (name, parent, rest_length) as frames.csv (or frames.bin)
+// lists them.
+void write_frames_json(const std::string& out_dir, const Model& model, bool binary);
 
 // sha256 of a file's bytes ("" when it cannot be read)
 std::string file_sha256(const std::string& path);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The replay page in a real browser: simulates CASE with --replay, loads RUN/replay.html from disk
-# in headless Chromium (software WebGL), and checks the page's own state (written into the DOM):
+# in headless Chromium (software WebGL), and checks the page's own state (which it writes into its
+# DOM and logs on the console; read from Chromium's log):
 # no errors, WebGL up, every frame of the model drawn at t = 0 and at the end, as many rows as
 # frames.csv, the end time of frames.csv. The expected numbers come from frames.json and
 # frames.csv. Saves a screenshot (OUT_DIR/replay.png) and checks that it shows something.
@@ -22,18 +23,21 @@ flags=(--headless --user-data-dir="$work/profile" --use-angle=swiftshader --enab
        --enable-logging=stderr --v=0 --window-size=1280,800)
 [ "$(id -u)" -ne 0 ] || flags+=(--no-sandbox)
 export DBUS_SESSION_BUS_ADDRESS=disabled:
-timeout 120 "$browser" "${flags[@]}" --dump-dom "file://$page" > "$work/dom.html" 2> "$work/browser.log" || {
-  echo "FAIL: chromium --dump-dom failed"; tail -20 "$work/browser.log"; exit 1; }
-timeout 120 "$browser" "${flags[@]}" --screenshot="$out/replay.png" "file://$page#end-tool" > /dev/null 2>> "$work/browser.log" || {
+# One load: the screenshot, and the page's state in the console log (the same JSON the page
+# writes into its <pre id="state"> element).
+timeout 120 "$browser" "${flags[@]}" --screenshot="$out/replay.png" "file://$page#end-tool" > /dev/null 2> "$work/browser.log" || {
   echo "FAIL: chromium --screenshot failed"; tail -20 "$work/browser.log"; exit 1; }
 cp "$page" "$out/replay.html"
-"$python" - "$work/dom.html" "$work/run" "$work/browser.log" "$out/replay.png" <<'PY'
+"$python" - "$work/run" "$work/browser.log" "$out/replay.png" <<'PY'
 import csv, html, json, re, sys
-dom, run, log, png = sys.argv[1:5]
-text = open(dom, encoding="utf-8").read()
-m = re.search(r'<pre id="state"[^>]*>(.*?)</pre>', text, re.S)
-assert m, "no state element in the page's DOM"
-state = json.loads(html.unescape(m.group(1)))
+run, log, png = sys.argv[1:4]
+lines = open(log, errors="replace").read().splitlines()
+states = [l for l in lines if "replay-state " in l]
+assert len(states) == 1, "the page logged %d states (Chromium's log: %s)" % (len(states), lines[-5:])
+# the CONSOLE line: ...:INFO:CONSOLE:N] "replay-state {...}", source: file:///... (N)
+m = re.search(r'"replay-state (.*)", source:', states[0])
+assert m, states[0]
+state = json.loads(m.group(1).replace('\\"', '"'))
 frames = json.load(open(run + "/frames.json"))["frames"]
 with open(run + "/frames.csv") as f:
     rows = list(csv.reader(f))[1:]
@@ -57,7 +61,7 @@ if any(f.get("rest_length", 0) > 0 for f in frames):
     sc = state.get("scale_check", {})
     if not sc.get("rigid_deviation", 1) < 1e-9: problems.append("scale 0 leaves the beams deformed: %s" % sc)
     if not sc.get("tool_shift_at_10", 0) > 0: problems.append("scale 10 does not move the tool point: %s" % sc)
-bad = [l for l in open(log, errors="replace") if ":CONSOLE" in l or "Uncaught" in l]
+bad = [l for l in lines if (":CONSOLE" in l or "Uncaught" in l) and "replay-state " not in l]
 if bad: problems.append("console output: %s" % bad[:5])
 import matplotlib.image
 img = matplotlib.image.imread(png)

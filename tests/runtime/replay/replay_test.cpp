@@ -7,6 +7,8 @@
 
 #include "core/error.hpp"
 #include "replay/replay.hpp"
+#include "runtime/linear/test_models.hpp"
+#include "simulate/simulation.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -110,5 +112,21 @@ TEST_CASE("replay: a run without frames, or bad settings, is refused naming what
   s.max_samples = 1;
   CHECK_THROWS_AS(robomill::replay::write_replay(dir.string(), s), robomill::UserError);
   CHECK(!fs::exists(dir / "replay.html"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("replay: a hand-written model without frames refuses to record them, writing nothing", "[replay]") {
+  const fs::path dir = robomill::test::scratch_dir("replay_handwritten");
+  std::ofstream(dir / "case.toml") << "model = \"chain2\"\nduration = 0.1\nframes = true\n";
+  robomill::CaseSpec spec = robomill::read_case_file((dir / "case.toml").string());
+  const robomill::Model model = robomill::make_model(robomill::test_models::chain2::desc());
+  REQUIRE(model.nframes == 0);
+  try {
+    robomill::run_simulation(spec, model, (dir / "out").string());
+    FAIL("no error");
+  } catch (const robomill::UserError& e) {
+    CHECK(std::string(e.what()).find("case.toml:3: model chain2 does not describe its frames") != std::string::npos);
+  }
+  CHECK(!fs::exists(dir / "out"));
   fs::remove_all(dir);
 }

@@ -158,6 +158,26 @@ TEST_CASE("frames.csv records every frame; its tool frame is the timeseries' too
   const std::string json = read(dir / "out" / "frames.json");
   CHECK(json.find("\"name\": \"tcp\",\n      \"parent\": \"link3\",\n      \"rest_length\": 0.15") != std::string::npos);
   CHECK(json.find("\"name\": \"link2\",\n      \"parent\": \"link1_end\",\n      \"rest_length\": 0.0") != std::string::npos);
+
+  // frames = "binary": the same values as float64 rows in frames.bin (to the CSV's 10 digits)
+  std::string text = read(dir / "case.toml");
+  text.replace(text.find("frames = true"), 13, "frames = \"binary\"");
+  std::ofstream(dir / "binary.toml") << text;
+  const auto b = robomill::test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "binary.toml").string() +
+                                             " --quiet --out " + (dir / "bin").string());
+  REQUIRE(b.exit_code == 0);
+  CHECK(!fs::exists(dir / "bin" / "frames.csv"));
+  CHECK(read(dir / "bin" / "frames.json").find("\"file\": \"frames.bin\"") != std::string::npos);
+  std::ifstream bin(dir / "bin" / "frames.bin", std::ios::binary);
+  std::vector<double> values((1 + 36) * 11);
+  bin.read(reinterpret_cast<char*>(values.data()), std::streamsize(values.size() * sizeof(double)));
+  REQUIRE(bin.gcount() == std::streamsize(values.size() * sizeof(double)));
+  CHECK(bin.peek() == EOF);
+  double worst_binary = 0;
+  for (size_t row = 0; row < 11; ++row)
+    for (size_t c = 0; c < 37; ++c)
+      worst_binary = std::max(worst_binary, std::abs(values[37 * row + c] - frames.number(row, frames.names[c])));
+  CHECK(worst_binary < 1e-8);
   fs::remove_all(dir);
 }
 
@@ -167,7 +187,7 @@ TEST_CASE("'frames' in a case file must be true or false", "[simulate][replay]")
   const auto r = robomill::test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
                                              " --out " + (dir / "out").string());
   CHECK(r.exit_code == 2);
-  CHECK(r.output.find("case.toml:3: 'frames' must be true or false") != std::string::npos);
+  CHECK(r.output.find("case.toml:3: 'frames' must be true, false, \"csv\" or \"binary\"") != std::string::npos);
   CHECK(!fs::exists(dir / "out"));
   fs::remove_all(dir);
 }
