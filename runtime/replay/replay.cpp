@@ -124,12 +124,15 @@ class NumberList {
 
 // The time (s) at which the tool first reached each point of the final surface (infinity: never,
 // the stock's own boundary), from the tool centre's path (timeseries cut_x, cut_y, cut_z): within
-// the tool radius, and in space with the tip below the point's layer. A grid of the tool centres
+// the tool radius (and the centre's largest move between rows), and in space with the tip below
+// the point's layer. A grid of the tool centres
 // keeps this linear in the run.
 class ReachTimes {
  public:
+  // reach: the radius, 0.1 % and the farthest the centre moves between two rows (the boundary was
+  // cut between them)
   ReachTimes(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& centre, double radius)
-      : t_(t), centre_(centre), reach_(radius * 1.02 + 1e-7), cell_(reach_) {
+      : t_(t), centre_(centre), reach_(radius * 1.001 + 1e-7 + largest_step(centre)), cell_(reach_) {
     for (size_t i = 0; i < centre.size(); ++i) cells_[key(centre[i].x(), centre[i].y())].push_back(int(i));
   }
   // z_top: the layer's top (the tip must be below it); +inf in the plane
@@ -153,6 +156,11 @@ class ReachTimes {
   }
 
  private:
+  static double largest_step(const std::vector<Eigen::Vector3d>& c) {
+    double d = 0;
+    for (size_t i = 1; i < c.size(); ++i) d = std::max(d, (c[i].head<2>() - c[i - 1].head<2>()).norm());
+    return d;
+  }
   std::pair<long, long> key(double x, double y) const { return {long(std::floor(x / cell_)), long(std::floor(y / cell_))}; }
   const std::vector<double>& t_;
   const std::vector<Eigen::Vector3d>& centre_;

@@ -53,9 +53,12 @@ if state.get("frames_in_model") != expected_frames: problems.append("frames_in_m
 if state.get("source_rows") != expected_rows: problems.append("source_rows %s != %d rows of frames.csv" % (state.get("source_rows"), expected_rows))
 if abs(state.get("end", {}).get("time", -1) - end_time) > 1e-9: problems.append("end time %s != %g" % (state.get("end"), end_time))
 if abs(state.get("t0", {}).get("time", -1) - float(rows[0][0])) > 1e-12: problems.append("t0 time %s" % state.get("t0"))
-# the surface grows: nothing machined at t = 0 of this run, some segments at the end
+# the surface grows: the tool starts outside the workpiece, so nothing is machined at t = 0; at
+# the end every machined segment of surface.csv is shown
 end = state.get("end", {})
-if not (end.get("surface_segments", 0) > state.get("t0", {}).get("surface_segments", 0)): problems.append("the machined surface does not grow: %s" % state)
+if state.get("t0", {}).get("surface_segments") != 0: problems.append("machined surface at t = 0: %s" % state.get("t0"))
+if not (end.get("surface_segments", 0) > 0 and end.get("surface_segments") == end.get("surface_total")):
+    problems.append("the machined surface at the end: %s" % end)
 # the deformation scale (a flexible model): rigid at 0, the tool point moved at 10
 if any(f.get("rest_length", 0) > 0 for f in frames):
     sc = state.get("scale_check", {})

@@ -73,10 +73,10 @@ TEST_CASE("replay: the page holds the run's frames, decimated, and when the tool
   CHECK(d["pose"][6 * 2 * 75 + 6].get<double>() == Approx(0.5 * std::cos(0.3)));
   CHECK(d["setpoint"].size() == 76 * 3);
   CHECK(d["setpoint"][2] == 3);
-  // surface: the centre comes within 5.1 mm + 0.1 um (the radius and 2 %) of (0, 0) when
-  // |x| <= 3.164 mm, first at t = 0.6836 s, of (0.01, 0) at 1.6836 s and of (0.02, 0) at 2.6836 s
-  // (on the rows' 0.01 s grid: 0.69, 1.69, 2.69 s); (0, -0.02) and (0.02, -0.02) never (16 mm
-  // away). So two segments are machined, (0.01, 0)-(0, 0) from 1.69 s and (0.02, 0)-(0.01, 0) from
+  // surface: the centre comes within 5.005 mm + 0.1 um + 0.1 mm (the radius, 0.1 % and its move
+  // between rows) = 5.1051 mm of (0, 0) when |x| <= 3.172 mm, first at t = 0.6828 s, of (0.01, 0)
+  // at 1.6828 s and of (0.02, 0) at 2.6828 s (on the rows' 0.01 s grid: 0.69, 1.69, 2.69 s);
+  // (0, -0.02) and (0.02, -0.02) never (16 mm away). So two segments are machined, (0.01, 0)-(0, 0) from 1.69 s and (0.02, 0)-(0.01, 0) from
   // 2.69 s, and three stay the stock's.
   const auto& surface = d["surface"];
   CHECK(surface["points"] == 5);
