@@ -8,6 +8,8 @@ missing=()
 packages+=(python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)
 # MPI for `mpirun robomill sweep` (the build finds it; without it a sweep stays in one process)
 packages+=(openmpi-bin libopenmpi-dev)
+# the replay page: three.js inlined into it, and headless Chromium for its test
+packages+=(libjs-three chromium)
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done

@@ -14,6 +14,7 @@
 #include "integrators/cvode.hpp"
 #include "integrators/generalized_alpha.hpp"
 #include "core/sha256.hpp"
+#include "control/numerical_ik.hpp"
 
 namespace robomill {
 namespace {
@@ -63,6 +64,46 @@ class CsvWriter {
   long rows_ = 0;
 };
 
+// DIR/frames.csv: every frame's origin (ground axes) and rotation vector per output row, from
+// the model's frames() (a path independent of outputs()); or the same values as rows of float64
+// (little-endian) in DIR/frames.bin, 8 bytes a value instead of about 12 of text.
+class FrameWriter {
+ public:
+  FrameWriter(const std::string& dir, const Model& model, bool binary)
+      : path_((std::filesystem::path(dir) / (binary ? "frames.bin" : "frames.csv")).string()),
+        out_(path_, binary ? std::ios::binary : std::ios::out), binary_(binary) {
+    if (!out_) throw UserError(path_ + ": cannot write");
+    if (binary_) return;
+    out_ << "t";
+    for (const auto& f : model.frame_names)
+      for (const char* c : {"_x", "_y", "_z", "_rx", "_ry", "_rz"}) out_ << "," << f << c;
+    out_ << "\n";
+  }
+  void row(double t, const Data& data) {
+    values_.assign(1, t);
+    for (int k = 0; k < data.frame_position.cols(); ++k) {
+      const Eigen::Vector3d r = control::rotation_vector(data.frame_rotation.block<3, 3>(0, 3 * k));
+      for (int i = 0; i < 3; ++i) values_.push_back(data.frame_position(i, k));
+      for (int i = 0; i < 3; ++i) values_.push_back(r[i]);
+    }
+    if (binary_) {
+      out_.write(reinterpret_cast<const char*>(values_.data()), std::streamsize(values_.size() * sizeof(double)));
+    } else {
+      char buf[32];
+      for (size_t i = 0; i < values_.size(); ++i) std::snprintf(buf, sizeof buf, i ? ",%.10g" : "%.10g", values_[i]), out_ << buf;
+      out_ << "\n";
+    }
+    if (++rows_ % 256 == 0) out_.flush();
+  }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+  bool binary_;
+  std::vector<double> values_;
+  long rows_ = 0;
+};
+
 // Last in the inputs' stack: after each accepted step it ends the run when its limits say so.
 // (It owns no input, so it changes nothing the integrator computes.)
 struct RunStopped {
@@ -89,6 +130,26 @@ class LimitWatch : public InputProvider {
 
 }  // namespace
 
+void write_frames_json(const std::string& out_dir, const Model& model, bool binary) {
+  Data data(model);
+  Eigen::VectorXd q = model.initial_q;
+  compute_frames(model, data, 0, q);  // the rest lengths are constants
+  nlohmann::json j;
+  j["model"] = model.name;
+  j["model_hash"] = model.source_hash;
+  j["file"] = binary ? "frames.bin" : "frames.csv";
+  j["format"] = binary ? "float64 little-endian, one row of 1 + 6 x frames values per output row" : "csv";
+  j["columns"] = "t, then per frame x, y, z (origin, ground axes, m) and rx, ry, rz (rotation vector, rad)";
+  nlohmann::json list = nlohmann::json::array();
+  for (int k = 0; k < model.nframes; ++k)
+    list.push_back({{"name", model.frame_names[k]},
+                    {"parent", model.frame_parents[k] < 0 ? std::string("ground") : model.frame_names[model.frame_parents[k]]},
+                    {"rest_length", data.frame_rest_length[k]}});
+  j["frames"] = list;
+  j["outputs"] = model.output_names;
+  write_file_atomically((std::filesystem::path(out_dir) / "frames.json").string(), j.dump(2) + "\n");
+}
+
 std::string file_sha256(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return "";
@@ -110,9 +171,21 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   inputs.add(&watch);
   const Eigen::VectorXd u0 = Eigen::VectorXd::Zero(model.nu);
 
+  if (spec.record_frames && model.nframes == 0)
+    throw UserError(spec.where("frames") + ": model " + model.name +
+                    " does not describe its frames (a hand-written model): it has no frames.csv to record");
   fs::create_directories(out_dir);
   CsvWriter csv((fs::path(out_dir) / "timeseries.csv").string(), model, columns);
   Data data(model);
+  std::unique_ptr<FrameWriter> frames;
+  if (spec.record_frames) {
+    // auto: binary above 2 million values (about 25 MB of text)
+    const double values = (spec.duration / spec.output_step + 1) * 6.0 * model.nframes;
+    const bool binary = spec.frames_format == "binary" || (spec.frames_format == "auto" && values > 2e6);
+    for (const char* stale : {"frames.csv", "frames.bin"}) fs::remove(fs::path(out_dir) / stale);
+    frames = std::make_unique<FrameWriter>(out_dir, model, binary);
+    write_frames_json(out_dir, model, binary);
+  }
   SimulationSummary summary;
   const auto start = std::chrono::steady_clock::now();
   const long n_rows = static_cast<long>(std::floor(spec.duration / spec.output_step + 1e-9));
@@ -146,6 +219,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
     inputs.evaluate(0, q, qd, u_now);
     compute_outputs(model, data, 0, q, qd);
     csv.row(0, q, qd, data, u_now);
+    if (frames) compute_frames(model, data, 0, q), frames->row(0, data);
     for (long k = 1; k <= n_rows; ++k) {
       const double t_out = k * spec.output_step;
       if (cvode) {
@@ -160,6 +234,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
       }
       compute_outputs(model, data, t, *qs, *qds);
       csv.row(t, *qs, *qds, data, *us);
+      if (frames) compute_frames(model, data, t, *qs), frames->row(t, data);
       if (limits.progress) limits.progress(t);
       watch.check();
     }
