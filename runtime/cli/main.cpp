@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   robomill::cli::add_linear_verbs(app);
   robomill::cli::add_batch_verbs(app);
   robomill::cli::add_plot_verbs(app);
+  robomill::cli::add_stability_verbs(app);
   // A first word that is not a verb is named as such, with the closest verb (CLI11 alone would say
   // that a subcommand is required, or that the word was not expected).
   if (argc >= 2 && argv[1][0] != '-') {

@@ -11,6 +11,7 @@ void add_milling_verbs(CLI::App& app);     // lobes, mill (runtime/cli/milling_v
 void add_linear_verbs(CLI::App& app);      // modes, frf (runtime/cli/linear_verbs.cpp)
 void add_batch_verbs(CLI::App& app);       // sweep (runtime/cli/batch_verbs.cpp)
 void add_plot_verbs(CLI::App& app);        // plot (runtime/cli/plot_verbs.cpp)
+void add_stability_verbs(CLI::App& app);   // stability (runtime/cli/stability_verbs.cpp)
 // Runs tools/SCRIPT ARGS... with the Python the build found (ROBOMILL_PYTHON); returns its exit code.
 int run_tool_script(const std::string& script, const std::vector<std::string>& args);
 // Runs tools/SCRIPT CSV PNG that way; a failed plot is a warning, not an error.

@@ -129,7 +129,8 @@ class SdmWorkspace : public DelayMapStability {
   void set_depth(double depth) override;
   double dt_ = 0;
   std::vector<Eigen::Matrix2d> K_;  // per interval, averaged directional matrix (per unit depth)
-  Eigen::MatrixXd Z_, expZ_, Kp_, BK_;
+  std::vector<char> free_;          // per interval: no tooth cuts (its map is e^{A dt})
+  Eigen::MatrixXd Z_, expZ_, Kp_, BK_, free_map_;
   ExpmWorkspace expm_;
 };
 

@@ -101,11 +101,28 @@ void SdmWorkspace::set_speed(double speed) {
       }
     }
   for (auto& k : K_) k /= speed * dt_;  // average over the interval
+  // Intervals with no tooth in the cut map by e^{A dt} whatever the depth: computed once here, and
+  // set_depth skips them (three quarters of the period for one tooth at half immersion).
+  free_.assign(m, 0);
+  bool have_free = false;
+  for (int i = 0; i < m; ++i) {
+    free_[i] = K_[i].isZero(0.0);
+    if (!free_[i]) continue;
+    if (!have_free) {
+      Eigen::MatrixXd Adt = sys_.A * dt_;
+      matrix_exponential(Adt, free_map_, expm_);
+      have_free = true;
+    }
+    P_[i] = free_map_;
+    Q0_[i].setZero(d_, p_);
+    Q1_[i].setZero(d_, p_);
+  }
 }
 
 void SdmWorkspace::set_depth(double depth) {
   const int d = d_, p = p_;
   for (int i = 0; i < m_; ++i) {
+    if (free_[i]) continue;  // set by set_speed
     restrict(K_[i], Kp_);
     // y' = (A + w B K C) y - w B K X(t - tau), X(t - tau) linear over the interval
     BK_.noalias() = depth * sys_.B * Kp_;  // preallocated: thousands of these per lobe diagram
