@@ -337,6 +337,11 @@ std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const Case
     // Feed: the set point's direction of motion (the next motion when it rests here); without a
     // controller, the tool frame's own motion at rest (a model that feeds itself, as a carriage).
     Eigen::Vector3d v = data.output_velocity.col(frame);
+    if (!ctl && v.norm() == 0) {  // the frame's explicit motion in time, q held
+      compute_outputs(model, data, t + 1e-3, pose.loop.q, zero);
+      v = data.output_position.col(frame) - pose.setpoint;
+      compute_outputs(model, data, t, pose.loop.q, zero);
+    }
     if (ctl) {
       pose.setpoint = ctl->trajectory.position(t);
       v.setZero();
