@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "control/gravity_compensation.hpp"
@@ -62,8 +63,8 @@ void static_state(const Model& model, Data& data, double t, const std::vector<in
   for (int iteration = 0; iteration < 30; ++iteration) {
     compute_dynamics_and_jacobians(model, data, t, q, zero, zero, u);
     const double r = data.forces.cwiseAbs().maxCoeff();
-    if (scale < 0) scale = std::max(r, 1e-300);
-    if (r <= 1e-12 * scale || r == 0) return;
+    if (scale < 0) scale = std::max(1.0, r);  // N or N m: the unheld load, at least 1
+    if (r <= 1e-10 * scale) return;
     for (int c = 0; c < no; ++c) J.col(c) = data.dforces_dq.col(others[c]);
     for (int c = 0; c < na; ++c) J.col(no + c) = data.dforces_du.col(actuators[c]);
     const Eigen::VectorXd dx = J.completeOrthogonalDecomposition().solve(-data.forces);
@@ -257,6 +258,56 @@ milling::LinearCuttingSystem cutting_system(const ClosedLoop& loop, const Eigen:
   return s;
 }
 
+int reduce_to_cut(milling::LinearCuttingSystem& s, double* dropped_growth) {
+  // Reachable from the force: j -> i when A(i, j) != 0, from the states B drives; observable: the
+  // states that reach one C reads. Structural zeros are exact in the generated code (a planar
+  // robot's out-of-plane coordinates do not enter its in-plane rows at all).
+  const int d = s.states();
+  std::vector<char> reached(d, 0), seen(d, 0);
+  std::vector<int> stack;
+  for (int i = 0; i < d; ++i)
+    if (s.B.row(i).cwiseAbs().maxCoeff() > 0) reached[i] = 1, stack.push_back(i);
+  while (!stack.empty()) {
+    const int j = stack.back();
+    stack.pop_back();
+    for (int i = 0; i < d; ++i)
+      if (!reached[i] && s.A(i, j) != 0) reached[i] = 1, stack.push_back(i);
+  }
+  for (int j = 0; j < d; ++j)
+    if (s.C.col(j).cwiseAbs().maxCoeff() > 0) seen[j] = 1, stack.push_back(j);
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    for (int j = 0; j < d; ++j)
+      if (!seen[j] && s.A(i, j) != 0) seen[j] = 1, stack.push_back(j);
+  }
+  std::vector<int> keep, drop;
+  for (int i = 0; i < d; ++i) (reached[i] && seen[i] ? keep : drop).push_back(i);
+  if (dropped_growth) {
+    *dropped_growth = -std::numeric_limits<double>::infinity();
+    if (!drop.empty()) {
+      Eigen::MatrixXd Ad(drop.size(), drop.size());
+      for (size_t r = 0; r < drop.size(); ++r)
+        for (size_t c = 0; c < drop.size(); ++c) Ad(r, c) = s.A(drop[r], drop[c]);
+      *dropped_growth = Eigen::EigenSolver<Eigen::MatrixXd>(Ad, false).eigenvalues().real().maxCoeff();
+    }
+  }
+  if (drop.empty()) return 0;
+  milling::LinearCuttingSystem r;
+  const int k = int(keep.size()), p = int(s.C.rows());
+  r.A.resize(k, k);
+  r.B.resize(k, s.B.cols());
+  r.C.resize(p, k);
+  for (int a = 0; a < k; ++a) {
+    for (int b = 0; b < k; ++b) r.A(a, b) = s.A(keep[a], keep[b]);
+    r.B.row(a) = s.B.row(keep[a]);
+    r.C.col(a) = s.C.col(keep[a]);
+  }
+  r.directions = s.directions;
+  s = std::move(r);
+  return int(drop.size());
+}
+
 std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const CaseSpec& cs, const Model& model,
                                            int count, const LoopSettings& settings) {
   check_stability_case(spec);
@@ -349,9 +400,10 @@ std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const Case
         v = ctl->trajectory.position(t + dt) - pose.setpoint;
     }
     const Eigen::Vector3d vw = Rw.transpose() * v;
-    if (vw.head<2>().norm() <= 1e-9 * std::max(vw.norm(), 1e-300))
-      throw UserError(where + "the set point does not move in the workpiece's plane: no feed direction");
-    pose.feed = vw.head<2>().normalized();
+    // a set point that does not move in the workpiece's plane (plunge, retract, end of path) has no
+    // side cut: the pose is kept as not cutting
+    const bool feeds = vw.head<2>().norm() > 1e-9 * std::max(vw.norm(), 1e-300);
+    if (feeds) pose.feed = vw.head<2>().normalized();
     // The problem's axes (milling/lobes.hpp): x along the feed, y such that the tool turns clockwise
     // about x cross y: a counter-clockwise tool mirrors y.
     const Eigen::Vector2d lateral = sense * Eigen::Vector2d(-pose.feed.y(), pose.feed.x());
@@ -374,7 +426,7 @@ std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const Case
     // Immersion from the band of the tool's width that meets the uncut workpiece ahead.
     const Eigen::Vector3d cw = Rw.transpose() * (pose.setpoint - Ow);
     double s_low = 0, s_high = 0;
-    pose.cutting = (!m.box || cw.z() <= 0) && engaged_band(m.workpiece, cw.head<2>(), pose.feed, lateral, radius,
+    pose.cutting = feeds && (!m.box || cw.z() <= 0) && engaged_band(m.workpiece, cw.head<2>(), pose.feed, lateral, radius,
                                                           s_low, s_high);
     if (pose.cutting) {
       pose.phi_start = std::acos(std::clamp(s_high / radius, -1.0, 1.0));
@@ -382,6 +434,7 @@ std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const Case
       pose.cutting = pose.phi_exit > pose.phi_start;
     }
     pose.problem.system = cutting_system(pose.loop, pose.plane);
+    pose.dropped_states = reduce_to_cut(pose.problem.system, &pose.dropped_growth);
     pose.problem.teeth = m.tool.teeth;
     pose.problem.Kt = m.law.Ktc;
     pose.problem.Kn = m.law.Krc;

@@ -54,6 +54,8 @@ struct StabilityPose {
   Eigen::Matrix<double, 2, 3> plane;     // rows: the problem's x (feed) and y axes in ground axes
   ClosedLoop loop;
   milling::StabilityProblem problem;     // teeth, Kt, Kn, immersion and `system`
+  int dropped_states = 0;                // states neither the force reaches nor the displacement sees
+  double dropped_growth = 0;             // their largest real eigenvalue part, 1/s (-inf: none)
 };
 
 // The parts of a machining case the lobes need, checked: a [milling] table and a tool without helix,
@@ -63,6 +65,12 @@ void check_stability_case(const MachiningSpec& spec);
 
 // Poses: `count` = 0 gives the case's initial pose; count >= 1 samples the set point at count times
 // evenly from the motion's start to its end (the case's duration for an unbounded line).
+// Drops from s the states the cutting force cannot reach or the tool displacement cannot see (a
+// planar robot's out-of-plane modes, undamped ones among them, which would sit at |mu| = 1 whatever
+// the depth): they take no part in the regenerative loop. Returns how many; `dropped_growth` gets
+// their largest real eigenvalue part (> 0: the robot is unstable without cutting).
+int reduce_to_cut(milling::LinearCuttingSystem& s, double* dropped_growth = nullptr);
+
 std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const CaseSpec& case_spec,
                                            const Model& model, int count, const LoopSettings& settings);
 
