@@ -25,7 +25,11 @@ done
 build/robomill sweep cases/paper/milling_spring_rigid.toml --summary-only --fresh --out "$out/chart" \
   --vary milling.steps_per_revolution=30:30:1 \
   --vary milling.spindle_speed_rpm=4000:16000:13 --vary milling.axial_depth=2e-4:3e-3:15
-"$python" tools/plot_sweep.py "$out/chart/sweep.csv" "$out/chart.png" milling.spindle_speed_rpm milling.axial_depth
+# The same robot's lobes from its linearized closed loop (docs/stability.md), drawn over the chart.
+build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:16000:121 --depth-max 3e-3 \
+  --out "$out/stability"
+"$python" tools/plot_sweep.py "$out/chart/sweep.csv" "$out/chart.png" milling.spindle_speed_rpm milling.axial_depth \
+  --lobes "$out/stability/lobes.csv"
 # Any robot, in space: the 6-axis arm (models/m20ia_*.toml) mills the Appendix D line and a G-code
 # pocket corner with the tool vertical, numerical inverse kinematics and gravity compensation,
 # rigid and with compliant joints.
@@ -42,4 +46,5 @@ echo "results in $out6/: line.png and contour.png (3-D tool point error, tip dep
 echo "results in $out/: tracking.png (Figs. 11-12), milling.png (Figs. 13-15), milling_spring.png (Figs. 17-19);"
 echo "each run's timeseries.csv, summary.json and, for the milling runs, surface.csv and surface.png (Figs. 20-21);"
 echo "in each run directory, the PNGs of robomill plot (timeseries, tool_point, tracking, cutting_force, ...);"
-echo "chart.png and chart/sweep.csv: the rigid robot's chatter map over spindle speed and axial depth"
+echo "chart.png and chart/sweep.csv: the rigid robot's chatter map over spindle speed and axial depth,"
+echo "with the lobe of its linearized closed loop (stability/lobes.csv, stability/stability.png)"

@@ -2,7 +2,8 @@
 """Draws a chatter map from a `robomill sweep` over two keys: each run a dot, stable or chatter,
 coloured by its peak cutting force (a stability chart when the keys are speed and depth).
 
-usage: plot_sweep.py SWEEP.csv OUT.png [X_KEY Y_KEY]   (default: the first two varied keys)
+usage: plot_sweep.py SWEEP.csv OUT.png [X_KEY Y_KEY] [--lobes LOBES.csv]   (default: the first two varied keys)
+--lobes overlays the first pose's lobe of `robomill stability` (speed in rpm, depth in m).
 """
 import csv
 import os
@@ -13,7 +14,7 @@ from plot_common import finish, pyplot
 FIXED = {"run", "status", "end_time_s", "wall_time_s", "message"}
 
 
-def main(path, out, xkey=None, ykey=None):
+def main(path, out, xkey=None, ykey=None, lobes=None):
     plt = pyplot()
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
@@ -31,6 +32,14 @@ def main(path, out, xkey=None, ykey=None):
     if failed:
         ax.scatter([float(r[xkey]) for r in failed], [float(r[ykey]) for r in failed], marker="s",
                    facecolors="none", edgecolors="r", label="stopped early")
+    if lobes:
+        with open(lobes, newline="") as f:
+            lobe = [r for r in csv.DictReader(f) if r["pose"] == "0" and r["bifurcation"] != "no_cut"]
+        # where it is stable up to the largest depth asked for there is no boundary to draw
+        ax.plot([float(r["spindle_speed_rpm"]) for r in lobe],
+                [float(r["critical_depth_m"]) if r["bifurcation"] != "none" else float("nan") for r in lobe], "-",
+                color="tab:red", lw=1.2, label="lobe of the linearized robot (robomill stability)")
+        ax.set_ylim(top=max(float(r[ykey]) for r in rows) * 1.05)
     ax.set_xlabel(xkey)
     ax.set_ylabel(ykey)
     ax.set_title(os.path.basename(os.path.dirname(os.path.abspath(path))))
@@ -38,6 +47,14 @@ def main(path, out, xkey=None, ykey=None):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (3, 5):
+    args = sys.argv[1:]
+    lobes = None
+    if "--lobes" in args:
+        i = args.index("--lobes")
+        if i + 1 >= len(args):
+            sys.exit(__doc__)
+        lobes = args[i + 1]
+        del args[i:i + 2]
+    if len(args) not in (2, 4):
         sys.exit(__doc__)
-    main(*sys.argv[1:])
+    main(*args, lobes=lobes)

@@ -11,6 +11,7 @@
 #include <complex>
 #include <cstdio>
 #include <ctime>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -198,6 +199,15 @@ void run_stability(const StabilityOptions& o) {
     if (p.cutting) along << at[0].depth << ',' << at[0].kind << '\n';
     else along << "nan,no_cut\n";
   }
+  int dropped = 0;
+  double growth = -std::numeric_limits<double>::infinity();
+  for (const auto& p : poses) dropped = std::max(dropped, p.dropped_states), growth = std::max(growth, p.dropped_growth);
+  if (!o.quiet && dropped > 0)
+    std::fprintf(stderr, "stability: %d states of the loop neither feel the cutting force nor move the tool point in the "
+                 "cutting plane; left out of the lobes\n", dropped);
+  if (growth > 1e-6)
+    std::fprintf(stderr, "warning: some of those states grow by themselves (real part %.3g 1/s): the robot's loop is "
+                 "unstable without cutting\n", growth);
   const fs::path lobes_csv = fs::path(o.out) / "lobes.csv", along_csv = fs::path(o.out) / "along_path.csv";
   write_atomically(lobes_csv, lobes.str());
   write_atomically(along_csv, along.str());
