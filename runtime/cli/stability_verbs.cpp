@@ -22,6 +22,7 @@
 
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "machining/robot_stability.hpp"
 #include "simulate/case_file.hpp"
 
@@ -116,18 +117,6 @@ std::vector<Boundary> boundaries(const StabilityProblem& p, bool full, int inter
   return out;
 }
 
-void write_atomically(const fs::path& path, const std::string& text) {
-  fs::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw UserError(path.string() + ": cannot write");
-    out << text;
-    if (!out) throw UserError(path.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
-
 void run_stability(const StabilityOptions& o) {
   using clock = std::chrono::steady_clock;
   if (!(o.depth_max > 0) || !std::isfinite(o.depth_max)) throw UserError("--depth-max must be a positive depth (m)");
@@ -205,13 +194,13 @@ void run_stability(const StabilityOptions& o) {
   if (!o.quiet && dropped > 0)
     std::fprintf(stderr, "stability: %d states of the loop neither feel the cutting force nor move the tool point in the "
                  "cutting plane; left out of the lobes\n", dropped);
-  if (growth > 1e-6)
+  if (growth > 0)
     std::fprintf(stderr, "warning: some of those states grow by themselves (real part %.3g 1/s): the robot's loop is "
                  "unstable without cutting\n", growth);
   const fs::path lobes_csv = fs::path(o.out) / "lobes.csv", along_csv = fs::path(o.out) / "along_path.csv";
-  write_atomically(lobes_csv, lobes.str());
-  write_atomically(along_csv, along.str());
-  write_atomically(fs::path(o.out) / "modes.csv", modes.str());
+  write_file_atomically(lobes_csv.string(), lobes.str());
+  write_file_atomically(along_csv.string(), along.str());
+  write_file_atomically((fs::path(o.out) / "modes.csv").string(), modes.str());
   const auto t_end = clock::now();
   if (!o.quiet) {
     const double per_pose = cutting ? lobe_seconds / cutting : 0;

@@ -263,24 +263,25 @@ int reduce_to_cut(milling::LinearCuttingSystem& s, double* dropped_growth) {
   // states that reach one C reads. Structural zeros are exact in the generated code (a planar
   // robot's out-of-plane coordinates do not enter its in-plane rows at all).
   const int d = s.states();
-  std::vector<char> reached(d, 0), seen(d, 0);
-  std::vector<int> stack;
-  for (int i = 0; i < d; ++i)
-    if (s.B.row(i).cwiseAbs().maxCoeff() > 0) reached[i] = 1, stack.push_back(i);
-  while (!stack.empty()) {
-    const int j = stack.back();
-    stack.pop_back();
+  // Marks every state linked to a marked one, `forward`: j -> i when A(i, j) != 0, else i -> j.
+  auto closure = [&](std::vector<char>& mark, bool forward) {
+    std::vector<int> stack;
     for (int i = 0; i < d; ++i)
-      if (!reached[i] && s.A(i, j) != 0) reached[i] = 1, stack.push_back(i);
+      if (mark[i]) stack.push_back(i);
+    while (!stack.empty()) {
+      const int k = stack.back();
+      stack.pop_back();
+      for (int l = 0; l < d; ++l)
+        if (!mark[l] && (forward ? s.A(l, k) : s.A(k, l)) != 0) mark[l] = 1, stack.push_back(l);
+    }
+  };
+  std::vector<char> reached(d, 0), seen(d, 0);
+  for (int i = 0; i < d; ++i) {
+    reached[i] = s.B.row(i).cwiseAbs().maxCoeff() > 0;
+    seen[i] = s.C.col(i).cwiseAbs().maxCoeff() > 0;
   }
-  for (int j = 0; j < d; ++j)
-    if (s.C.col(j).cwiseAbs().maxCoeff() > 0) seen[j] = 1, stack.push_back(j);
-  while (!stack.empty()) {
-    const int i = stack.back();
-    stack.pop_back();
-    for (int j = 0; j < d; ++j)
-      if (!seen[j] && s.A(i, j) != 0) seen[j] = 1, stack.push_back(j);
-  }
+  closure(reached, true);
+  closure(seen, false);
   std::vector<int> keep, drop;
   for (int i = 0; i < d; ++i) (reached[i] && seen[i] ? keep : drop).push_back(i);
   if (dropped_growth) {
@@ -289,7 +290,10 @@ int reduce_to_cut(milling::LinearCuttingSystem& s, double* dropped_growth) {
       Eigen::MatrixXd Ad(drop.size(), drop.size());
       for (size_t r = 0; r < drop.size(); ++r)
         for (size_t c = 0; c < drop.size(); ++c) Ad(r, c) = s.A(drop[r], drop[c]);
-      *dropped_growth = Eigen::EigenSolver<Eigen::MatrixXd>(Ad, false).eigenvalues().real().maxCoeff();
+      // an undamped mode's round-off (damping ratio of order 1e-11) is not growth
+      const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(Ad, false).eigenvalues();
+      for (Eigen::Index i = 0; i < lambda.size(); ++i)
+        if (lambda[i].real() > 1e-8 * std::abs(lambda[i])) *dropped_growth = std::max(*dropped_growth, lambda[i].real());
     }
   }
   if (drop.empty()) return 0;

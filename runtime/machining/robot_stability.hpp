@@ -55,7 +55,7 @@ struct StabilityPose {
   ClosedLoop loop;
   milling::StabilityProblem problem;     // teeth, Kt, Kn, immersion and `system`
   int dropped_states = 0;                // states neither the force reaches nor the displacement sees
-  double dropped_growth = 0;             // their largest real eigenvalue part, 1/s (-inf: none)
+  double dropped_growth = 0;             // their largest growing eigenvalue's real part, 1/s (-inf: none grows)
 };
 
 // The parts of a machining case the lobes need, checked: a [milling] table and a tool without helix,
