@@ -68,7 +68,7 @@ void check_stability_case(const MachiningSpec& spec);
 // Drops from s the states the cutting force cannot reach or the tool displacement cannot see (a
 // planar robot's out-of-plane modes, undamped ones among them, which would sit at |mu| = 1 whatever
 // the depth): they take no part in the regenerative loop. Returns how many; `dropped_growth` gets
-// their largest real eigenvalue part (> 0: the robot is unstable without cutting).
+// the real part of the fastest of them that grows (damping ratio below -1e-8), -inf if none does.
 int reduce_to_cut(milling::LinearCuttingSystem& s, double* dropped_growth = nullptr);
 
 std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const CaseSpec& case_spec,

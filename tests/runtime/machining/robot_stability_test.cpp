@@ -213,3 +213,29 @@ TEST_CASE("the robot's lobe separates stable from chattering time-domain runs", 
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("the flexible robot's lobe leaves out the modes the cut does not reach", "[stability]") {
+  // Reference: structure and physics. planar3r_flexible's out-of-plane beam coordinates do not
+  // enter its in-plane equations at the planar pose; some of their modes are undamped, so with
+  // them the multiplier is 1 at zero depth and the lobe would sit at zero. Without them, at
+  // 8000 rpm (no spring: the robot on its controller, Hopf) the links add little compliance to
+  // the servo's: the lobe is within 1 % of the rigid robot's.
+  const Loaded flexible = load(source("cases/paper/milling_flexible.toml"));
+  const Loaded rigid = load(source("cases/paper/milling_rigid.toml"));
+  const auto f = machining::stability_poses(flexible.machining, flexible.spec, flexible.model, 0, {});
+  const auto r = machining::stability_poses(rigid.machining, rigid.spec, rigid.model, 0, {});
+  CHECK(f[0].dropped_states > 0);
+  CHECK(f[0].dropped_growth < 0);  // nothing grows by itself
+  CHECK(r[0].dropped_states == 0);
+  milling::LinearCuttingSystem full = machining::cutting_system(f[0].loop, f[0].plane);
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(full.A, false).eigenvalues();
+  CHECK(lambda.real().maxCoeff() > -1e-6);  // the undamped ones, left out
+  milling::SdmWorkspace wf(f[0].problem, {40}), wr(r[0].problem, {40});
+  wf.set_speed(test::rpm(8000));
+  wr.set_speed(test::rpm(8000));
+  bool flip = true;
+  const double af = milling::critical_depth(wf, 5e-3, 1e-8, &flip);
+  CHECK(!flip);
+  CHECK(af == Approx(milling::critical_depth(wr, 5e-3, 1e-8)).epsilon(0.01));
+  CHECK(af > 1e-3);
+}
