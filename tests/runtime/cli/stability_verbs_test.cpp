@@ -72,6 +72,14 @@ TEST_CASE("cli stability refuses what it cannot linearize", "[stability][cli]") 
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("helix") != std::string::npos);
   CHECK(r.output.find(helix.string() + ":") != std::string::npos);
+  // a tool axis off the workpiece's normal (the 6-axis arm's box tilted by 0.1 rad)
+  text = test::read_text(source("cases/robot6/line_rigid.toml"));
+  text.replace(text.find("rpy = [0.0, 0.0, 0.0]"), 21, "rpy = [0.1, 0.0, 0.0]");
+  const fs::path tilted = dir / "tilted.toml";
+  std::ofstream(tilted) << text;
+  r = run(tilted.string() + " --depth-max 1e-3");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("tool axis") != std::string::npos);
   // bad options
   const std::string spring = source("cases/paper/milling_spring_rigid.toml");
   CHECK(run(spring + " --depth-max -1").exit_code == 2);
