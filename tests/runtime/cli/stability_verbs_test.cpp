@@ -63,23 +63,24 @@ TEST_CASE("cli stability refuses what it cannot linearize", "[stability][cli]") 
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("tracking_rigid.toml") != std::string::npos);
   CHECK(r.output.find("[milling]") != std::string::npos);
+  // A case file edited (one text replaced) into the scratch directory, run.
+  auto edited = [&](const std::string& from, const std::string& find, const std::string& with, const std::string& name) {
+    std::string text = test::read_text(source(from));
+    REQUIRE(text.find(find) != std::string::npos);
+    text.replace(text.find(find), find.size(), with);
+    const fs::path file = dir / name;
+    std::ofstream(file) << text;
+    return std::make_pair(file.string(), run(file.string() + " --depth-max 1e-3"));
+  };
   // a helical tool
-  std::string text = test::read_text(source("cases/paper/milling_spring_rigid.toml"));
-  text.replace(text.find("helix_angle = 0.0"), 17, "helix_angle = 0.5");
-  const fs::path helix = dir / "helix.toml";
-  std::ofstream(helix) << text;
-  r = run(helix.string() + " --depth-max 1e-3");
-  CHECK(r.exit_code == 2);
-  CHECK(r.output.find("helix") != std::string::npos);
-  CHECK(r.output.find(helix.string() + ":") != std::string::npos);
+  auto [helix, h] = edited("cases/paper/milling_spring_rigid.toml", "helix_angle = 0.0", "helix_angle = 0.5", "helix.toml");
+  CHECK(h.exit_code == 2);
+  CHECK(h.output.find("helix") != std::string::npos);
+  CHECK(h.output.find(helix + ":") != std::string::npos);
   // a tool axis off the workpiece's normal (the 6-axis arm's box tilted by 0.1 rad)
-  text = test::read_text(source("cases/robot6/line_rigid.toml"));
-  text.replace(text.find("rpy = [0.0, 0.0, 0.0]"), 21, "rpy = [0.1, 0.0, 0.0]");
-  const fs::path tilted = dir / "tilted.toml";
-  std::ofstream(tilted) << text;
-  r = run(tilted.string() + " --depth-max 1e-3");
-  CHECK(r.exit_code == 2);
-  CHECK(r.output.find("tool axis") != std::string::npos);
+  auto [tilted, t] = edited("cases/robot6/line_rigid.toml", "rpy = [0.0, 0.0, 0.0]", "rpy = [0.1, 0.0, 0.0]", "tilted.toml");
+  CHECK(t.exit_code == 2);
+  CHECK(t.output.find("tool axis") != std::string::npos);
   // bad options
   const std::string spring = source("cases/paper/milling_spring_rigid.toml");
   CHECK(run(spring + " --depth-max -1").exit_code == 2);
