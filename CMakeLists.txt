@@ -9,6 +9,17 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 
+# AddressSanitizer + UndefinedBehaviorSanitizer build (tools/ci-sanitize.sh, its own build dir);
+# with clang also libFuzzer's coverage and the fuzz_inputs target (tools/ci-fuzz.sh).
+option(ROBOMILL_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(ROBOMILL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+endif()
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -161,3 +172,21 @@ add_test(NAME sweep_threads_shards_mpi
                  ${CMAKE_SOURCE_DIR}/tests/batch/pendulum_sweep.toml ${sweep_mpiexec})
 # seconds each; a hung mpirun must not hold CI
 set_tests_properties(sweep_kill_and_resume sweep_threads_shards_mpi PROPERTIES TIMEOUT 180)
+# the bad-input suite: misuses with the exit code and message each must give, nothing left behind
+add_test(NAME bad_input
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/bad_input/run_bad_input.sh $<TARGET_FILE:robomill>
+                 $<TARGET_FILE:robomill-gen> ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests/bad_input/cases.tsv)
+set_tests_properties(bad_input PROPERTIES TIMEOUT 600)
+
+# ---------------------------------------------------------------- sanitizers, fuzzing
+if(ROBOMILL_SANITIZE)
+  # the generated models are straight-line arithmetic checked by their own tests; instrumenting
+  # 2 MB of it would double the build for nothing the sanitizers could find there
+  target_compile_options(robomill_models PRIVATE -fno-sanitize=all)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_executable(fuzz_inputs tests/fuzz/fuzz_inputs.cpp)
+    target_link_libraries(fuzz_inputs PRIVATE robomill_loader robomill_runtime)
+    target_compile_options(fuzz_inputs PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_inputs PRIVATE -fsanitize=fuzzer)
+  endif()
+endif()

@@ -447,6 +447,39 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
     body << "// Parameter-only quantities, once per parameter set.\n" << out.str() << "\n";
   }
 
+  // check_values(): the quantities the parameter checks read (robomill/model_abi.h), written from
+  // the model file's expressions over the parameters.
+  std::string check_tables;
+  if (!eq.checks.empty()) {
+    OperationCount uncounted;
+    Printer printer(g, uncounted);
+    std::ostringstream out;
+    out << "// The quantities of the parameters that the model's structure constrains, for the runtime's\n"
+        << "// check of the parameter values of a run (see check_descriptions).\n"
+        << "void check_values(const double* p, double* v) {\n";
+    for (int i = 0; i < np; ++i) out << "  [[maybe_unused]] const double " << printer.name(eq.p[i]) << " = p[" << i << "];\n";
+    int k = 0;
+    std::vector<std::string> kinds, descriptions, offsets{"0"}, parameters;
+    for (const auto& c : eq.checks) {
+      for (const auto& v : c.values) out << "  v[" << k++ << "] = " << printer.print(v) << ";\n";
+      kinds.push_back(std::to_string(int(c.kind)));
+      descriptions.push_back(c.what);
+      for (int i : c.parameters) parameters.push_back(std::to_string(i));
+      offsets.push_back(std::to_string(parameters.size()));
+    }
+    out << "}\n";
+    auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
+      return "{" + s + "}";
+    };
+    body << out.str() << "\n";
+    check_tables = "const int check_kinds[] = " + list(kinds) + ";\n" +
+                   "const char* const check_descriptions[] = " + quoted_list(descriptions) + ";\n" +
+                   "const int check_parameter_offsets[] = " + list(offsets) + ";\n" +
+                   "const int check_parameters[] = " + list(parameters) + ";\n\n";
+  }
+
   std::vector<Target> dyn = targets("M", eq.mass_matrix);
   for (auto& t : targets("f", eq.forces)) dyn.push_back(t);
   std::vector<WrittenFunction> written;
@@ -620,13 +653,18 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
        << "const char* const input_names[] = " << quoted_list(input_names) << ";\n"
        << "const char* const parameter_names[] = " << quoted_list(parameter_names) << ";\n"
        << "const double parameter_defaults[] = " << number_list(p0) << ";\n"
-       << "const char* const output_names[] = " << quoted_list(output_names) << ";\n\n"
+       << "const char* const output_names[] = " << quoted_list(output_names) << ";\n"
+       << check_tables << "\n"
        << "const robomill_model_desc description = {\n"
        << "    ROBOMILL_ABI_VERSION, \"" << name << "\", \"" << source_hash << "\", \"" << ROBOMILL_VERSION << "\",\n"
        << "    " << n << ", " << nu << ", " << np << ", " << n_constants << ", " << nout << ",\n"
        << "    coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,\n"
        << "    output_names, constants, dynamics, jacobians, energy, outputs, "
-       << (fused.empty() ? "nullptr" : "dynamics_and_jacobians") << "};\n\n"
+       << (fused.empty() ? "nullptr" : "dynamics_and_jacobians") << ",\n    "
+       << (eq.checks.empty() ? "0, nullptr, nullptr, nullptr, nullptr, nullptr"
+                             : std::to_string(eq.checks.size()) +
+                                   ", check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values")
+       << "};\n\n"
        << "}  // namespace\n}  // namespace " << name << "_equations\n\n"
        << "extern \"C\" const robomill_model_desc* robomill_model_" << name << "() {\n"
        << "  return &" << name << "_equations::description;\n}\n\n"

@@ -1,11 +1,14 @@
 #include "mechanics.hpp"
 
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "beam_element.hpp"
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 
 namespace robomill::gen {
 using GiNaC::ex;
@@ -35,6 +38,7 @@ class Builder {
     resolve_frames();
     check_bodies();
     check_coordinate_use();
+    collect_parameter_checks();
     if (formulation_ == Formulation::recursive && recursion_applies()) {
       recursive();
     } else {
@@ -120,10 +124,17 @@ class Builder {
   }
 
   // Numeric value at the initial state with default parameters (for checks), if it has one.
-  bool evaluate(const ex& e, double& value) const {
+  // A numeric failure of CLN (overflow, NaN) is a mistake at `line`.
+  bool evaluate(const ex& e, double& value, int line) const {
     GiNaC::exmap values;
     for (const auto& [s, v] : numeric_) values[s] = v;
-    ex x = GiNaC::evalf(e.subs(values));
+    ex x;
+    try {
+      x = GiNaC::evalf(e.subs(values));
+    } catch (const std::exception& error) {
+      fail(line, std::string("cannot evaluate this at the default parameters (") + error.what() +
+                     "): a value too large?");
+    }
     if (!GiNaC::is_a<GiNaC::numeric>(x) || !GiNaC::ex_to<GiNaC::numeric>(x).is_real()) return false;
     value = GiNaC::ex_to<GiNaC::numeric>(x).to_double();
     return true;
@@ -334,22 +345,98 @@ class Builder {
       const std::string who = "body '" + b.name + "'";
       if (!names.insert(b.name).second) fail(b.line, who + " is defined twice");
       frame(b.frame, b.line, who);
-      double m;
-      ex mass = parse(b.mass, who + " mass");
-      if (evaluate(mass, m) && m < 0) fail(b.mass.line, who + " has a negative mass (" + std::to_string(m) + " kg)");
-      double I[6];
-      bool known = true;
-      for (int i = 0; i < 6; ++i) known = evaluate(parse(b.inertia[i], who + " inertia"), I[i]) && known;
-      if (known) {
-        const double a = I[0], bb = I[1], c = I[2], xy = I[3], xz = I[4], yz = I[5];
-        const bool zero = a == 0 && bb == 0 && c == 0 && xy == 0 && xz == 0 && yz == 0;
-        const double m2 = a * bb - xy * xy;
-        const double m3 = a * (bb * c - yz * yz) - xy * (xy * c - yz * xz) + xz * (xy * yz - bb * xz);
-        if (!zero && !(a > 0 && m2 > 0 && m3 > 0))
-          fail(b.inertia[0].line, who + ": the inertia tensor is not positive definite "
-                                         "(give all zeros for a point mass)");
-      }
     }
+  }
+
+  // Quantities of the parameters alone that the structure constrains, checked here at the
+  // defaults and carried into the generated code for the values of a run.
+  bool parameter_only(const ex& e) const {
+    for (const auto& s : {&eq_.q, &eq_.qd, &eq_.u})
+      for (const auto& x : *s)
+        if (e.has(x)) return false;
+    return !e.has(eq_.t);
+  }
+  void add_check(ParameterCheck::Kind kind, const std::string& what, int line, const std::vector<ex>& values) {
+    for (const auto& v : values)
+      if (!parameter_only(v)) return;
+    ParameterCheck c{kind, what + " (" + std::filesystem::path(spec_.file).filename().string() + ":" +
+                               std::to_string(line) + ")",
+                     line, values, {}};
+    std::string names;
+    for (size_t i = 0; i < eq_.p.size(); ++i) {
+      bool uses = false;
+      for (const auto& v : values) uses = uses || v.has(eq_.p[i]);
+      if (!uses) continue;
+      c.parameters.push_back(int(i));
+      names += (names.empty() ? "" : ", ") + spec_.parameters[i].name + " = " +
+               std::to_string(spec_.parameters[i].value) + " (line " + std::to_string(spec_.parameters[i].line) + ")";
+    }
+    double v[6];
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (!evaluate(values[i], v[i], line)) return;  // not a real number: left to the runtime's evaluation
+    }
+    const std::string wrong = check_violation(kind, v, v);
+    if (!wrong.empty()) {
+      const std::string text = what + " = " + check_values_text(kind, v) + " " + wrong +
+                               (names.empty() ? "" : " (from " + names + ")");
+      if (kind == ParameterCheck::nonnegative)
+        std::fprintf(stderr, "warning: %s:%d: %s\n", spec_.file.c_str(), line, text.c_str());
+      else
+        fail(line, text);
+    }
+    if (!c.parameters.empty()) eq_.checks.push_back(c);
+  }
+  // Parameter-only denominators of e (a motor's Ra in Km*(U - Kb*q_dot)/Ra).
+  void add_denominator_checks(const ex& e, const std::string& what, int line, std::set<std::string>& seen) {
+    if (GiNaC::is_a<GiNaC::power>(e) && GiNaC::is_a<GiNaC::numeric>(e.op(1)) &&
+        GiNaC::ex_to<GiNaC::numeric>(e.op(1)).is_negative() && parameter_only(e.op(0)) &&
+        !GiNaC::is_a<GiNaC::numeric>(e.op(0))) {
+      std::ostringstream text;
+      text << e.op(0);
+      if (seen.insert(text.str()).second) add_check(ParameterCheck::nonzero, "the denominator " + text.str() + " of " + what, line, {e.op(0)});
+    }
+    for (size_t i = 0; i < e.nops(); ++i) add_denominator_checks(e.op(i), what, line, seen);
+  }
+  void collect_parameter_checks() {
+    std::set<std::string> seen;
+    auto denominators = [&](const Text& t, const std::string& what) {
+      if (!t.text.empty()) add_denominator_checks(parse(t, what), what, t.line, seen);
+    };
+    for (const auto& b : spec_.bodies) {
+      const std::string who = "body '" + b.name + "'";
+      add_check(ParameterCheck::positive, who + " mass", b.mass.line, {parse(b.mass, who)});
+      std::vector<ex> I;
+      for (const auto& x : b.inertia) I.push_back(parse(x, who));
+      add_check(ParameterCheck::inertia, who + " inertia", b.inertia[0].line, I);
+      denominators(b.mass, who + " mass");
+      for (const auto& x : b.inertia) denominators(x, who + " inertia");
+    }
+    for (const auto& b : spec_.beams) {
+      const std::string who = "beam '" + b.name + "'";
+      const std::pair<const char*, const Text*> positive[] = {
+          {"length", &b.length}, {"area", &b.area},   {"young", &b.young}, {"shear", &b.shear},
+          {"density", &b.density}, {"iyy", &b.iyy}, {"izz", &b.izz},     {"torsion", &b.torsion}};
+      for (const auto& [key, text] : positive) {
+        add_check(ParameterCheck::positive, who + " " + key, text->line, {parse(*text, who)});
+        denominators(*text, who + " " + key);
+      }
+      add_check(ParameterCheck::nonnegative, who + " rayleigh_mass", b.rayleigh_mass.line, {parse(b.rayleigh_mass, who)});
+      add_check(ParameterCheck::nonnegative, who + " rayleigh_stiffness", b.rayleigh_stiffness.line,
+                {parse(b.rayleigh_stiffness, who)});
+    }
+    for (const auto& e : spec_.efforts) {
+      const std::string who = "the effort at line " + std::to_string(e.line);
+      if (e.kind == EffortSpec::spring_damper) {
+        add_check(ParameterCheck::nonnegative, "the stiffness of " + who, e.stiffness.line, {parse(e.stiffness, who)});
+        add_check(ParameterCheck::nonnegative, "the damping of " + who, e.damping.line, {parse(e.damping, who)});
+      }
+      for (const Text* t : {&e.value, &e.stiffness, &e.damping, &e.rest_length}) denominators(*t, who);
+      for (const auto* v : {&e.axis, &e.point, &e.other_point, &e.force, &e.direction})
+        for (const auto& t : *v) denominators(t, who);
+    }
+    for (const auto& f : spec_.frames)
+      for (const auto& e : chains_[f.name])
+        for (const auto& a : e.args) add_denominator_checks(a, "frame '" + f.name + "'", f.line, seen);
   }
 
   void check_coordinate_use() {

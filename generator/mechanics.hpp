@@ -18,6 +18,18 @@ struct OutputFrame {
   std::vector<GiNaC::ex> jacobian;                                // 6 x n, column-major
 };
 
+// A quantity of the parameters alone that the model's structure constrains (a body's mass, a
+// beam's section, a parameter-only denominator), carried into the generated code so that the
+// runtime checks the values a run will use (model defaults, case file, --set, --vary).
+struct ParameterCheck {
+  // the codes of robomill/model_abi.h (ROBOMILL_CHECK_...)
+  enum Kind { positive = 1, inertia = 2, nonzero = 3, nonnegative = 4 } kind;
+  std::string what;                // "body 'bob' mass (pendulum.toml:22)"
+  int line = 0;                    // where the model file writes it
+  std::vector<GiNaC::ex> values;   // one, six for an inertia (xx yy zz xy xz yz)
+  std::vector<int> parameters;     // the indices of the parameters they depend on
+};
+
 struct Equations {
   ModelSpec spec;
   Graph graph;
@@ -35,6 +47,7 @@ struct Equations {
   std::vector<GiNaC::ex> tangent_forces, tangent_Mqdd;
   GiNaC::ex kinetic_energy, potential_energy;
   std::vector<OutputFrame> outputs;
+  std::vector<ParameterCheck> checks;
 };
 
 // recursive: Newton–Euler and composite-body passes over the frame tree, each beam element a body

@@ -1,5 +1,6 @@
 #include "model_file.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -41,7 +42,13 @@ class Reader {
     const toml::node* n = t.get(key);
     if (!n) return fallback;
     if (!n->is_number()) fail(line_of(*n), "'" + std::string(key) + "' must be a number");
-    return *n->value<double>();
+    return finite(*n, "'" + std::string(key) + "'");
+  }
+  // NaN and infinities are never a parameter, a length or an initial value.
+  double finite(const toml::node& n, const std::string& what) const {
+    const double v = *n.value<double>();
+    if (!std::isfinite(v)) fail(line_of(n), what + " must be a finite number");
+    return v;
   }
 
   // An expression: a string to be parsed later, or a plain number.
@@ -49,7 +56,7 @@ class Reader {
     if (n.is_string()) return {std::string(*n.value<std::string>()), line_of(n)};
     if (n.is_number()) {
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%.17g", *n.value<double>());
+      std::snprintf(buf, sizeof buf, "%.17g", finite(n, what));
       return {buf, line_of(n)};
     }
     fail(line_of(n), what + " must be a number or an expression in quotes");
@@ -131,7 +138,8 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
     for (auto&& [k, v] : *t) {
       if (!v.is_number())
         r.fail(Reader::line_of(v), "parameter '" + std::string(k.str()) + "' must be a number (SI units)");
-      m.parameters.push_back({std::string(k.str()), *v.value<double>(), Reader::line_of(v)});
+      m.parameters.push_back({std::string(k.str()), r.finite(v, "parameter '" + std::string(k.str()) + "'"),
+                              Reader::line_of(v)});
     }
   }
 
@@ -208,12 +216,16 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
       b.torsion = r.expression(t, "torsion", where, line);
       b.rayleigh_mass = r.expression(t, "rayleigh_mass", where, line, "0");
       b.rayleigh_stiffness = r.expression(t, "rayleigh_stiffness", where, line, "0");
-      b.elements = static_cast<int>(r.number(t, "elements", 1));
+      const double elements = r.number(t, "elements", 1);
+      // bounded before anything is built: each element is 6 coordinates and a 12x12 matrix pair
+      if (elements != std::floor(elements) || elements < 1 || elements > 1000)
+        r.fail(t.get("elements") ? Reader::line_of(*t.get("elements")) : line,
+               where + ": 'elements' must be a whole number from 1 to 1000");
+      b.elements = static_cast<int>(elements);
       if (const toml::node* ri = t.get("rotary_inertia")) {
         if (!ri->is_boolean()) r.fail(Reader::line_of(*ri), where + ": 'rotary_inertia' must be true or false");
         b.rotary_inertia = *ri->value<bool>();
       }
-      if (b.elements < 1) r.fail(line, where + ": 'elements' must be at least 1");
       const toml::array* c = t.get("coordinates") ? t.get("coordinates")->as_array() : nullptr;
       if (!c) r.fail(line, where + " needs 'coordinates': 6 names per element (declared in [[coordinates]])");
       for (auto&& n : *c) {

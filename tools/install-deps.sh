@@ -6,6 +6,8 @@ packages=(g++ cmake make pkg-config libginac-dev libcln-dev libeigen3-dev libsun
 missing=()
 # MPI for `mpirun robomill sweep` (the build finds it; without it a sweep stays in one process)
 packages+=(openmpi-bin libopenmpi-dev)
+# Debian's clang (14 on Debian 12) for the sanitizer build and libFuzzer (tools/ci-sanitize.sh)
+packages+=(clang)
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done

@@ -6,11 +6,14 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
+#include "core/stop.hpp"
 #include "core/progress.hpp"
 #include "milling/case_file.hpp"
 #include "milling/lobes.hpp"
@@ -23,23 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace robomill::milling;
 
-void write_atomically(const fs::path& path, const std::string& text) {
-  fs::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw UserError(path.string() + ": cannot write");
-    out << text;
-    if (!out) throw UserError(path.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
-}
-
-void make_output_dir(const std::string& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw UserError(dir + ": cannot create the output directory (" + ec.message() + ")");
-}
+void write_atomically(const fs::path& path, const std::string& text) { write_file_atomically(path.string(), text); }
 
 // "5000:25000:201" -> 201 speeds in rpm
 std::vector<double> parse_speeds(const std::string& spec) {
@@ -60,20 +47,25 @@ std::vector<double> parse_speeds(const std::string& spec) {
 struct LobesOptions {
   std::string case_file, method = "sdm", speeds = "5000:25000:201", out = "results/lobes";
   double depth_max = 0;
-  bool quiet = false;
+  bool quiet = false, no_clobber = false;
 };
 
 // Calls block(first, count) over the speeds [0, n) a block at a time (each speed is independent
 // of the others, and a block still spreads over the threads), with a progress line between.
+// Returns how many speeds were done: fewer than n when SIGINT/SIGTERM asked to stop (the block in
+// hand is finished first).
 template <class Block>
-void speeds_in_blocks(size_t n, int threads, bool quiet, const Block& block) {
+size_t speeds_in_blocks(size_t n, int threads, bool quiet, const Block& block) {
   ProgressLine progress("lobes", double(n), "speeds", !quiet);
   const size_t size = std::max<size_t>(2 * std::max(1, threads), (n + 49) / 50);
-  for (size_t first = 0; first < n; first += size) {
+  size_t done = 0;
+  for (size_t first = 0; first < n && !stop_requested(); first += size) {
     block(first, std::min(size, n - first));
-    progress.update(double(std::min(n, first + size)));
+    done = std::min(n, first + size);
+    progress.update(double(done));
   }
   progress.finish();
+  return done;
 }
 
 void run_lobes(const LobesOptions& o) {
@@ -82,23 +74,30 @@ void run_lobes(const LobesOptions& o) {
   const std::vector<double> rpm = parse_speeds(o.speeds);
   std::vector<double> speeds;
   for (double r : rpm) speeds.push_back(r * 2 * M_PI / 60);
-  make_output_dir(o.out);
+  if (o.method != "zoa" && o.method != "sdm" && o.method != "fdm" && o.method != "time-domain")
+    throw UserError("--method must be time-domain, sdm, fdm or zoa, got '" + o.method + "'");
+  const StabilityProblem p = o.method == "time-domain" ? StabilityProblem{} : stability_problem(c);
+  std::optional<TimeDomainSettings> time_domain;
+  std::optional<StraightCut> straight;
+  if (o.method == "time-domain") time_domain = time_domain_settings(c), straight = straight_cut(c);
+  prepare_run_directory(o.out, o.no_clobber);  // only now that the whole input is checked
+  install_stop_handlers();  // Ctrl-C, SIGTERM: the speeds done are written, status "interrupted"
+  size_t done = rpm.size();
   std::ostringstream csv;
   csv.precision(10);
   if (o.method == "zoa") {
-    auto a = zoa_critical_depth(stability_problem(c), speeds);
+    auto a = zoa_critical_depth(p, speeds);
     csv << "spindle_speed_rpm,critical_depth_m\n";
     for (size_t i = 0; i < rpm.size(); ++i) csv << rpm[i] << ',' << std::min(a[i], o.depth_max) << '\n';
   } else if (o.method == "sdm" || o.method == "fdm") {
     std::vector<double> depths;
     for (int j = 0; j <= 100; ++j) depths.push_back(o.depth_max * j / 100);
     Eigen::MatrixXi flip;
-    const StabilityProblem p = stability_problem(c);
     const auto method = o.method == "fdm" ? DiscretizationMethod::full : DiscretizationMethod::semi;
     const auto start = std::chrono::steady_clock::now();
     Eigen::MatrixXd radius(speeds.size(), depths.size());
     flip.setZero(speeds.size(), depths.size());
-    speeds_in_blocks(speeds.size(), 2, o.quiet, [&](size_t first, size_t count) {
+    done = speeds_in_blocks(speeds.size(), 2, o.quiet, [&](size_t first, size_t count) {
       const std::vector<double> block(speeds.begin() + first, speeds.begin() + first + count);
       Eigen::MatrixXi block_flip;
       radius.middleRows(first, count) = lobes_grid(p, method, c.sdm_intervals, block, depths, 2, &block_flip);
@@ -109,7 +108,7 @@ void run_lobes(const LobesOptions& o) {
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     auto a = critical_depths_from_grid(radius, depths);
     csv << "spindle_speed_rpm,critical_depth_m,bifurcation\n";
-    for (size_t i = 0; i < rpm.size(); ++i) {
+    for (size_t i = 0; i < done; ++i) {
       std::string kind = "none";
       for (int j = 0; j < radius.cols(); ++j)
         if (radius(i, j) >= 1) {
@@ -121,19 +120,19 @@ void run_lobes(const LobesOptions& o) {
     std::ostringstream grid;
     grid.precision(10);
     grid << "spindle_speed_rpm,depth_m,spectral_radius\n";
-    for (size_t i = 0; i < rpm.size(); ++i)
+    for (size_t i = 0; i < done; ++i)
       for (size_t j = 0; j < depths.size(); ++j)
         grid << rpm[i] << ',' << depths[j] << ',' << radius(i, j) << '\n';
     write_atomically(fs::path(o.out) / "grid.csv", grid.str());
   } else if (o.method == "time-domain") {
     std::vector<ChatterVerdict> v;
     std::vector<int> runs;
-    const TimeDomainSettings settings = time_domain_settings(c);
-    const StraightCut cut = straight_cut(c);
+    const TimeDomainSettings& settings = *time_domain;
+    const StraightCut& cut = *straight;
     std::vector<double> a(speeds.size());
     v.resize(speeds.size());
     runs.resize(speeds.size());
-    speeds_in_blocks(speeds.size(), settings.threads, o.quiet, [&](size_t first, size_t count) {
+    done = speeds_in_blocks(speeds.size(), settings.threads, o.quiet, [&](size_t first, size_t count) {
       const std::vector<double> block(speeds.begin() + first, speeds.begin() + first + count);
       std::vector<ChatterVerdict> block_verdicts;
       std::vector<int> block_runs;
@@ -143,28 +142,46 @@ void run_lobes(const LobesOptions& o) {
       std::copy(block_runs.begin(), block_runs.end(), runs.begin() + first);
     });
     csv << "spindle_speed_rpm,critical_depth_m,metric,bifurcation,multiplier,runs\n";
-    for (size_t i = 0; i < rpm.size(); ++i)
+    for (size_t i = 0; i < done; ++i)
       csv << rpm[i] << ',' << a[i] << ',' << v[i].metric << ','
           << (a[i] >= o.depth_max ? "none" : v[i].kind) << ',' << v[i].multiplier << ','
           << runs[i] << '\n';
-  } else {
-    throw UserError("--method must be time-domain, sdm, fdm or zoa, got '" + o.method + "'");
   }
   const fs::path csv_path = fs::path(o.out) / "lobes.csv";
   write_atomically(csv_path, csv.str());
+  const bool interrupted = done < rpm.size();
+  nlohmann::json j = {{"case", o.case_file}, {"method", o.method}, {"speeds", rpm.size()}, {"speeds_done", done},
+                      {"status", interrupted ? "interrupted" : "complete"}};
+  write_atomically(fs::path(o.out) / "summary.json", j.dump(2) + "\n");
+  if (interrupted)
+    throw UserError("interrupted after " + std::to_string(done) + " of " + std::to_string(rpm.size()) + " speeds; " +
+                        o.out + "/lobes.csv holds them, summary.json says \"status\": \"interrupted\"",
+                    130);
   plot("plot_lobes.py", csv_path.string(), (fs::path(o.out) / "lobes.png").string());
   std::cout << "wrote " << csv_path.string() << "\n";
 }
 
 struct MillOptions {
   std::string case_file, out = "results/mill";
+  bool no_clobber = false;
 };
 
+// The same contract as simulate: every row kept; an integration failure is "status":
+// "incomplete" and exit 3, a SIGINT/SIGTERM "interrupted" and exit 130, after all is written.
 void run_mill(const MillOptions& o) {
   MillingCase c = read_milling_case(o.case_file);
   MillingScenario sc = mill_scenario(c);
-  make_output_dir(o.out);
-  MillingResult r = run_milling(sc, true);
+  prepare_run_directory(o.out, o.no_clobber);  // only now that the whole input is checked
+  install_stop_handlers();
+  MillingResult r;
+  try {
+    r = run_milling(sc, true, {}, &stop_requested());
+  } catch (const UserError&) {
+    std::error_code ec;
+    if (fs::is_empty(o.out, ec)) fs::remove(o.out, ec);  // refused before a row: nothing left behind
+    throw;
+  }
+  const std::string status = r.interrupted ? "interrupted" : r.integration_failure.empty() ? "complete" : "incomplete";
   std::ostringstream ts;
   ts.precision(10);
   ts << "t_s,tool_x_m,tool_y_m,deflection_x_m,deflection_y_m,Fx_N,Fy_N,Fz_N\n";
@@ -188,9 +205,18 @@ void run_mill(const MillOptions& o) {
   j["steps"] = r.t.empty() ? 0 : r.t.size() - 1;
   j["failed_surface_updates"] = r.failed_erasures;
   if (!r.integration_failure.empty()) j["integration_failure"] = r.integration_failure;
-  write_atomically(fs::path(o.out) / "summary.json", j.dump(2) + "\n");
+  j["status"] = status;
   const fs::path surface_csv = fs::path(o.out) / "surface.csv";
   write_surface_csv(*r.surface, surface_csv.string());
+  write_atomically(fs::path(o.out) / "summary.json", j.dump(2) + "\n");  // last: the run is whole
+  if (r.interrupted)
+    throw UserError("interrupted at t = " + std::to_string(r.t.empty() ? 0.0 : r.t.back()) + " s; " + o.out +
+                        "/summary.json says \"status\": \"interrupted\"",
+                    130);
+  if (!r.integration_failure.empty())
+    throw UserError("milling run stopped early: " + r.integration_failure + "; " + o.out +
+                        " holds the rows up to there (\"status\": \"incomplete\")",
+                    3);
   plot("plot_surface.py", surface_csv.string(), (fs::path(o.out) / "surface.png").string());
   std::cout << "verdict: " << j["verdict"].get<std::string>() << " (" << r.verdict.kind
             << ", metric " << r.verdict.metric << "), wrote " << o.out << "\n";
@@ -207,12 +233,14 @@ void add_milling_verbs(CLI::App& app) {
   l->add_option("--depth-max", lobes->depth_max, "largest axial depth considered (m)")->required();
   l->add_option("--out", lobes->out, "output directory (lobes.csv, lobes.png)");
   l->add_flag("--quiet", lobes->quiet, "no progress line on stderr");
+  l->add_flag("--no-clobber", lobes->no_clobber, "refuse an --out that holds a previous run");
   l->callback([lobes] { run_lobes(*lobes); });
 
   auto mill = std::make_shared<MillOptions>();
   CLI::App* m = app.add_subcommand("mill", "Time-domain milling run of a case on its modal tool model");
   m->add_option("case", mill->case_file, "milling case file (TOML)")->required()->check(CLI::ExistingFile);
   m->add_option("--out", mill->out, "output directory (timeseries.csv, summary.json, surface.csv, surface.png)");
+  m->add_flag("--no-clobber", mill->no_clobber, "refuse an --out that holds a previous run");
   m->callback([mill] { run_mill(*mill); });
 }
 

@@ -11,7 +11,7 @@ namespace robomill::cli {
 
 struct StateOptions {
   std::string model;
-  std::vector<double> q, qd;
+  std::string q, qd;  // comma-separated numbers, read by resolve_state
   double t = 0;
   std::vector<std::string> inputs;      // name=value
   std::vector<std::string> parameters;  // name=value

@@ -6,6 +6,7 @@
 
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/progress.hpp"
 #include "core/stop.hpp"
 #include "machining/robot_machining.hpp"
@@ -21,7 +22,9 @@ void add_simulation_verbs(CLI::App& app) {
   cmd->add_option("--out", *out, "output directory (default: results)");
   auto quiet = std::make_shared<bool>(false);
   cmd->add_flag("--quiet", *quiet, "no progress line on stderr");
-  cmd->callback([file, out, quiet] {
+  auto no_clobber = std::make_shared<bool>(false);
+  cmd->add_flag("--no-clobber", *no_clobber, "refuse an --out that holds a previous run (default: its files are replaced)");
+  cmd->callback([file, out, quiet, no_clobber] {
     CaseSpec spec = read_case_file(*file);
     const machining::MachiningSpec machining_spec = machining::read_machining(*file);
     machining::apply_to_case(machining_spec, spec);
@@ -29,6 +32,7 @@ void add_simulation_verbs(CLI::App& app) {
     std::unique_ptr<machining::RobotMachining> machining;
     if (!machining_spec.empty())
       machining = std::make_unique<machining::RobotMachining>(machining_spec, spec, model);
+    prepare_run_directory(*out, *no_clobber);  // only now that the whole input is checked
     // Ctrl-C or SIGTERM: the run ends after its current step, with what it has written
     install_stop_handlers();
     ProgressLine progress("simulate", spec.duration, "s", !*quiet);

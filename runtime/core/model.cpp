@@ -1,6 +1,10 @@
 #include "core/model.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 
 namespace robomill {
 namespace {
@@ -42,6 +46,7 @@ Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library)
   m.initial_q = Eigen::Map<const Eigen::VectorXd>(desc.initial_q, m.nq);
   m.initial_qd = Eigen::Map<const Eigen::VectorXd>(desc.initial_qd, m.nq);
   m.parameter_values.assign(desc.parameter_defaults, desc.parameter_defaults + desc.n_parameters);
+  m.parameter_sources.assign(desc.n_parameters, "");
   m.constants.assign(desc.n_constants, 0.0);
   m.functions = desc;
   m.functions.name = nullptr;
@@ -50,11 +55,71 @@ Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library)
   return m;
 }
 
-void set_parameter(Model& model, const std::string& name, double value) {
+void set_parameter(Model& model, const std::string& name, double value, const std::string& source) {
   int i = model.parameter_index(name);
   if (i < 0) throw UserError("model " + model.name + " has no parameter '" + name + "'");
   model.parameter_values[i] = value;
+  model.parameter_sources[i] = source;
   model.functions.constants(model.parameter_values.data(), model.constants.data());
+}
+
+namespace {
+std::string value_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+// "case.toml:12: parameter m1 = -1" for the parameters of `indices` that were set, else the defaults.
+std::string set_where(const Model& m, const std::vector<int>& indices) {
+  std::string where, rest;
+  for (int i : indices) {
+    const std::string& source = m.parameter_sources[i];
+    const std::string text = "parameter " + m.parameter_names[i] + " = " + value_text(m.parameter_values[i]);
+    if (where.empty() && !source.empty())
+      where = source + ": " + text;
+    else
+      rest += (rest.empty() ? "" : ", ") + text + (source.empty() ? " (model default)" : " (" + source + ")");
+  }
+  if (where.empty()) return "model " + m.name + ": with its default " + rest;
+  return rest.empty() ? where : where + " (with " + rest + ")";
+}
+}  // namespace
+
+void check_parameter_values(const Model& m) {
+  const int np = static_cast<int>(m.parameter_values.size());
+  for (int i = 0; i < np; ++i)
+    if (!std::isfinite(m.parameter_values[i]))
+      throw UserError(set_where(m, {i}) + ": a parameter must be a finite number");
+  const robomill_model_desc& d = m.functions;
+  if (d.n_checks > 0 && d.check_values) {
+    int nv = 0;
+    for (int k = 0; k < d.n_checks; ++k) nv += check_value_count(d.check_kinds[k]);
+    std::vector<double> values(nv), defaults(nv);
+    d.check_values(m.parameter_values.data(), values.data());
+    d.check_values(d.parameter_defaults, defaults.data());
+    for (int k = 0, at = 0; k < d.n_checks; at += check_value_count(d.check_kinds[k]), ++k) {
+      const int kind = d.check_kinds[k];
+      const std::string wrong = check_violation(kind, &values[at], &defaults[at]);
+      if (wrong.empty()) continue;
+      const std::vector<int> uses(d.check_parameters + d.check_parameter_offsets[k],
+                                  d.check_parameters + d.check_parameter_offsets[k + 1]);
+      const std::string text = set_where(m, uses) + " makes " + d.check_descriptions[k] + " = " +
+                               check_values_text(kind, &values[at]) + ", which " + wrong;
+      if (kind == ROBOMILL_CHECK_NONNEGATIVE)
+        std::fprintf(stderr, "warning: %s\n", text.c_str());
+      else
+        throw UserError(text);
+    }
+  }
+  // what no check names (an overflow in a product of parameters) still may not reach a run
+  for (double c : m.constants)
+    if (!std::isfinite(c)) {
+      std::vector<int> all;
+      for (int i = 0; i < np; ++i)
+        if (!m.parameter_sources[i].empty()) all.push_back(i);
+      throw UserError(set_where(m, all) + ": the parameter values make a constant of model " + m.name +
+                      " infinite or not a number (a value too large?)");
+    }
 }
 
 Data::Data(const Model& m)

@@ -21,6 +21,8 @@ struct Model {
   std::vector<std::string> coordinate_names, input_names, parameter_names, output_names;
   Eigen::VectorXd initial_q, initial_qd;
   std::vector<double> parameter_values;
+  // where each value was written ("" for the model's default): "case.toml:12", "--set m=2"
+  std::vector<std::string> parameter_sources;
   std::vector<double> constants;  // derived from parameter_values by `functions.constants`
   robomill_model_desc functions{};  // the function table (names/pointers inside are not used)
   std::shared_ptr<void> library;    // keeps a dlopen'ed model alive while any copy exists
@@ -35,7 +37,15 @@ struct Model {
 Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library = nullptr);
 
 // Changes one parameter and recomputes the constants. Throws UserError for an unknown name.
-void set_parameter(Model& model, const std::string& name, double value);
+// `source` says where the value was written, for the messages of check_parameter_values.
+void set_parameter(Model& model, const std::string& name, double value, const std::string& source = "");
+
+// Checks the parameter values a run will use, once they are final: every value finite, every
+// quantity the model's structure constrains (its parameter checks: masses, inertias, beam
+// sections, denominators) in range, every constant finite. Throws UserError (exit 2) naming where
+// the offending value was written; a legal but suspicious value (a negative stiffness) is told
+// on stderr.
+void check_parameter_values(const Model& model);
 
 struct Data {
   explicit Data(const Model& model);

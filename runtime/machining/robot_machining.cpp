@@ -124,6 +124,11 @@ MachiningSpec read_machining(const std::string& path) {
     for (size_t i = 0; i < nj; ++i) {
       if (!std::isfinite(kp[i]) || !std::isfinite(ki[i]) || !std::isfinite(kd[i]))
         r.fail(ctl->get("kp"), "[controller] gains must be finite numbers");
+      // legal (a joint wired the other way round) but usually a sign slip: told, not refused
+      for (const auto& [key, gains] : {std::pair{"kp", &kp}, std::pair{"ki", &ki}, std::pair{"kd", &kd}})
+        if ((*gains)[i] < 0 && ctl->get(key))
+          std::fprintf(stderr, "warning: %s:%d: [controller] '%s' of joint %zu is negative (%g): the loop feeds back with the wrong sign\n",
+                       path.c_str(), toml_line(*ctl->get(key)), key, i, (*gains)[i]);
       if (!(cutoff[i] >= 0)) r.fail(ctl->get("derivative_cutoff"), "'derivative_cutoff' must not be negative (Hz)");
       if (!(limit[i] >= 0)) r.fail(ctl->get("output_limit"), "'output_limit' must not be negative (V)");
       c.gains.push_back(control::PidGains{kp[i], ki[i], kd[i], cutoff[i], limit[i]});

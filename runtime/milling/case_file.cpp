@@ -34,6 +34,7 @@ struct Reader : TomlReader {
     for (const auto& item : *a) {
       const toml::table* m = item.as_table();
       if (!m) fail(&item, "a mode must be a table {frequency, damping_ratio, mass|stiffness}");
+      check_known_keys(*m, {"frequency", "damping_ratio", "mass", "stiffness", "damping"}, "a mode", file);
       auto f = number(*m, "frequency"), z = number(*m, "damping_ratio");
       auto mass = number(*m, "mass"), k = number(*m, "stiffness"), c = number(*m, "damping");
       try {
@@ -122,12 +123,16 @@ MillingCase read_milling_case(const std::string& path) {
   c.law = read_cutting_table(path, *r.table(root, "cutting", true));
 
   const toml::table& dyn = *r.table(root, "dynamics", true);
+  check_known_keys(dyn, {"x", "y"}, "[dynamics]", path);
   c.modes.x = r.modes(dyn, "x");
   c.modes.y = r.modes(dyn, "y");
   if (c.modes.size() == 0) r.fail(&dyn, "[dynamics] needs modes in 'x' and/or 'y'");
 
   if (const toml::table* cut = r.table(root, "cut", false)) {
     c.has_cut = true;
+    check_known_keys(*cut, {"radial_depth", "milling", "feed_per_tooth", "axial_depth", "spindle_speed_rpm",
+                            "max_disc_thickness"},
+                     "[cut]", path);
     c.radial_depth = r.positive(*cut, "radial_depth", "[cut]");
     if (c.radial_depth > c.tool.diameter * (1 + 1e-12))
       r.fail(cut->get("radial_depth"), "'radial_depth' exceeds the tool diameter");
@@ -137,8 +142,13 @@ MillingCase read_milling_case(const std::string& path) {
     c.feed_per_tooth = r.number(*cut, "feed_per_tooth").value_or(1e-4);
     if (!(c.feed_per_tooth > 0)) r.fail(cut->get("feed_per_tooth"), "'feed_per_tooth' must be positive");
     c.axial_depth = r.number(*cut, "axial_depth").value_or(0.0);
-    if (auto s = r.number(*cut, "spindle_speed_rpm")) c.spindle_speed = *s * 2 * M_PI / 60;
+    if (!(c.axial_depth >= 0)) r.fail(cut->get("axial_depth"), "'axial_depth' must not be negative (m)");
+    if (auto s = r.number(*cut, "spindle_speed_rpm")) {
+      if (!(*s > 0)) r.fail(cut->get("spindle_speed_rpm"), "'spindle_speed_rpm' must be positive");
+      c.spindle_speed = *s * 2 * M_PI / 60;
+    }
     c.max_disc_thickness = r.number(*cut, "max_disc_thickness").value_or(0.0);
+    if (!(c.max_disc_thickness >= 0)) r.fail(cut->get("max_disc_thickness"), "'max_disc_thickness' must not be negative (m)");
   }
   if (const toml::table* p = r.table(root, "path", false)) {
     c.has_path = true;
@@ -179,6 +189,9 @@ MillingCase read_milling_case(const std::string& path) {
     }
   }
   if (const toml::table* s = r.table(root, "simulation", false)) {
+    check_known_keys(*s, {"tooth_periods", "steps_per_revolution", "steps_per_mode_period", "rho_infinity",
+                          "surface_angle_step", "duration"},
+                     "[simulation]", path);
     auto count = [&](const char* key, int& out) {
       if (auto v = r.count(*s, key, 1, 10000000)) out = *v;
     };
@@ -188,12 +201,14 @@ MillingCase read_milling_case(const std::string& path) {
     if (c.steps_per_revolution < 30)
       r.fail(s->get("steps_per_revolution"), "'steps_per_revolution' must be at least 30 (seed Section II.C)");
     c.rho_infinity = r.number(*s, "rho_infinity").value_or(1.0);
-    if (c.rho_infinity < 0 || c.rho_infinity > 1) r.fail(s->get("rho_infinity"), "'rho_infinity' must be in [0, 1]");
+    if (!(c.rho_infinity >= 0 && c.rho_infinity <= 1)) r.fail(s->get("rho_infinity"), "'rho_infinity' must be in [0, 1]");
     c.surface_angle_step = r.number(*s, "surface_angle_step").value_or(M_PI / 180);
     if (!(c.surface_angle_step > 0)) r.fail(s->get("surface_angle_step"), "'surface_angle_step' must be positive (rad)");
     c.duration = r.number(*s, "duration").value_or(0.0);
+    if (!(c.duration >= 0)) r.fail(s->get("duration"), "'duration' must not be negative (s; 0: from tooth_periods)");
   }
   if (const toml::table* s = r.table(root, "sdm", false)) {
+    check_known_keys(*s, {"intervals"}, "[sdm]", path);
     if (auto v = r.count(*s, "intervals", 2, 10000)) c.sdm_intervals = *v;
   }
   if (!c.has_cut && !c.has_path) r.fail(nullptr, "the case needs a [cut] or a [path]");

@@ -22,7 +22,8 @@ int steps_per_tooth_period(const ModalDynamics& modes, int teeth, double spindle
   return std::max(by_rev, by_mode);
 }
 
-MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterSettings& chatter) {
+MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterSettings& chatter,
+                          const std::atomic<bool>* stop) {
   const Model model = make_modal_tool_model(sc.modes);
   const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
   MillingResult out;
@@ -71,6 +72,10 @@ MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterS
   };
   sample(0);
   for (long i = 1; i <= steps; ++i) {
+    if (stop && *stop) {
+      out.interrupted = true;
+      break;
+    }
     try {
       integrator.step(i * out.step);
     } catch (const IntegrationFailure& e) {

@@ -2,6 +2,7 @@
 // A time-domain milling run on the modal tool model (Eq. 3) with the generalized-alpha integrator:
 // the machine axes follow the nominal path, the tool deflects under the cutting force, the surface
 // is updated after each accepted step.
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +45,7 @@ struct MillingResult {
   double step = 0;
   long failed_erasures = 0;
   std::string integration_failure;  // empty unless the integrator gave up (verdict: chatter)
+  bool interrupted = false;         // `stop` was set: the run ended after its current step
 };
 
 // Steps per tooth period: at least the paper's 30 per revolution and `steps_per_mode_period` per
@@ -52,7 +54,8 @@ int steps_per_tooth_period(const ModalDynamics& modes, int teeth, double spindle
                            int steps_per_revolution, int steps_per_mode_period);
 
 // Runs the scenario; `record` keeps the time series (samples and verdict are always computed).
+// `stop` (may be null), once set, ends the run after its current step.
 MillingResult run_milling(const MillingScenario& scenario, bool record,
-                          const ChatterSettings& chatter = {});
+                          const ChatterSettings& chatter = {}, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace robomill::milling

@@ -33,7 +33,15 @@ struct CaseReader {
   }
   double number(const toml::node& n, const std::string& what) const {
     if (!n.is_number()) fail(line_of(n), what + " must be a number");
-    return *n.value<double>();
+    const double v = *n.value<double>();
+    // NaN and infinities are never a time, a parameter or an initial value
+    if (!std::isfinite(v)) fail(line_of(n), what + " must be a finite number");
+    return v;
+  }
+  double positive(const toml::node& n, const std::string& what) const {
+    const double v = number(n, what);
+    if (!(v > 0)) fail(line_of(n), what + " must be positive");
+    return v;
   }
   void known(const toml::table& t, std::initializer_list<const char*> keys, const std::string& where) const {
     check_known_keys(t, keys, where, file);
@@ -64,6 +72,10 @@ CaseSpec read_case_file(const std::string& path) {
     c.output_step = r.number(*n, "'output_step'");
     if (!(c.output_step > 0)) r.fail(line_of(*n), "'output_step' must be positive (s)");
   }
+  // bounded before anything is allocated or written (1e8 rows of a CSV are gigabytes)
+  if (c.duration / c.output_step > 1e8)
+    r.fail(line_of(root.get("output_step") ? *root.get("output_step") : *root.get("duration")),
+           "'duration' / 'output_step' is more than 1e8 output rows");
   if (const auto* t = root["parameters"].as_table())
     for (auto&& [k, v] : *t) {
       c.parameters.emplace_back(std::string(k.str()), r.number(v, "parameter '" + std::string(k.str()) + "'"));
@@ -80,7 +92,7 @@ CaseSpec read_case_file(const std::string& path) {
       c.lines["inputs." + name] = line_of(v);
       TimeFunction f;
       if (v.is_number()) {
-        f.value = *v.value<double>();
+        f.value = r.number(v, "input '" + name + "'");
       } else if (const auto* ft = v.as_table()) {
         const std::string where = "input '" + name + "'";
         r.known(*ft, {"function", "value", "offset", "time", "before", "after", "start", "slope", "amplitude", "frequency", "phase"}, where);
@@ -112,17 +124,25 @@ CaseSpec read_case_file(const std::string& path) {
         r.fail(line_of(*n), "unknown integrator '" + s.method + "' (generalized-alpha, trapezoidal, cvode)");
     }
     if (const auto* n = t->get("step")) { s.step = r.number(*n, "'step'"); if (!(s.step > 0)) r.fail(line_of(*n), "'step' must be positive (s)"); }
-    if (const auto* n = t->get("rho_infinity")) { s.rho_infinity = r.number(*n, "'rho_infinity'"); if (s.rho_infinity < 0 || s.rho_infinity > 1) r.fail(line_of(*n), "'rho_infinity' must lie in [0, 1]"); }
-    if (const auto* n = t->get("tolerance")) s.tolerance = r.number(*n, "'tolerance'");
-    if (const auto* n = t->get("max_iterations")) s.max_iterations = static_cast<int>(r.number(*n, "'max_iterations'"));
+    if (const auto* n = t->get("rho_infinity")) { s.rho_infinity = r.number(*n, "'rho_infinity'"); if (!(s.rho_infinity >= 0 && s.rho_infinity <= 1)) r.fail(line_of(*n), "'rho_infinity' must lie in [0, 1]"); }
+    if (const auto* n = t->get("tolerance")) s.tolerance = r.positive(*n, "'tolerance'");
+    if (const auto* n = t->get("max_iterations")) {
+      const double v = r.number(*n, "'max_iterations'");
+      if (!(v >= 1 && v <= 1000 && v == std::floor(v))) r.fail(line_of(*n), "'max_iterations' must be a whole number from 1 to 1000");
+      s.max_iterations = static_cast<int>(v);
+    }
     if (const auto* n = t->get("jacobian_refresh")) {
       const double v = r.number(*n, "'jacobian_refresh'");
       if (v < 0 || v != std::floor(v)) r.fail(line_of(*n), "'jacobian_refresh' must be 0 (keep across steps) or a positive integer");
       s.jacobian_refresh = static_cast<int>(v);
     }
-    if (const auto* n = t->get("relative_tolerance")) s.relative_tolerance = r.number(*n, "'relative_tolerance'");
-    if (const auto* n = t->get("absolute_tolerance")) s.absolute_tolerance = r.number(*n, "'absolute_tolerance'");
-    if (const auto* n = t->get("max_steps")) s.max_steps = static_cast<long>(r.number(*n, "'max_steps'"));
+    if (const auto* n = t->get("relative_tolerance")) s.relative_tolerance = r.positive(*n, "'relative_tolerance'");
+    if (const auto* n = t->get("absolute_tolerance")) s.absolute_tolerance = r.positive(*n, "'absolute_tolerance'");
+    if (const auto* n = t->get("max_steps")) {
+      const double v = r.number(*n, "'max_steps'");
+      if (!(v >= 1 && v <= 1e9 && v == std::floor(v))) r.fail(line_of(*n), "'max_steps' must be a whole number from 1 to 1e9");
+      s.max_steps = static_cast<long>(v);
+    }
     if (s.method == "trapezoidal") s.rho_infinity = 1.0;
   }
   return c;
@@ -148,8 +168,9 @@ Model configure_case_model(const CaseSpec& spec, Model model) {
   for (const auto& [name, value] : spec.parameters) {
     if (model.parameter_index(name) < 0)
       throw UserError(spec.where("parameters." + name) + ": model " + model.name + " has no parameter '" + name + "'");
-    set_parameter(model, name, value);
+    set_parameter(model, name, value, spec.where("parameters." + name));
   }
+  check_parameter_values(model);  // once all of them are set: a quantity may combine several
   for (const auto& [name, value] : spec.initial) {
     bool rate;
     if (initial_target(model, name, rate) < 0)

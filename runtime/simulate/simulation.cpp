@@ -20,9 +20,11 @@ namespace {
 
 class CsvWriter {
  public:
+  // Rows go to PATH.partial (flushed as they come, so a run killed hard still leaves them) and
+  // the file takes its name in finish(): a reader of PATH never sees half a file.
   CsvWriter(const std::string& path, const Model& model, const OutputColumns* columns)
-      : out_(path), columns_(columns) {
-    if (!out_) throw UserError(path + ": cannot write");
+      : path_(path), out_(path + ".partial"), columns_(columns) {
+    if (!out_) throw UserError(path + ".partial: cannot write");
     out_ << "t";
     for (const auto& c : model.coordinate_names) out_ << "," << c;
     for (const auto& c : model.coordinate_names) out_ << "," << c << "_dot";
@@ -55,8 +57,16 @@ class CsvWriter {
     if (++rows_ % 256 == 0) out_.flush();
   }
   long rows() const { return rows_; }
+  void finish() {
+    out_.close();
+    if (!out_) throw UserError(path_ + ".partial: cannot write (disk full?)");
+    std::error_code ec;
+    std::filesystem::rename(path_ + ".partial", path_, ec);
+    if (ec) throw UserError(path_ + ": cannot write the file (" + ec.message() + ")");
+  }
 
  private:
+  std::string path_;
   std::ofstream out_;
   const OutputColumns* columns_;
   std::vector<double> extra_;
@@ -176,6 +186,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   summary.iterations = alpha ? alpha->iterations() : 0;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.rows = csv.rows();
+  csv.finish();
 
   nlohmann::json j;
   j["case"] = fs::path(spec.file).filename().string();

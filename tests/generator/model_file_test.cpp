@@ -79,7 +79,8 @@ TEST_CASE("model file mistakes are reported with file and line", "[model_file]")
     expect_error(std::string(good_header) + frame + "[[bodies]]\nname = \"b\"\nframe = \"hand\"\nmass = \"m\"\n", 12, "'hand', which is not defined");
   }
   SECTION("negative mass") {
-    expect_error(std::string(good_header) + frame + "[[bodies]]\nname = \"b\"\nframe = \"arm\"\nmass = \"-m\"\n", 15, "negative mass");
+    expect_error(std::string(good_header) + frame + "[[bodies]]\nname = \"b\"\nframe = \"arm\"\nmass = \"-m\"\n", 15,
+                 "body 'b' mass = -2 must be positive (from m = 2");
   }
   SECTION("inertia not positive definite") {
     expect_error(std::string(good_header) + frame + body + "inertia = [1, 1, -1]\n", 16, "not positive definite");

@@ -11,8 +11,15 @@
 #ifndef ROBOMILL_MODEL_ABI_H
 #define ROBOMILL_MODEL_ABI_H
 
-/* 2: dynamics_and_jacobians added at the end. A library of another version is refused. */
-#define ROBOMILL_ABI_VERSION 2
+/* 2: dynamics_and_jacobians added at the end. 3: parameter checks added at the end. A library of
+ * another version is refused. */
+#define ROBOMILL_ABI_VERSION 3
+
+/* Kinds of parameter checks: what the model's structure asks of a quantity of the parameters. */
+#define ROBOMILL_CHECK_POSITIVE 1    /* a mass, a beam's length, area, E, G, density, I, J: > 0 */
+#define ROBOMILL_CHECK_INERTIA 2     /* a central inertia (6 values): positive definite or all 0 */
+#define ROBOMILL_CHECK_NONZERO 3     /* a denominator: nonzero, of the sign it has at the defaults */
+#define ROBOMILL_CHECK_NONNEGATIVE 4 /* a stiffness, a damping: negative is legal but warned of */
 
 #ifdef __cplusplus
 extern "C" {
@@ -56,6 +63,15 @@ typedef struct robomill_model_desc {
   void (*dynamics_and_jacobians)(const double* c, double t, const double* q, const double* qd,
                                  const double* qdd, const double* u, double* M, double* f,
                                  double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu);
+  /* Parameter checks (n_checks may be 0, the rest NULL): check k reads one value of
+   * check_values(p, v), six for an inertia, in order; it depends on the parameters
+   * check_parameters[check_parameter_offsets[k] .. check_parameter_offsets[k+1]). */
+  int n_checks;
+  const int* check_kinds;
+  const char* const* check_descriptions; /* "body 'bob' mass (pendulum.toml:22)" */
+  const int* check_parameter_offsets;    /* n_checks + 1 */
+  const int* check_parameters;
+  void (*check_values)(const double* p, double* values);
 } robomill_model_desc;
 
 /* A shared library built by `robomill compile` exports this one symbol. */

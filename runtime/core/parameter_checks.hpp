@@ -1,0 +1,54 @@
+#pragma once
+// What a parameter check of a model (robomill/model_abi.h, ROBOMILL_CHECK_...) asks of its values.
+// Header-only: the generator checks a model file's defaults with it, the runtime the values a run
+// uses.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "robomill/model_abi.h"
+
+namespace robomill {
+
+inline int check_value_count(int kind) { return kind == ROBOMILL_CHECK_INERTIA ? 6 : 1; }
+
+// Empty if `v` (check_value_count(kind) values) is acceptable, else what is wrong ("must be
+// positive"). `at_defaults` holds the values at the model's default parameters (the sign of a
+// denominator). A ROBOMILL_CHECK_NONNEGATIVE violation is a warning, not an error.
+inline std::string check_violation(int kind, const double* v, const double* at_defaults) {
+  for (int i = 0; i < check_value_count(kind); ++i)
+    if (!std::isfinite(v[i])) return "must be a finite number";
+  switch (kind) {
+    case ROBOMILL_CHECK_POSITIVE:
+      return v[0] > 0 ? "" : "must be positive";
+    case ROBOMILL_CHECK_INERTIA: {
+      const double a = v[0], b = v[1], c = v[2], xy = v[3], xz = v[4], yz = v[5];
+      if (a == 0 && b == 0 && c == 0 && xy == 0 && xz == 0 && yz == 0) return "";  // a point mass
+      const double m2 = a * b - xy * xy;
+      const double m3 = a * (b * c - yz * yz) - xy * (xy * c - yz * xz) + xz * (xy * yz - b * xz);
+      return a > 0 && m2 > 0 && m3 > 0 ? "" : "must be positive definite (all zeros for a point mass)";
+    }
+    case ROBOMILL_CHECK_NONZERO:
+      if (v[0] == 0) return "must not be zero (it divides)";
+      if ((v[0] > 0) != (at_defaults[0] > 0))
+        return std::string("must stay ") + (at_defaults[0] > 0 ? "positive" : "negative") +
+               " as at the model's defaults (it divides: a change of sign passes through a pole)";
+      return "";
+    case ROBOMILL_CHECK_NONNEGATIVE:
+      return v[0] >= 0 ? "" : "is negative (an energy source, not a dissipation or a restoring force)";
+  }
+  return "";
+}
+
+// "1.5 kg" style values for messages: the check's values, comma-separated.
+inline std::string check_values_text(int kind, const double* v) {
+  std::string s;
+  char buf[40];
+  for (int i = 0; i < check_value_count(kind); ++i) {
+    std::snprintf(buf, sizeof buf, "%.6g", v[i]);
+    s += (i ? ", " : "") + std::string(buf);
+  }
+  return check_value_count(kind) > 1 ? "[" + s + "]" : s;
+}
+
+}  // namespace robomill
