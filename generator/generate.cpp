@@ -12,7 +12,15 @@ GenerationResult generate_model(const std::string& model_file, int translation_u
   const auto start = std::chrono::steady_clock::now();
   const ModelSpec spec = read_model_file(model_file);
   Equations eq;
-  build_equations(spec, eq, formulation);
+  try {
+    build_equations(spec, eq, formulation);
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // CLN's numeric failures (overflow, NaN) in the symbolic work: a mistake of the file's numbers
+    throw UserError(model_file + ": the equations cannot be built (" + e.what() +
+                    "): a number of the model too large or not a number?");
+  }
   GenerationResult r;
   r.name = spec.name;
   r.hash = sha256_hex(spec.source);

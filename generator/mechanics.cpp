@@ -1,5 +1,6 @@
 #include "mechanics.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -386,16 +387,40 @@ class Builder {
     }
     if (!c.parameters.empty()) eq_.checks.push_back(c);
   }
-  // Parameter-only denominators of e (a motor's Ra in Km*(U - Kb*q_dot)/Ra).
-  void add_denominator_checks(const ex& e, const std::string& what, int line, std::set<std::string>& seen) {
+  // The text of an expression with sums' and products' operands sorted (for names in messages that
+  // must not depend on GiNaC's run-dependent operand order).
+  static std::string canonical_text(const ex& e) {
+    if (GiNaC::is_a<GiNaC::add>(e) || GiNaC::is_a<GiNaC::mul>(e)) {
+      std::vector<std::string> parts;
+      for (size_t i = 0; i < e.nops(); ++i) {
+        const std::string t = canonical_text(e.op(i));
+        parts.push_back(GiNaC::is_a<GiNaC::add>(e.op(i)) ? "(" + t + ")" : t);
+      }
+      std::sort(parts.begin(), parts.end());
+      std::string s;
+      for (const auto& p : parts) s += (s.empty() ? "" : GiNaC::is_a<GiNaC::add>(e) ? "+" : "*") + p;
+      return s;
+    }
+    if (GiNaC::is_a<GiNaC::power>(e)) return "(" + canonical_text(e.op(0)) + ")^(" + canonical_text(e.op(1)) + ")";
+    std::ostringstream text;
+    text << e;
+    return text.str();
+  }
+  // Parameter-only denominators of e (a motor's Ra in Km*(U - Kb*q_dot)/Ra), by their text (GiNaC's
+  // operand order may differ between runs; the generated code must not).
+  void find_denominators(const ex& e, std::map<std::string, ex>& found) const {
     if (GiNaC::is_a<GiNaC::power>(e) && GiNaC::is_a<GiNaC::numeric>(e.op(1)) &&
         GiNaC::ex_to<GiNaC::numeric>(e.op(1)).is_negative() && parameter_only(e.op(0)) &&
         !GiNaC::is_a<GiNaC::numeric>(e.op(0))) {
-      std::ostringstream text;
-      text << e.op(0);
-      if (seen.insert(text.str()).second) add_check(ParameterCheck::nonzero, "the denominator " + text.str() + " of " + what, line, {e.op(0)});
+      found.emplace(canonical_text(e.op(0)), e.op(0));
     }
-    for (size_t i = 0; i < e.nops(); ++i) add_denominator_checks(e.op(i), what, line, seen);
+    for (size_t i = 0; i < e.nops(); ++i) find_denominators(e.op(i), found);
+  }
+  void add_denominator_checks(const ex& e, const std::string& what, int line, std::set<std::string>& seen) {
+    std::map<std::string, ex> found;
+    find_denominators(e, found);
+    for (const auto& [text, d] : found)
+      if (seen.insert(text).second) add_check(ParameterCheck::nonzero, "the denominator " + text + " of " + what, line, {d});
   }
   void collect_parameter_checks() {
     std::set<std::string> seen;

@@ -26,9 +26,12 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
   const std::string hash = sha256_hex(spec.source);
   const std::string variant = std::string(options.formulation == gen::Formulation::body_partials ? "-body-partials" : "") +
                               (options.optimize ? "" : "-O0");
-  // The interface version is part of the key: a library built for another one is never picked up.
+  // The interface is part of the key, by its version and the hash of its header's text: a library
+  // built against another interface (another build's edit of the same version) is never picked up.
+  const std::string abi_hash = sha256_hex(model_abi_header_text).substr(0, 8);
   const fs::path dir = fs::path(model_cache_directory()) /
-                       (spec.name + "-" + hash.substr(0, 16) + "-abi" + std::to_string(ROBOMILL_ABI_VERSION) + variant);
+                       (spec.name + "-" + hash.substr(0, 16) + "-abi" + std::to_string(ROBOMILL_ABI_VERSION) + "-" +
+                        abi_hash + variant);
   CompiledModel result;
   result.library = (dir / (spec.name + ".so")).string();
   if (fs::exists(result.library)) {

@@ -65,6 +65,8 @@ ToolGeometry read_tool_table(const std::string& file, const toml::table& tool) {
   check_known_keys(tool, {"diameter", "teeth", "pitch_angles", "helix_angle", "runout_offset",
                           "runout_angle", "rotation"}, "[tool]", file);
   g.diameter = r.positive(tool, "diameter", "[tool]");
+  // bounded before a surface grid is sized on it (cells of a quarter radius)
+  if (g.diameter > 1) r.fail(tool.get("diameter"), "'diameter' of more than 1 m is not a milling tool");
   r.number(tool, "teeth", "[tool]");  // required
   g.teeth = *r.count(tool, "teeth", 1, 1000);
   if (const toml::node* n = tool.get("pitch_angles")) {
@@ -141,6 +143,8 @@ MillingCase read_milling_case(const std::string& path) {
     c.up_milling = mode == "up";
     c.feed_per_tooth = r.number(*cut, "feed_per_tooth").value_or(1e-4);
     if (!(c.feed_per_tooth > 0)) r.fail(cut->get("feed_per_tooth"), "'feed_per_tooth' must be positive");
+    if (!(c.feed_per_tooth < c.tool.diameter))
+      r.fail(cut->get("feed_per_tooth"), "'feed_per_tooth' must be less than the tool's diameter");
     c.axial_depth = r.number(*cut, "axial_depth").value_or(0.0);
     if (!(c.axial_depth >= 0)) r.fail(cut->get("axial_depth"), "'axial_depth' must not be negative (m)");
     if (auto s = r.number(*cut, "spindle_speed_rpm")) {
@@ -165,6 +169,7 @@ MillingCase read_milling_case(const std::string& path) {
     c.spindle_speed = r.positive(*p, "spindle_speed_rpm", "[path]") * 2 * M_PI / 60;
     c.max_disc_thickness = r.number(*p, "max_disc_thickness").value_or(0.0);
     double fz = r.positive(*p, "feed_per_tooth", "[path]");
+    if (!(fz < c.tool.diameter)) r.fail(p->get("feed_per_tooth"), "'feed_per_tooth' must be less than the tool's diameter");
     c.feed_per_tooth = fz;
     c.tool.rotation = c.tool.rotation;  // as given in [tool]
     double v = fz * c.tool.teeth * c.spindle_speed / (2 * M_PI);

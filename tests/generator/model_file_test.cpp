@@ -83,7 +83,7 @@ TEST_CASE("model file mistakes are reported with file and line", "[model_file]")
                  "body 'b' mass = -2 must be positive (from m = 2");
   }
   SECTION("inertia not positive definite") {
-    expect_error(std::string(good_header) + frame + body + "inertia = [1, 1, -1]\n", 16, "not positive definite");
+    expect_error(std::string(good_header) + frame + body + "inertia = [1, 1, -1]\n", 16, "must be positive definite");
   }
   SECTION("transform with the wrong number of arguments") {
     expect_error(std::string(good_header) + "[[frames]]\nname = \"arm\"\ntransform = \"rotz(q0) * disp(L, 0)\"\n" + body, 11, "'disp' takes 3 arguments, got 2");
