@@ -3,11 +3,13 @@
 # fuzz target with Debian's clang into build-sanitize/ (ROBOMILL_SANITIZE=ON; the generated models
 # are not instrumented, see CMakeLists.txt) and runs the fast tests under the sanitizers.
 #
-# Left out (they pass in the normal build, tools/test.sh): tests tagged [.large] (minutes of
-# compilation of big generated models), and those whose work is compiling a model with the
-# system compiler or running long simulations, which under ASan take minutes without reaching
-# new code: [loader] and [compile] (g++ at -O2 on generated code, not instrumented anyway),
-# [paper] (the paper's full milling runs), [sweep_scale].
+# Left out (they pass in the normal build, tools/test.sh), because under the sanitizers they
+# would take minutes without reaching code of robomill's own that the others do not:
+#   [.large]       minutes of compiling very large generated models;
+#   [plot]         matplotlib subprocesses drawing PNGs (Python, not instrumented);
+#   "cantilever: the first bending frequency ..." and "planar3r_flexible: clamped natural
+#                  frequencies ..."  generate and compile 1 to 8-element beam models with the
+#                  system compiler (minutes; the generated code is not instrumented anyway).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
@@ -20,7 +22,7 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DROBOMILL_SANITIZE=ON \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ > "$build/ci.log" 2>&1 || { cat "$build/ci.log"; exit 1; }
 cmake --build "$build" -j"$(nproc)" --target robomill robomill_tests fuzz_inputs >> "$build/ci.log" 2>&1 ||
   { tail -60 "$build/ci.log"; exit 1; }
-excluded="~[.large]~[loader]~[compile]~[paper]~[sweep_scale]"
+excluded='~[.large] ~[plot] ~"cantilever: the first bending frequency*" ~"planar3r_flexible: clamped natural frequencies*"' 
 "$build/robomill_tests" "$excluded" --order lex
 # the bad-input suite drives the sanitized CLI
 bash tests/bad_input/run_bad_input.sh "$build/robomill" "$build/robomill-gen" "$PWD" tests/bad_input/cases.tsv

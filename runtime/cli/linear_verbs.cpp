@@ -257,7 +257,7 @@ void add_frf_verb(CLI::App& app) {
       }
       csv << "\n";
     }
-    fs::create_directories(*out);
+    prepare_run_directory(*out, false);  // exit 2 naming it if it cannot be made or written
     const std::string csv_path = (fs::path(*out) / "frf.csv").string();
     const std::string png_path = (fs::path(*out) / "frf.png").string();
     write_file_atomically(csv_path, csv.str());
