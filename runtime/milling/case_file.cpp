@@ -146,7 +146,8 @@ MillingCase read_milling_case(const std::string& path) {
     if (!(c.feed_per_tooth < c.tool.diameter))
       r.fail(cut->get("feed_per_tooth"), "'feed_per_tooth' must be less than the tool's diameter");
     c.axial_depth = r.number(*cut, "axial_depth").value_or(0.0);
-    if (!(c.axial_depth >= 0)) r.fail(cut->get("axial_depth"), "'axial_depth' must not be negative (m)");
+    if (!(c.axial_depth >= 0 && c.axial_depth <= 1))
+      r.fail(cut->get("axial_depth"), "'axial_depth' must be from 0 to 1 m");
     if (auto s = r.number(*cut, "spindle_speed_rpm")) {
       if (!(*s > 0)) r.fail(cut->get("spindle_speed_rpm"), "'spindle_speed_rpm' must be positive");
       c.spindle_speed = *s * 2 * M_PI / 60;
@@ -166,6 +167,7 @@ MillingCase read_milling_case(const std::string& path) {
                                        r.positive(*w, "height", "[workpiece]"));
     }
     c.axial_depth = r.positive(*p, "axial_depth", "[path]");
+    if (c.axial_depth > 1) r.fail(p->get("axial_depth"), "'axial_depth' must be from 0 to 1 m");
     c.spindle_speed = r.positive(*p, "spindle_speed_rpm", "[path]") * 2 * M_PI / 60;
     c.max_disc_thickness = r.number(*p, "max_disc_thickness").value_or(0.0);
     double fz = r.positive(*p, "feed_per_tooth", "[path]");

@@ -13,6 +13,10 @@ Tool make_tool(const ToolGeometry& g, double axial_depth, double max_disc_thickn
   if (g.teeth < 1) throw UserError("tool needs at least one tooth");
   if (!(axial_depth > 0)) throw UserError("axial depth of cut must be positive");
   if (!(max_disc_thickness > 0)) throw UserError("maximum disc thickness must be positive");
+  // bounded before the discs are allocated (and before the count overflows an int)
+  if (axial_depth > 1) throw UserError("an axial depth of cut of more than 1 m is not milling");
+  if (axial_depth / max_disc_thickness > 10000)
+    throw UserError("more than 10000 axial discs: give a larger maximum disc thickness");
   if (!(std::abs(g.helix_angle) < 0.5 * M_PI)) throw UserError("helix angle must be below 90 deg");
   if (g.runout_offset < 0 || g.runout_offset >= 0.5 * g.diameter)
     throw UserError("runout offset must be in [0, radius)");
