@@ -72,6 +72,10 @@ CaseSpec read_case_file(const std::string& path) {
     c.output_step = r.number(*n, "'output_step'");
     if (!(c.output_step > 0)) r.fail(line_of(*n), "'output_step' must be positive (s)");
   }
+  // a run is its rows: an output step longer than the run would leave only the initial state
+  if (c.output_step > c.duration)
+    r.fail(line_of(root.get("output_step") ? *root.get("output_step") : *root.get("duration")),
+           "'output_step' must not exceed 'duration' (s)");
   // bounded before anything is allocated or written (1e8 rows of a CSV are gigabytes)
   if (c.duration / c.output_step > 1e8)
     r.fail(line_of(root.get("output_step") ? *root.get("output_step") : *root.get("duration")),
