@@ -213,7 +213,8 @@ TEST_CASE("the paper's cases give the numbers they gave with the planar 3R contr
     const auto values = job.summary_values();
     for (const auto& [key, value] : e.summary) {
       INFO(key);
-      auto it = std::find_if(values.begin(), values.end(), [&](const auto& kv) { return kv.first == key; });
+      const std::string& name = key;  // clang 14 (the sanitizer build) cannot capture a structured binding
+      auto it = std::find_if(values.begin(), values.end(), [&](const auto& kv) { return kv.first == name; });
       REQUIRE(it != values.end());
       const auto tol = e.tolerance.find(key);
       CHECK(it->second == Approx(value).epsilon(tol == e.tolerance.end() ? 1e-9 : tol->second));
