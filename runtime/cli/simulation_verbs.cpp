@@ -6,6 +6,7 @@
 
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
+#include "core/files.hpp"
 #include "core/progress.hpp"
 #include "core/stop.hpp"
 #include "machining/robot_machining.hpp"
@@ -25,7 +26,9 @@ void add_simulation_verbs(CLI::App& app) {
   auto frames = std::make_shared<bool>(false), replay = std::make_shared<bool>(false);
   cmd->add_flag("--frames", *frames, "record every frame's pose per output row: DIR/frames.csv (as frames = true)");
   cmd->add_flag("--replay", *replay, "--frames, then DIR/replay.html, the run in 3-D (as robomill replay DIR)");
-  cmd->callback([file, out, quiet, frames, replay] {
+  auto no_clobber = std::make_shared<bool>(false);
+  cmd->add_flag("--no-clobber", *no_clobber, "refuse an --out that holds a previous run (default: its files are replaced)");
+  cmd->callback([file, out, quiet, frames, replay, no_clobber] {
     CaseSpec spec = read_case_file(*file);
     if (*frames || *replay) spec.record_frames = true;
     const machining::MachiningSpec machining_spec = machining::read_machining(*file);
@@ -34,6 +37,7 @@ void add_simulation_verbs(CLI::App& app) {
     std::unique_ptr<machining::RobotMachining> machining;
     if (!machining_spec.empty())
       machining = std::make_unique<machining::RobotMachining>(machining_spec, spec, model);
+    prepare_run_directory(*out, *no_clobber);  // only now that the whole input is checked
     if (spec.record_frames && machining && machining->scene()) replay::write_scene_json(*out, *machining->scene());
     // Ctrl-C or SIGTERM: the run ends after its current step, with what it has written
     install_stop_handlers();

@@ -15,9 +15,15 @@
 #ifndef ROBOMILL_MODEL_ABI_H
 #define ROBOMILL_MODEL_ABI_H
 
-/* 2: dynamics_and_jacobians added at the end. 3: every frame's pose (frames) added at the end.
- * A library of another version is refused. */
+/* 2: dynamics_and_jacobians added at the end. 3: every frame's pose (frames) and the parameter
+ * checks added at the end. A library of another version is refused. */
 #define ROBOMILL_ABI_VERSION 3
+
+/* Kinds of parameter checks: what the model's structure asks of a quantity of the parameters. */
+#define ROBOMILL_CHECK_POSITIVE 1    /* a mass, a beam's length, area, E, G, density, I, J: > 0 */
+#define ROBOMILL_CHECK_INERTIA 2     /* a central inertia (6 values): positive definite or all 0 */
+#define ROBOMILL_CHECK_NONZERO 3     /* a denominator: nonzero, of the sign it has at the defaults */
+#define ROBOMILL_CHECK_NONNEGATIVE 4 /* a stiffness, a damping: negative is legal but warned of */
 
 #ifdef __cplusplus
 extern "C" {
@@ -71,6 +77,15 @@ typedef struct robomill_model_desc {
    * frame's element length (its undeformed offset along its parent's x axis), else 0 */
   void (*frames)(const double* c, double t, const double* q, double* position, double* rotation,
                  double* rest_length);
+  /* Parameter checks (n_checks may be 0, the rest NULL): check k reads one value of
+   * check_values(p, v), six for an inertia, in order; it depends on the parameters
+   * check_parameters[check_parameter_offsets[k] .. check_parameter_offsets[k+1]). */
+  int n_checks;
+  const int* check_kinds;
+  const char* const* check_descriptions; /* "body 'bob' mass (pendulum.toml:22)" */
+  const int* check_parameter_offsets;    /* n_checks + 1 */
+  const int* check_parameters;
+  void (*check_values)(const double* p, double* values);
 } robomill_model_desc;
 
 /* A shared library built by `robomill compile` exports this one symbol. */

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# CI: AddressSanitizer + UndefinedBehaviorSanitizer. Builds the CLI, the test binary and the
+# fuzz target with Debian's clang into build-sanitize/ (ROBOMILL_SANITIZE=ON; the generated models
+# are not instrumented, see CMakeLists.txt) and runs the fast tests under the sanitizers.
+#
+# Left out (they pass in the normal build, tools/test.sh), because under the sanitizers they
+# would take minutes without reaching code of robomill's own that the others do not:
+#   [.large]       minutes of compiling very large generated models;
+#   [plot]         matplotlib subprocesses drawing PNGs (Python, not instrumented);
+#   "cantilever: the first bending frequency ..." and "planar3r_flexible: clamped natural
+#                  frequencies ..."  generate and compile 1 to 8-element beam models with the
+#                  system compiler (minutes; the generated code is not instrumented anyway).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/install-deps.sh
+export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0"
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+build=build-sanitize
+mkdir -p "$build"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DROBOMILL_SANITIZE=ON \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ > "$build/ci.log" 2>&1 || { cat "$build/ci.log"; exit 1; }
+cmake --build "$build" -j"$(nproc)" --target robomill robomill_tests fuzz_inputs >> "$build/ci.log" 2>&1 ||
+  { tail -60 "$build/ci.log"; exit 1; }
+excluded='~[.large] ~[plot] ~"cantilever: the first bending frequency*" ~"planar3r_flexible: clamped natural frequencies*"' 
+"$build/robomill_tests" "$excluded" --order lex
+# the bad-input suite drives the sanitized CLI
+bash tests/bad_input/run_bad_input.sh "$build/robomill" "$build/robomill-gen" "$PWD" tests/bad_input/cases.tsv
+echo "sanitizers: clean"
