@@ -968,6 +968,28 @@ void constants(const double* p, double* c) {
   c[40] = MV_beam_3_3;
 }
 
+// The quantities of the parameters that the model's structure constrains, for the runtime's
+// check of the parameter values of a run (see check_descriptions).
+void check_values(const double* p, double* v) {
+  [[maybe_unused]] const double A = p[0];
+  [[maybe_unused]] const double E = p[1];
+  [[maybe_unused]] const double Iyy = p[2];
+  [[maybe_unused]] const double Izz = p[3];
+  [[maybe_unused]] const double J = p[4];
+  [[maybe_unused]] const double L = p[5];
+  [[maybe_unused]] const double nu = p[6];
+  [[maybe_unused]] const double rho = p[7];
+  v[0] = L;
+  v[1] = A;
+  v[2] = E;
+  v[3] = 0.5 * E / (1.0 + nu);
+  v[4] = 1.0 + nu;
+  v[5] = rho;
+  v[6] = Iyy;
+  v[7] = Izz;
+  v[8] = J;
+}
+
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
   const double u1 = q[0];
   const double u2 = q[1];
@@ -1581,12 +1603,19 @@ const char* const output_names[] = {"tip"};
 const char* const frame_names[] = {"root", "tip"};
 const int frame_parents[] = {-1, 0};
 
+const int check_kinds[] = {1, 1, 1, 1, 3, 1, 1, 1, 1};
+const char* const check_descriptions[] = {"beam 'beam' length (cantilever_beam.toml:42)", "beam 'beam' area (cantilever_beam.toml:43)", "beam 'beam' young (cantilever_beam.toml:44)", "beam 'beam' shear (cantilever_beam.toml:45)", "the denominator 1+nu of beam 'beam' shear (cantilever_beam.toml:45)", "beam 'beam' density (cantilever_beam.toml:46)", "beam 'beam' iyy (cantilever_beam.toml:47)", "beam 'beam' izz (cantilever_beam.toml:48)", "beam 'beam' torsion (cantilever_beam.toml:49)"};
+const int check_parameter_offsets[] = {0, 1, 2, 3, 5, 6, 7, 8, 9, 10};
+const int check_parameters[] = {5, 0, 1, 1, 6, 6, 7, 2, 3, 4};
+
+
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "cantilever_beam", "91e163ecdde5f5a760de9875dc4b73d0bbf5c0acc62cd74eaa37164e4a557a4c", "0.1.0",
     6, 3, 8, 41, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
-    2, frame_names, frame_parents, frames};
+    2, frame_names, frame_parents, frames,
+    9, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
 
 }  // namespace
 }  // namespace cantilever_beam_equations

@@ -43,6 +43,18 @@ void constants(const double* p, double* c) {
   c[7] = M_1_1;
 }
 
+// The quantities of the parameters that the model's structure constrains, for the runtime's
+// check of the parameter values of a run (see check_descriptions).
+void check_values(const double* p, double* v) {
+  [[maybe_unused]] const double L1 = p[0];
+  [[maybe_unused]] const double L2 = p[1];
+  [[maybe_unused]] const double g = p[2];
+  [[maybe_unused]] const double m1 = p[3];
+  [[maybe_unused]] const double m2 = p[4];
+  v[0] = m1;
+  v[1] = m2;
+}
+
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
   const double theta1 = q[0];
   const double theta1_dot = qd[0];
@@ -409,12 +421,19 @@ const char* const output_names[] = {"tip"};
 const char* const frame_names[] = {"elbow", "tip"};
 const int frame_parents[] = {-1, 0};
 
+const int check_kinds[] = {1, 1};
+const char* const check_descriptions[] = {"body 'mass1' mass (double_pendulum.toml:37)", "body 'mass2' mass (double_pendulum.toml:42)"};
+const int check_parameter_offsets[] = {0, 1, 2};
+const int check_parameters[] = {3, 4};
+
+
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "double_pendulum", "d7833de3e3c2a0f98275a3a59c5d5465bdb8a846771a80a43c2ff61e06e4ac67", "0.1.0",
     2, 2, 5, 8, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
-    2, frame_names, frame_parents, frames};
+    2, frame_names, frame_parents, frames,
+    2, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
 
 }  // namespace
 }  // namespace double_pendulum_equations

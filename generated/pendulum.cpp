@@ -37,6 +37,15 @@ void constants(const double* p, double* c) {
   c[4] = M_0_0;
 }
 
+// The quantities of the parameters that the model's structure constrains, for the runtime's
+// check of the parameter values of a run (see check_descriptions).
+void check_values(const double* p, double* v) {
+  [[maybe_unused]] const double L = p[0];
+  [[maybe_unused]] const double g = p[1];
+  [[maybe_unused]] const double m = p[2];
+  v[0] = m;
+}
+
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
   const double theta = q[0];
   const double torque = u[0];
@@ -176,12 +185,19 @@ const char* const output_names[] = {"bob"};
 const char* const frame_names[] = {"bob"};
 const int frame_parents[] = {-1};
 
+const int check_kinds[] = {1};
+const char* const check_descriptions[] = {"body 'bob' mass (pendulum.toml:26)"};
+const int check_parameter_offsets[] = {0, 1};
+const int check_parameters[] = {2};
+
+
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "pendulum", "d5f3dd6885a2729747464458222d1cd71b8890666935815e31ef391e425c7903", "0.1.0",
     1, 1, 3, 5, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
-    1, frame_names, frame_parents, frames};
+    1, frame_names, frame_parents, frames,
+    1, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
 
 }  // namespace
 }  // namespace pendulum_equations

@@ -11162,6 +11162,116 @@ void constants(const double* p, double* c) {
   c[160] = dtorque_effort1_dU0;
 }
 
+// The quantities of the parameters that the model's structure constrains, for the runtime's
+// check of the parameter values of a run (see check_descriptions).
+void check_values(const double* p, double* v) {
+  [[maybe_unused]] const double Cr = p[0];
+  [[maybe_unused]] const double E = p[1];
+  [[maybe_unused]] const double Iaxial_shaft = p[2];
+  [[maybe_unused]] const double Itrans_shaft = p[3];
+  [[maybe_unused]] const double Ixx_case = p[4];
+  [[maybe_unused]] const double Iyy1 = p[5];
+  [[maybe_unused]] const double Iyy2 = p[6];
+  [[maybe_unused]] const double Iyy3 = p[7];
+  [[maybe_unused]] const double Iyy_case = p[8];
+  [[maybe_unused]] const double Izz1 = p[9];
+  [[maybe_unused]] const double Izz2 = p[10];
+  [[maybe_unused]] const double Izz3 = p[11];
+  [[maybe_unused]] const double Izz_case = p[12];
+  [[maybe_unused]] const double J_factor = p[13];
+  [[maybe_unused]] const double Kb = p[14];
+  [[maybe_unused]] const double Km = p[15];
+  [[maybe_unused]] const double Kr = p[16];
+  [[maybe_unused]] const double L1 = p[17];
+  [[maybe_unused]] const double L2 = p[18];
+  [[maybe_unused]] const double L3 = p[19];
+  [[maybe_unused]] const double Ra = p[20];
+  [[maybe_unused]] const double g = p[21];
+  [[maybe_unused]] const double g_plane = p[22];
+  [[maybe_unused]] const double m1 = p[23];
+  [[maybe_unused]] const double m2 = p[24];
+  [[maybe_unused]] const double m3 = p[25];
+  [[maybe_unused]] const double m_case = p[26];
+  [[maybe_unused]] const double m_shaft = p[27];
+  [[maybe_unused]] const double nu = p[28];
+  [[maybe_unused]] const double rho = p[29];
+  [[maybe_unused]] const double y_spring = p[30];
+  v[0] = m_case;
+  v[1] = Ixx_case;
+  v[2] = Iyy_case;
+  v[3] = Izz_case;
+  v[4] = 0.0;
+  v[5] = 0.0;
+  v[6] = 0.0;
+  v[7] = m_shaft;
+  v[8] = Itrans_shaft;
+  v[9] = Itrans_shaft;
+  v[10] = Iaxial_shaft;
+  v[11] = 0.0;
+  v[12] = 0.0;
+  v[13] = 0.0;
+  v[14] = m_case;
+  v[15] = Ixx_case;
+  v[16] = Iyy_case;
+  v[17] = Izz_case;
+  v[18] = 0.0;
+  v[19] = 0.0;
+  v[20] = 0.0;
+  v[21] = m_shaft;
+  v[22] = Itrans_shaft;
+  v[23] = Itrans_shaft;
+  v[24] = Iaxial_shaft;
+  v[25] = 0.0;
+  v[26] = 0.0;
+  v[27] = 0.0;
+  v[28] = m_case;
+  v[29] = Ixx_case;
+  v[30] = Iyy_case;
+  v[31] = Izz_case;
+  v[32] = 0.0;
+  v[33] = 0.0;
+  v[34] = 0.0;
+  v[35] = m_shaft;
+  v[36] = Itrans_shaft;
+  v[37] = Itrans_shaft;
+  v[38] = Iaxial_shaft;
+  v[39] = 0.0;
+  v[40] = 0.0;
+  v[41] = 0.0;
+  v[42] = L1;
+  v[43] = m1 / (L1 * rho);
+  v[44] = L1;
+  v[45] = rho;
+  v[46] = E;
+  v[47] = 0.5 * E / (1.0 + nu);
+  v[48] = 1.0 + nu;
+  v[49] = rho;
+  v[50] = Iyy1;
+  v[51] = Izz1;
+  v[52] = Iyy1 * J_factor;
+  v[53] = L2;
+  v[54] = m2 / (L2 * rho);
+  v[55] = L2;
+  v[56] = E;
+  v[57] = 0.5 * E / (1.0 + nu);
+  v[58] = rho;
+  v[59] = Iyy2;
+  v[60] = Izz2;
+  v[61] = Iyy2 * J_factor;
+  v[62] = L3;
+  v[63] = m3 / (L3 * rho);
+  v[64] = L3;
+  v[65] = E;
+  v[66] = 0.5 * E / (1.0 + nu);
+  v[67] = rho;
+  v[68] = Iyy3;
+  v[69] = Izz3;
+  v[70] = Iyy3 * J_factor;
+  v[71] = Ra;
+  v[72] = Kr;
+  v[73] = Cr;
+}
+
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
   // 1401 temporaries in 4 parts; 640 of them cross a part boundary through the workspace.
   static thread_local std::vector<double> workspace;
@@ -12993,12 +13103,19 @@ const char* const output_names[] = {"tcp"};
 const char* const frame_names[] = {"link1", "link1_end", "link2", "link2_end", "link3", "tcp"};
 const int frame_parents[] = {-1, 0, 1, 2, 3, 4};
 
+const int check_kinds[] = {1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 1, 3, 3, 1, 1, 3, 1, 1, 1, 1, 1, 1, 3, 1, 1, 1, 1, 1, 1, 1, 1, 3, 1, 1, 1, 1, 1, 1, 3, 4, 4};
+const char* const check_descriptions[] = {"body 'case0' mass (planar3r_flexible.toml:160)", "body 'case0' inertia (planar3r_flexible.toml:161)", "body 'shaft0' mass (planar3r_flexible.toml:165)", "body 'shaft0' inertia (planar3r_flexible.toml:166)", "body 'case1' mass (planar3r_flexible.toml:170)", "body 'case1' inertia (planar3r_flexible.toml:171)", "body 'shaft1' mass (planar3r_flexible.toml:175)", "body 'shaft1' inertia (planar3r_flexible.toml:176)", "body 'case2' mass (planar3r_flexible.toml:180)", "body 'case2' inertia (planar3r_flexible.toml:181)", "body 'shaft2' mass (planar3r_flexible.toml:185)", "body 'shaft2' inertia (planar3r_flexible.toml:186)", "beam 'beam1' length (planar3r_flexible.toml:116)", "beam 'beam1' area (planar3r_flexible.toml:117)", "the denominator L1 of beam 'beam1' area (planar3r_flexible.toml:117)", "the denominator rho of beam 'beam1' area (planar3r_flexible.toml:117)", "beam 'beam1' young (planar3r_flexible.toml:118)", "beam 'beam1' shear (planar3r_flexible.toml:119)", "the denominator 1+nu of beam 'beam1' shear (planar3r_flexible.toml:119)", "beam 'beam1' density (planar3r_flexible.toml:120)", "beam 'beam1' iyy (planar3r_flexible.toml:121)", "beam 'beam1' izz (planar3r_flexible.toml:122)", "beam 'beam1' torsion (planar3r_flexible.toml:123)", "beam 'beam2' length (planar3r_flexible.toml:131)", "beam 'beam2' area (planar3r_flexible.toml:132)", "the denominator L2 of beam 'beam2' area (planar3r_flexible.toml:132)", "beam 'beam2' young (planar3r_flexible.toml:133)", "beam 'beam2' shear (planar3r_flexible.toml:134)", "beam 'beam2' density (planar3r_flexible.toml:135)", "beam 'beam2' iyy (planar3r_flexible.toml:136)", "beam 'beam2' izz (planar3r_flexible.toml:137)", "beam 'beam2' torsion (planar3r_flexible.toml:138)", "beam 'beam3' length (planar3r_flexible.toml:146)", "beam 'beam3' area (planar3r_flexible.toml:147)", "the denominator L3 of beam 'beam3' area (planar3r_flexible.toml:147)", "beam 'beam3' young (planar3r_flexible.toml:148)", "beam 'beam3' shear (planar3r_flexible.toml:149)", "beam 'beam3' density (planar3r_flexible.toml:150)", "beam 'beam3' iyy (planar3r_flexible.toml:151)", "beam 'beam3' izz (planar3r_flexible.toml:152)", "beam 'beam3' torsion (planar3r_flexible.toml:153)", "the denominator Ra of the effort at line 189 (planar3r_flexible.toml:194)", "the stiffness of the effort at line 215 (planar3r_flexible.toml:221)", "the damping of the effort at line 215 (planar3r_flexible.toml:222)"};
+const int check_parameter_offsets[] = {0, 1, 4, 5, 7, 8, 11, 12, 14, 15, 18, 19, 21, 22, 25, 26, 27, 28, 30, 31, 32, 33, 34, 36, 37, 40, 41, 42, 44, 45, 46, 47, 49, 50, 53, 54, 55, 57, 58, 59, 60, 62, 63, 64, 65};
+const int check_parameters[] = {26, 4, 8, 12, 27, 2, 3, 26, 4, 8, 12, 27, 2, 3, 26, 4, 8, 12, 27, 2, 3, 17, 17, 23, 29, 17, 29, 1, 1, 28, 28, 29, 5, 9, 5, 13, 18, 18, 24, 29, 18, 1, 1, 28, 29, 6, 10, 6, 13, 19, 19, 25, 29, 19, 1, 1, 28, 29, 7, 11, 7, 13, 20, 16, 0};
+
+
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "planar3r_flexible", "634ada2021d7b76721f6abf1e5e0d8dd0e94463c6eee38724f7104b8d51168ab", "0.1.0",
     21, 6, 31, 161, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, nullptr,
-    6, frame_names, frame_parents, frames};
+    6, frame_names, frame_parents, frames,
+    44, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
 
 }  // namespace
 }  // namespace planar3r_flexible_equations

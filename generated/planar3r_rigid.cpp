@@ -916,6 +916,105 @@ void constants(const double* p, double* c) {
   c[62] = dtorque_effort1_dU0;
 }
 
+// The quantities of the parameters that the model's structure constrains, for the runtime's
+// check of the parameter values of a run (see check_descriptions).
+void check_values(const double* p, double* v) {
+  [[maybe_unused]] const double Cr = p[0];
+  [[maybe_unused]] const double Iaxial_shaft = p[1];
+  [[maybe_unused]] const double Itrans_shaft = p[2];
+  [[maybe_unused]] const double Ixx_case = p[3];
+  [[maybe_unused]] const double Iyy1 = p[4];
+  [[maybe_unused]] const double Iyy2 = p[5];
+  [[maybe_unused]] const double Iyy3 = p[6];
+  [[maybe_unused]] const double Iyy_case = p[7];
+  [[maybe_unused]] const double Izz1 = p[8];
+  [[maybe_unused]] const double Izz2 = p[9];
+  [[maybe_unused]] const double Izz3 = p[10];
+  [[maybe_unused]] const double Izz_case = p[11];
+  [[maybe_unused]] const double Kb = p[12];
+  [[maybe_unused]] const double Km = p[13];
+  [[maybe_unused]] const double Kr = p[14];
+  [[maybe_unused]] const double L1 = p[15];
+  [[maybe_unused]] const double L2 = p[16];
+  [[maybe_unused]] const double L3 = p[17];
+  [[maybe_unused]] const double Ra = p[18];
+  [[maybe_unused]] const double g = p[19];
+  [[maybe_unused]] const double g_plane = p[20];
+  [[maybe_unused]] const double m1 = p[21];
+  [[maybe_unused]] const double m2 = p[22];
+  [[maybe_unused]] const double m3 = p[23];
+  [[maybe_unused]] const double m_case = p[24];
+  [[maybe_unused]] const double m_shaft = p[25];
+  [[maybe_unused]] const double rho = p[26];
+  [[maybe_unused]] const double y_spring = p[27];
+  v[0] = m1;
+  v[1] = (Iyy1 + Izz1) * L1 * rho;
+  v[2] = 0.083333333333333329 * (L1 * L1) * m1 + Iyy1 * L1 * rho;
+  v[3] = 0.083333333333333329 * (L1 * L1) * m1 + Izz1 * L1 * rho;
+  v[4] = 0.0;
+  v[5] = 0.0;
+  v[6] = 0.0;
+  v[7] = m2;
+  v[8] = (Iyy2 + Izz2) * L2 * rho;
+  v[9] = 0.083333333333333329 * (L2 * L2) * m2 + Iyy2 * L2 * rho;
+  v[10] = 0.083333333333333329 * (L2 * L2) * m2 + Izz2 * L2 * rho;
+  v[11] = 0.0;
+  v[12] = 0.0;
+  v[13] = 0.0;
+  v[14] = m3;
+  v[15] = (Iyy3 + Izz3) * L3 * rho;
+  v[16] = 0.083333333333333329 * (L3 * L3) * m3 + Iyy3 * L3 * rho;
+  v[17] = 0.083333333333333329 * (L3 * L3) * m3 + Izz3 * L3 * rho;
+  v[18] = 0.0;
+  v[19] = 0.0;
+  v[20] = 0.0;
+  v[21] = m_case;
+  v[22] = Ixx_case;
+  v[23] = Iyy_case;
+  v[24] = Izz_case;
+  v[25] = 0.0;
+  v[26] = 0.0;
+  v[27] = 0.0;
+  v[28] = m_shaft;
+  v[29] = Itrans_shaft;
+  v[30] = Itrans_shaft;
+  v[31] = Iaxial_shaft;
+  v[32] = 0.0;
+  v[33] = 0.0;
+  v[34] = 0.0;
+  v[35] = m_case;
+  v[36] = Ixx_case;
+  v[37] = Iyy_case;
+  v[38] = Izz_case;
+  v[39] = 0.0;
+  v[40] = 0.0;
+  v[41] = 0.0;
+  v[42] = m_shaft;
+  v[43] = Itrans_shaft;
+  v[44] = Itrans_shaft;
+  v[45] = Iaxial_shaft;
+  v[46] = 0.0;
+  v[47] = 0.0;
+  v[48] = 0.0;
+  v[49] = m_case;
+  v[50] = Ixx_case;
+  v[51] = Iyy_case;
+  v[52] = Izz_case;
+  v[53] = 0.0;
+  v[54] = 0.0;
+  v[55] = 0.0;
+  v[56] = m_shaft;
+  v[57] = Itrans_shaft;
+  v[58] = Itrans_shaft;
+  v[59] = Iaxial_shaft;
+  v[60] = 0.0;
+  v[61] = 0.0;
+  v[62] = 0.0;
+  v[63] = Ra;
+  v[64] = Kr;
+  v[65] = Cr;
+}
+
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
   const double q0 = q[0];
   const double q0_dot = qd[0];
@@ -1474,12 +1573,19 @@ const char* const output_names[] = {"tcp"};
 const char* const frame_names[] = {"link1", "link1_end", "link2", "link2_end", "link3", "tcp"};
 const int frame_parents[] = {-1, 0, 1, 2, 3, 4};
 
+const int check_kinds[] = {1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 3, 4, 4};
+const char* const check_descriptions[] = {"body 'link1' mass (planar3r_rigid.toml:90)", "body 'link1' inertia (planar3r_rigid.toml:92)", "body 'link2' mass (planar3r_rigid.toml:96)", "body 'link2' inertia (planar3r_rigid.toml:98)", "body 'link3' mass (planar3r_rigid.toml:102)", "body 'link3' inertia (planar3r_rigid.toml:104)", "body 'case0' mass (planar3r_rigid.toml:109)", "body 'case0' inertia (planar3r_rigid.toml:110)", "body 'shaft0' mass (planar3r_rigid.toml:114)", "body 'shaft0' inertia (planar3r_rigid.toml:115)", "body 'case1' mass (planar3r_rigid.toml:119)", "body 'case1' inertia (planar3r_rigid.toml:120)", "body 'shaft1' mass (planar3r_rigid.toml:124)", "body 'shaft1' inertia (planar3r_rigid.toml:125)", "body 'case2' mass (planar3r_rigid.toml:129)", "body 'case2' inertia (planar3r_rigid.toml:130)", "body 'shaft2' mass (planar3r_rigid.toml:134)", "body 'shaft2' inertia (planar3r_rigid.toml:135)", "the denominator Ra of the effort at line 138 (planar3r_rigid.toml:143)", "the stiffness of the effort at line 164 (planar3r_rigid.toml:170)", "the damping of the effort at line 164 (planar3r_rigid.toml:171)"};
+const int check_parameter_offsets[] = {0, 1, 6, 7, 12, 13, 18, 19, 22, 23, 25, 26, 29, 30, 32, 33, 36, 37, 39, 40, 41, 42};
+const int check_parameters[] = {21, 4, 8, 15, 21, 26, 22, 5, 9, 16, 22, 26, 23, 6, 10, 17, 23, 26, 24, 3, 7, 11, 25, 1, 2, 24, 3, 7, 11, 25, 1, 2, 24, 3, 7, 11, 25, 1, 2, 18, 14, 0};
+
+
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "planar3r_rigid", "65ecd0aa1aa259962d612446585c62116406e7c05139afa44882b03558dec6cc", "0.1.0",
     3, 6, 28, 63, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
-    6, frame_names, frame_parents, frames};
+    6, frame_names, frame_parents, frames,
+    21, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
 
 }  // namespace
 }  // namespace planar3r_rigid_equations
