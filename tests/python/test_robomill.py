@@ -240,7 +240,8 @@ def test_ctrl_c_stops_a_simulation_and_keeps_its_rows(tmp_path):
     script = ("import robomill\n"
               "try:\n    robomill.simulate(%r, out=%r)\n    print('not interrupted')\n"
               "except KeyboardInterrupt as e:\n    print('interrupted:', e)\n" % (case, str(out)))
-    printed = interrupt_after_start(tmp_path, script, str(out / "timeseries.csv"))
+    # the rows stream into timeseries.csv.partial, renamed to timeseries.csv when the run ends
+    printed = interrupt_after_start(tmp_path, script, str(out / "timeseries.csv.partial"))
     assert "interrupted: simulation interrupted at t = " in printed
     series, summary = robomill.read_run(str(out))
     assert summary["status"] == "interrupted"
