@@ -18,7 +18,9 @@ export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_afte
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 build=build-sanitize
 mkdir -p "$build"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DROBOMILL_SANITIZE=ON \
+launcher=()  # ccache where installed (as tools/build.sh)
+if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DROBOMILL_SANITIZE=ON "${launcher[@]}" \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ > "$build/ci.log" 2>&1 || { cat "$build/ci.log"; exit 1; }
 cmake --build "$build" -j"$(nproc)" --target robomill robomill_tests fuzz_inputs >> "$build/ci.log" 2>&1 ||
   { tail -60 "$build/ci.log"; exit 1; }
