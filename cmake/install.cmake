@@ -46,6 +46,10 @@ install(FILES runtime/include/robomill/model_abi.h DESTINATION ${ROBOMILL_INSTAL
 file(GLOB ROBOMILL_DOCS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
 install(FILES README.md ${ROBOMILL_DOCS} DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
+# the plot scripts and the replay page's template, which the installed CLI runs (core/tools_dir.hpp)
+install(DIRECTORY tools/ DESTINATION ${CMAKE_INSTALL_DATADIR}/robomill/tools
+  FILES_MATCHING PATTERN "*.py" PATTERN "*.html")
+
 install(EXPORT robomill-targets NAMESPACE robomill:: DESTINATION ${ROBOMILL_INSTALL_CMAKEDIR})
 # What the exported targets link, found again by find_package(robomill) through find_dependency.
 set(ROBOMILL_PACKAGE_NEEDS_MPI ${MPI_C_FOUND})

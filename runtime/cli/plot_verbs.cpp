@@ -8,6 +8,7 @@
 
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
+#include "core/tools_dir.hpp"
 
 namespace robomill::cli {
 namespace fs = std::filesystem;
@@ -19,7 +20,7 @@ std::string shell_quote(const std::string& s) {
 }
 
 int run_tool_script(const std::string& script, const std::vector<std::string>& args) {
-  std::string cmd = shell_quote(ROBOMILL_PYTHON) + " " + shell_quote(std::string(ROBOMILL_TOOLS_DIR) + "/" + script);
+  std::string cmd = shell_quote(ROBOMILL_PYTHON) + " " + shell_quote(tools_directory() + "/" + script);
   for (const std::string& a : args) cmd += " " + shell_quote(a);
   const int status = std::system(cmd.c_str());
   if (status == -1) return -1;
@@ -47,7 +48,7 @@ void add_plot_verbs(CLI::App& app) {
     if (ec) throw UserError(dir + ": cannot create the output directory (" + ec.message() + ")");
     const int code = run_tool_script("plot_run.py", {*run, dir});
     if (code != 0)
-      throw UserError("robomill plot: " + std::string(ROBOMILL_TOOLS_DIR) + "/plot_run.py failed (exit " +
+      throw UserError("robomill plot: " + tools_directory() + "/plot_run.py failed (exit " +
                           std::to_string(code) + ", Python " + ROBOMILL_PYTHON + ")",
                       code == 2 ? 2 : 1);  // 2: the run's files are unusable
   });

@@ -15,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "core/tools_dir.hpp"
 
 namespace robomill::replay {
 namespace fs = std::filesystem;
@@ -357,7 +358,7 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
   data += ",\"t\":" + times.str() + ",\"pose\":" + poses.str() + ",\"setpoint\":" + (has_setpoint ? setpoint.str() : "null") +
           ",\"surface\":" + surface_json + "}";
 
-  const fs::path template_path = fs::path(ROBOMILL_TOOLS_DIR) / "replay" / "replay.html";
+  const fs::path template_path = fs::path(tools_directory()) / "replay" / "replay.html";
   std::string page = read_text(template_path);
   auto put = [&](const std::string& marker, const std::string& text) {
     const size_t at = page.find(marker);

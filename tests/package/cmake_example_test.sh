@@ -13,6 +13,15 @@ cmake --install "$build" --prefix "$work/prefix" > "$work.install.log" 2>&1 || {
 if grep -rl -e "$build" -e "$(cd "$example/../.." && pwd)/runtime" "$work/prefix/lib/cmake"; then
   echo "the installed package names the build or source tree"; exit 1
 fi
+# the installed CLI runs its own copy of the scripts (PREFIX/share/robomill/tools): a marker put in
+# that copy of the replay page's template must come out in the page it writes
+source_dir=$(cd "$example/../.." && pwd)
+tools="$work/prefix/share/robomill/tools"
+[ -f "$tools/plot_run.py" ] && [ -f "$tools/replay/replay.html" ] || { echo "tools not installed in $tools"; exit 1; }
+echo "<!-- the installed copy -->" >> "$tools/replay/replay.html"
+"$work/prefix/bin/robomill" simulate "$source_dir/tests/replay/milling_flexible_short.toml" --quiet --replay \
+  --out "$work/run" > "$work/run.log" 2>&1 || { cat "$work/run.log"; exit 1; }
+grep -q "the installed copy" "$work/run/replay.html" || { echo "the installed robomill used another replay template"; exit 1; }
 cmake -S "$example" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_CXX_COMPILER="$cxx" \
       -DCMAKE_BUILD_TYPE=Release
 cmake --build "$work/build" -j2
