@@ -108,6 +108,15 @@ CuttingLaw read_cutting_table(const std::string& file, const toml::table& cut_la
   law.Kre = r.number(cut_law, "Kre").value_or(0.0);
   law.Kae = r.number(cut_law, "Kae").value_or(0.0);
   if (!(law.Ktc > 0)) r.fail(cut_law.get("Ktc"), "'Ktc' must be positive");
+  // Measured shear coefficients stay below about 1e10 N/m^2 (titanium, hardened steel) and edge
+  // coefficients below about 1e6 N/m: a value a hundred times larger is a unit mistake, and one
+  // far larger makes the lobe searches run on for minutes.
+  for (const char* key : {"Ktc", "Krc", "Kac"})
+    if (const auto* n = cut_law.get(key); n && std::abs(*n->value<double>()) > 1e12)
+      r.fail(n, "'" + std::string(key) + "' is more than 1e12 N/m^2 in magnitude: a shear coefficient in N/m^2 (steel about 2e9)");
+  for (const char* key : {"Kte", "Kre", "Kae"})
+    if (const auto* n = cut_law.get(key); n && std::abs(*n->value<double>()) > 1e8)
+      r.fail(n, "'" + std::string(key) + "' is more than 1e8 N/m in magnitude: an edge coefficient in N/m (steel about 2e4)");
   return law;
 }
 
