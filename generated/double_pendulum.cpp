@@ -53,6 +53,8 @@ void check_values(const double* p, double* v) {
   [[maybe_unused]] const double m2 = p[4];
   v[0] = m1;
   v[1] = m2;
+  v[2] = -L1;
+  v[3] = -L2;
 }
 
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
@@ -421,10 +423,10 @@ const char* const output_names[] = {"tip"};
 const char* const frame_names[] = {"elbow", "tip"};
 const int frame_parents[] = {-1, 0};
 
-const int check_kinds[] = {1, 1};
-const char* const check_descriptions[] = {"body 'mass1' mass (double_pendulum.toml:37)", "body 'mass2' mass (double_pendulum.toml:42)"};
-const int check_parameter_offsets[] = {0, 1, 2};
-const int check_parameters[] = {3, 4};
+const int check_kinds[] = {1, 1, 5, 5};
+const char* const check_descriptions[] = {"body 'mass1' mass (double_pendulum.toml:37)", "body 'mass2' mass (double_pendulum.toml:42)", "frame 'elbow' y displacement -1*L1 (double_pendulum.toml:25)", "frame 'tip' y displacement -1*L2 (double_pendulum.toml:29)"};
+const int check_parameter_offsets[] = {0, 1, 2, 3, 4};
+const int check_parameters[] = {3, 4, 0, 1};
 
 
 const robomill_model_desc description = {
@@ -433,7 +435,7 @@ const robomill_model_desc description = {
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     2, frame_names, frame_parents, frames,
-    2, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
+    4, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
 
 }  // namespace
 }  // namespace double_pendulum_equations

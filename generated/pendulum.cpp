@@ -44,6 +44,7 @@ void check_values(const double* p, double* v) {
   [[maybe_unused]] const double g = p[1];
   [[maybe_unused]] const double m = p[2];
   v[0] = m;
+  v[1] = -L;
 }
 
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
@@ -185,10 +186,10 @@ const char* const output_names[] = {"bob"};
 const char* const frame_names[] = {"bob"};
 const int frame_parents[] = {-1};
 
-const int check_kinds[] = {1};
-const char* const check_descriptions[] = {"body 'bob' mass (pendulum.toml:26)"};
-const int check_parameter_offsets[] = {0, 1};
-const int check_parameters[] = {2};
+const int check_kinds[] = {1, 5};
+const char* const check_descriptions[] = {"body 'bob' mass (pendulum.toml:26)", "frame 'bob' y displacement -1*L (pendulum.toml:19)"};
+const int check_parameter_offsets[] = {0, 1, 2};
+const int check_parameters[] = {2, 0};
 
 
 const robomill_model_desc description = {
@@ -197,7 +198,7 @@ const robomill_model_desc description = {
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     1, frame_names, frame_parents, frames,
-    1, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
+    2, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
 
 }  // namespace
 }  // namespace pendulum_equations

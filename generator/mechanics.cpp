@@ -381,7 +381,7 @@ class Builder {
     if (!wrong.empty()) {
       const std::string text = what + " = " + check_values_text(kind, v) + " " + wrong +
                                (names.empty() ? "" : " (from " + names + ")");
-      if (kind == ParameterCheck::nonnegative)
+      if (kind == ParameterCheck::nonnegative || kind == ParameterCheck::direction)
         std::fprintf(stderr, "warning: %s:%d: %s\n", spec_.file.c_str(), line, text.c_str());
       else
         fail(line, text);
@@ -461,8 +461,16 @@ class Builder {
         for (const auto& t : *v) denominators(t, who);
     }
     for (const auto& f : spec_.frames)
-      for (const auto& e : chains_[f.name])
+      for (const auto& e : chains_[f.name]) {
         for (const auto& a : e.args) add_denominator_checks(a, "frame '" + f.name + "'", f.line, seen);
+        // a length of the parameters used as a displacement: its sign is a direction
+        if (e.kind == 'd' && !beam_chains_.count(f.name))
+          for (size_t i = 0; i < e.args.size(); ++i)
+            if (!GiNaC::is_a<GiNaC::numeric>(e.args[i]) && parameter_only(e.args[i]))
+              add_check(ParameterCheck::direction,
+                        "frame '" + f.name + "' " + std::string(1, "xyz"[i]) + " displacement " + canonical_text(e.args[i]),
+                        f.line, {e.args[i]});
+      }
   }
 
   void check_coordinate_use() {

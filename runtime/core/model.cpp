@@ -111,7 +111,7 @@ void check_parameter_values(const Model& m) {
                                   d.check_parameters + d.check_parameter_offsets[k + 1]);
       const std::string text = set_where(m, uses) + " makes " + d.check_descriptions[k] + " = " +
                                check_values_text(kind, &values[at]) + ", which " + wrong;
-      if (kind == ROBOMILL_CHECK_NONNEGATIVE)
+      if (check_is_warning(kind))
         std::fprintf(stderr, "warning: %s\n", text.c_str());
       else
         throw UserError(text);

@@ -14,7 +14,9 @@ inline int check_value_count(int kind) { return kind == ROBOMILL_CHECK_INERTIA ?
 
 // Empty if `v` (check_value_count(kind) values) is acceptable, else what is wrong ("must be
 // positive"). `at_defaults` holds the values at the model's default parameters (the sign of a
-// denominator). A ROBOMILL_CHECK_NONNEGATIVE violation is a warning, not an error.
+// denominator). A ROBOMILL_CHECK_NONNEGATIVE or _DIRECTION violation is a warning, not an error.
+inline bool check_is_warning(int kind) { return kind == ROBOMILL_CHECK_NONNEGATIVE || kind == ROBOMILL_CHECK_DIRECTION; }
+
 inline std::string check_violation(int kind, const double* v, const double* at_defaults) {
   for (int i = 0; i < check_value_count(kind); ++i)
     if (!std::isfinite(v[i])) return "must be a finite number";
@@ -36,6 +38,10 @@ inline std::string check_violation(int kind, const double* v, const double* at_d
       return "";
     case ROBOMILL_CHECK_NONNEGATIVE:
       return v[0] >= 0 ? "" : "is negative (an energy source, not a dissipation or a restoring force)";
+    case ROBOMILL_CHECK_DIRECTION:  // a length given with the wrong sign turns the chain the other way
+      if (at_defaults[0] == 0 || v[0] == 0 || (v[0] > 0) == (at_defaults[0] > 0)) return "";
+      return std::string("is ") + (v[0] > 0 ? "positive" : "negative") + ", " + (at_defaults[0] > 0 ? "positive" : "negative") +
+             " at the model's defaults (legal: the frame is displaced the other way; a length of the wrong sign?)";
   }
   return "";
 }

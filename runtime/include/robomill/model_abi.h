@@ -24,6 +24,8 @@
 #define ROBOMILL_CHECK_INERTIA 2     /* a central inertia (6 values): positive definite or all 0 */
 #define ROBOMILL_CHECK_NONZERO 3     /* a denominator: nonzero, of the sign it has at the defaults */
 #define ROBOMILL_CHECK_NONNEGATIVE 4 /* a stiffness, a damping: negative is legal but warned of */
+#define ROBOMILL_CHECK_DIRECTION 5   /* a frame's displacement: the other sign than at the defaults is legal but warned of */
+/* a check is a warning, not an error, for the kinds NONNEGATIVE and DIRECTION */
 
 #ifdef __cplusplus
 extern "C" {

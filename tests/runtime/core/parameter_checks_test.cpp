@@ -55,6 +55,14 @@ TEST_CASE("positive, denominator and warning checks", "[parameter_checks]") {
   CHECK(check_violation(ROBOMILL_CHECK_NONZERO, &minus, &one).find("must stay positive") == 0);
   CHECK(check_violation(ROBOMILL_CHECK_NONZERO, &minus, &minus).empty());
   CHECK(!check_violation(ROBOMILL_CHECK_NONNEGATIVE, &minus, &one).empty());
+  // a displacement warns when its sign differs from the defaults' (a zero default has no sign)
+  CHECK(check_violation(ROBOMILL_CHECK_DIRECTION, &minus, &one).find("is negative, positive at the model's defaults") == 0);
+  CHECK(check_violation(ROBOMILL_CHECK_DIRECTION, &minus, &minus).empty());
+  CHECK(check_violation(ROBOMILL_CHECK_DIRECTION, &zero, &one).empty());
+  CHECK(check_violation(ROBOMILL_CHECK_DIRECTION, &one, &zero).empty());
+  CHECK(check_is_warning(ROBOMILL_CHECK_DIRECTION));
+  CHECK(check_is_warning(ROBOMILL_CHECK_NONNEGATIVE));
+  CHECK_FALSE(check_is_warning(ROBOMILL_CHECK_POSITIVE));
 }
 
 TEST_CASE("shipped models: the values a run uses are checked, with where they were written", "[parameter_checks]") {
