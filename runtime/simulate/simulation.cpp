@@ -19,6 +19,15 @@
 namespace robomill {
 namespace {
 
+// A streamed file is written as PATH.partial and takes its name once complete.
+void close_and_rename(std::ofstream& out, const std::string& path) {
+  out.close();
+  if (!out) throw UserError(path + ".partial: cannot write (disk full?)");
+  std::error_code ec;
+  std::filesystem::rename(path + ".partial", path, ec);
+  if (ec) throw UserError(path + ": cannot write the file (" + ec.message() + ")");
+}
+
 class CsvWriter {
  public:
   // Rows go to PATH.partial (flushed as they come, so a run killed hard still leaves them) and
@@ -59,11 +68,7 @@ class CsvWriter {
   }
   long rows() const { return rows_; }
   void finish() {
-    out_.close();
-    if (!out_) throw UserError(path_ + ".partial: cannot write (disk full?)");
-    std::error_code ec;
-    std::filesystem::rename(path_ + ".partial", path_, ec);
-    if (ec) throw UserError(path_ + ": cannot write the file (" + ec.message() + ")");
+    close_and_rename(out_, path_);
   }
 
  private:
@@ -76,13 +81,14 @@ class CsvWriter {
 
 // DIR/frames.csv: every frame's origin (ground axes) and rotation vector per output row, from
 // the model's frames() (a path independent of outputs()); or the same values as rows of float64
-// (little-endian) in DIR/frames.bin, 8 bytes a value instead of about 12 of text.
+// (little-endian) in DIR/frames.bin, 8 bytes a value instead of about 12 of text. Written as
+// PATH.partial and renamed in finish(), as the time series.
 class FrameWriter {
  public:
   FrameWriter(const std::string& dir, const Model& model, bool binary)
       : path_((std::filesystem::path(dir) / (binary ? "frames.bin" : "frames.csv")).string()),
-        out_(path_, binary ? std::ios::binary : std::ios::out), binary_(binary) {
-    if (!out_) throw UserError(path_ + ": cannot write");
+        out_(path_ + ".partial", binary ? std::ios::binary : std::ios::out), binary_(binary) {
+    if (!out_) throw UserError(path_ + ".partial: cannot write");
     if (binary_) return;
     out_ << "t";
     for (const auto& f : model.frame_names)
@@ -104,6 +110,9 @@ class FrameWriter {
       out_ << "\n";
     }
     if (++rows_ % 256 == 0) out_.flush();
+  }
+  void finish() {
+    close_and_rename(out_, path_);
   }
 
  private:
@@ -262,6 +271,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.rows = csv.rows();
   csv.finish();
+  if (frames) frames->finish();
 
   nlohmann::json j;
   j["case"] = fs::path(spec.file).filename().string();
