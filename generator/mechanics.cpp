@@ -1083,8 +1083,11 @@ class Builder {
         for (int i = 0; i < 6; ++i) {
           Vec3 f, m;
           frame_wrench(MBe[i], f, m);
-          spread_mass(root, idx[i], define3(f, "MVe_" + tag + "_" + std::to_string(i) + "_f"),
-                      define3(m, "MVe_" + tag + "_" + std::to_string(i) + "_m"), false, "MVe_" + tag + "_" + std::to_string(i));
+          // one statement each: the order of definition (so the generated text) must not be the
+          // compiler's order of evaluating arguments
+          const Vec3 md = define3(m, "MVe_" + tag + "_" + std::to_string(i) + "_m");
+          const Vec3 fd = define3(f, "MVe_" + tag + "_" + std::to_string(i) + "_f");
+          spread_mass(root, idx[i], fd, md, false, "MVe_" + tag + "_" + std::to_string(i));
         }
         for (int c = 0; c < 6; ++c) {
           std::array<ex, 12> col;
