@@ -40,7 +40,9 @@ CMAKE
 if cmake -S "$work/clash" -B "$work/clash/build" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/clash.log" 2>&1; then
   echo "a model named like a shipped one was accepted"; exit 1
 fi
-grep -q "'pendulum' is the" "$work/clash.log" || { cat "$work/clash.log"; exit 1; }
+# CMake wraps a message at a width that depends on the path's length: match it with the lines joined
+tr -s ' \n' '  ' < "$work/clash.log" | grep -q "'pendulum' is the name of a model shipped" \
+  || { cat "$work/clash.log"; exit 1; }
 
 module=$(find "$work/prefix" -name "_robomill*.so" | head -1)
 if [ -n "$module" ]; then
