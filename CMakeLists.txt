@@ -59,17 +59,25 @@ file(GLOB MODEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.toml)
 set(GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 set(GENERATED_SOURCES)
 set(MODEL_NAMES)
+# Each model in two translation units (NAME.cpp, NAME_2.cpp: the parts of its long functions spread
+# over both by size), so that a big model compiles on two cores at once; a small model's second
+# unit is empty. Two, because the build runs -j2 on the machines this is made for; the committed
+# generated/ copy is written the same way (tests/generator/codegen_test.cpp).
+set(ROBOMILL_MODEL_UNITS 2)
 foreach(model_file ${MODEL_FILES})
   get_filename_component(model_name ${model_file} NAME_WE)
   list(APPEND MODEL_NAMES ${model_name})
-  set(out ${GENERATED_DIR}/${model_name}.cpp)
+  set(outs ${GENERATED_DIR}/${model_name}.cpp)
+  foreach(unit RANGE 2 ${ROBOMILL_MODEL_UNITS})
+    list(APPEND outs ${GENERATED_DIR}/${model_name}_${unit}.cpp)
+  endforeach()
   add_custom_command(
-    OUTPUT ${out}
-    COMMAND robomill-gen ${model_file} --out ${GENERATED_DIR} --quiet
+    OUTPUT ${outs}
+    COMMAND robomill-gen ${model_file} --out ${GENERATED_DIR} --units ${ROBOMILL_MODEL_UNITS} --quiet
     DEPENDS robomill-gen ${model_file}
     COMMENT "Generating equations of motion of ${model_name}"
     VERBATIM)
-  list(APPEND GENERATED_SOURCES ${out})
+  list(APPEND GENERATED_SOURCES ${outs})
 endforeach()
 set(REGISTRY_SOURCE ${CMAKE_BINARY_DIR}/shipped_models.cpp)
 set(registry_text "// Written by CMake: the models compiled into robomill.\n#include \"robomill/model_abi.h\"\n#include <cstddef>\n")

@@ -26,10 +26,11 @@ function(robomill_add_model target model_file)
   endif()
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${model_file}")
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/robomill_models)
-  set(source ${dir}/${name}.cpp)
+  # Two translation units (the parts of long functions spread over both), compiled in parallel.
+  set(source ${dir}/${name}.cpp ${dir}/${name}_2.cpp)
   add_custom_command(
     OUTPUT ${source}
-    COMMAND robomill::robomill-gen "${model_file}" --out ${dir} --quiet
+    COMMAND robomill::robomill-gen "${model_file}" --out ${dir} --units 2 --quiet
     DEPENDS robomill::robomill-gen "${model_file}"
     COMMENT "Generating the equations of motion of ${name} (robomill-gen)"
     VERBATIM)

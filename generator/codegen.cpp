@@ -1,5 +1,6 @@
 #include "codegen.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <set>
 #include <sstream>
@@ -188,6 +189,8 @@ struct WrittenFunction {
 // temporaries in one function at -O2), while parts of this size compile at -O2 in well under a
 // second each. Values crossing a part boundary go through a per-thread workspace.
 constexpr size_t part_temporaries = 400;
+// Above this many stores (and workspace reads) the results are stored by functions of this size.
+constexpr size_t store_chunk = 2000;
 
 // One generated function: aliases for the variables and constants it reads, then the nodes it
 // needs in graph order, then the assignments of its outputs.
@@ -372,12 +375,59 @@ class FunctionWriter {
     for (const char* arg : {"q", "qd", "qdd", "u", "dq", "dqd"}) out << ", " << argument_or_null(signature, arg);
     out << "};\n";
     for (size_t k = 0; k < count; ++k) out << "  " << fname << "_part" << k + 1 << "(a, w);\n";
-    write_variable_aliases(out, printer, final_variables, "a.");
-    for (int n : final_constants)
-      out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = c[" << slot_[n] << "];\n";
-    for (int n : final_nodes)
-      out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
-    write_targets(out, printer, targets, zero_fill);
+    // The stores of the results: when long, in functions of their own too (GCC is as slow on
+    // 30,000 plain loads and stores in one function as on arithmetic: a 147-coordinate M).
+    std::vector<Target> stores;
+    for (const auto& t : targets) {
+      bool filled = false;
+      if (t.value.is_zero())
+        for (const auto& z : zero_fill) filled = filled || z.first == t.array;
+      if (!filled) stores.push_back(t);
+    }
+    if (stores.size() + final_nodes.size() <= store_chunk) {
+      write_variable_aliases(out, printer, final_variables, "a.");
+      for (int n : final_constants)
+        out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = c[" << slot_[n] << "];\n";
+      for (int n : final_nodes)
+        out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
+      write_targets(out, printer, targets, zero_fill);
+      out << "}\n";
+      result.text = out.str();
+      return result;
+    }
+    std::vector<std::string> arrays;  // the result arrays, in order of first store
+    for (const auto& t : stores)
+      if (std::find(arrays.begin(), arrays.end(), t.array) == arrays.end()) arrays.push_back(t.array);
+    write_targets(out, printer, {}, zero_fill);
+    out << "  double* const store_arrays[] = {";
+    for (size_t i = 0; i < arrays.size(); ++i) out << (i ? ", " : "") << arrays[i];
+    out << "};\n";
+    const size_t chunks = (stores.size() + store_chunk - 1) / store_chunk;
+    const size_t per_chunk = (stores.size() + chunks - 1) / chunks;
+    for (size_t k = 0; k < chunks; ++k) {
+      const std::vector<Target> chunk(stores.begin() + k * per_chunk,
+                                      stores.begin() + std::min(stores.size(), (k + 1) * per_chunk));
+      std::set<int> variables, constants, nodes;
+      for (const auto& t : chunk) reads(t.value, variables, constants, nodes);
+      const std::string head = "void " + fname + "_store" + std::to_string(k + 1) +
+                               "(const Arguments& a, const double* w, double* const* store_arrays)";
+      result.part_declarations.push_back(head + ";");
+      std::ostringstream part;
+      part << head << " {\n  (void)a;\n  (void)w;\n";
+      for (size_t i = 0; i < arrays.size(); ++i) {
+        bool used = false;
+        for (const auto& t : chunk) used = used || t.array == arrays[i];
+        if (used) part << "  double* const " << arrays[i] << " = store_arrays[" << i << "];\n";
+      }
+      write_variable_aliases(part, printer, variables, "a.");
+      for (int n : constants)
+        part << "  const double " << printer.name(g_.nodes()[n].symbol) << " = a.c[" << slot_[n] << "];\n";
+      for (int n : nodes) part << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
+      write_targets(part, printer, chunk, {});
+      part << "}\n";
+      result.parts.push_back(part.str());
+      out << "  " << fname << "_store" << k + 1 << "(a, w, store_arrays);\n";
+    }
     out << "}\n";
     result.text = out.str();
     return result;
@@ -499,7 +549,60 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
       dyn, {{"M", n * n}}, stats.dynamics, temporaries));
 
   std::string jacobians, fused;
-  if (!eq.tangent_jacobians) {
+  if (eq.difference_jacobians) {
+    // Central differences of dynamics(): no Jacobian code to generate or compile.
+    OperationCount input_ops;
+    jacobians = keep(writer.write("void input_jacobian(const double* c, double t, const double* q, const double* qd, "
+                                  "const double* u, double* dfdu)",
+                                  targets("dfdu", eq.dforces_du), {{"dfdu", n * nu}}, input_ops, temporaries));
+    const std::string N = std::to_string(n), N2 = std::to_string(n * n);
+    jacobians +=
+        "\n// The Jacobians by central differences of dynamics() (" + N + " coordinates" +
+        (n > difference_jacobian_threshold
+             ? ": above " + std::to_string(difference_jacobian_threshold) + ", tangent code would be three times\n"
+               "// the code of M + f to compile"
+             : std::string(", as asked for (robomill-gen --jacobians)")) +
+        "). Step for a coordinate h = cbrt(eps) max(1, |q|): truncation (h^2)\n"
+        "// and round-off (eps / h) errors both about 1e-11 of the scale. For a rate h = 1e-3 max(1, |qd|): f is\n"
+        "// quadratic in the rates (velocity products) or linear (dampers, motors), where central\n"
+        "// differences are exact for any step, so the longer step only cuts the round-off of the stiff\n"
+        "// elastic forces. The step actually taken (x + h - x) is what divides.\n"
+        "void jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
+        "const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu) {\n"
+        "  static thread_local std::vector<double> w(2 * (" + N + " + " + N2 + " + " + N + "));\n"
+        "  double* qs = w.data();\n  double* qds = qs + " + N + ";\n  double* Mp = qds + " + N + ";\n"
+        "  double* fp = Mp + " + N2 + ";\n  double* Mm = fp + " + N + ";\n  double* fm = Mm + " + N2 + ";\n"
+        "  for (int i = 0; i < " + N + "; ++i) qs[i] = q[i], qds[i] = qd[i];\n"
+        "  for (int side = 0; side < 2; ++side) {  // 0: coordinates, 1: rates\n"
+        "    double* x = side == 0 ? qs : qds;\n"
+        "    double* d = side == 0 ? dfdq : dfdqd;\n"
+        "    for (int k = 0; k < " + N + "; ++k) {\n"
+        "      const double x0 = x[k];\n"
+        "      const double h = (side == 0 ? 6.0554544523933395e-06 : 1e-3) * (std::fabs(x0) > 1.0 ? std::fabs(x0) : 1.0);\n"
+        "      x[k] = x0 + h;\n      const double step_up = x[k] - x0;\n"
+        "      dynamics(c, t, qs, qds, u, Mp, fp);\n"
+        "      x[k] = x0 - h;\n      const double step_down = x0 - x[k];\n"
+        "      dynamics(c, t, qs, qds, u, Mm, fm);\n"
+        "      x[k] = x0;\n"
+        "      const double s = 1.0 / (step_up + step_down);\n"
+        "      for (int j = 0; j < " + N + "; ++j) d[j + " + N + " * k] = (fp[j] - fm[j]) * s;\n"
+        "      if (side == 1) continue;  // M does not depend on the rates\n"
+        "      for (int j = 0; j < " + N + "; ++j) {\n"
+        "        double m = 0.0;\n"
+        "        for (int l = 0; l < " + N + "; ++l) m += (Mp[j + " + N + " * l] - Mm[j + " + N + " * l]) * qdd[l];\n"
+        "        dMqdd_dq[j + " + N + " * k] = m * s;\n"
+        "      }\n"
+        "    }\n"
+        "  }\n"
+        "  input_jacobian(c, t, q, qd, u, dfdu);\n}\n";
+    const long evaluations = 4L * n;
+    const long n3 = long(n) * n * n;
+    stats.jacobians.additions = evaluations * stats.dynamics.additions + 2 * n3 + 2L * n * n + input_ops.additions;
+    stats.jacobians.multiplications =
+        evaluations * stats.dynamics.multiplications + n3 + 3L * n * n + input_ops.multiplications;
+    stats.jacobians.divisions = evaluations * stats.dynamics.divisions + 2L * n + input_ops.divisions;
+    stats.jacobians.calls = evaluations * (stats.dynamics.calls + 1) + input_ops.calls;
+  } else if (!eq.tangent_jacobians) {
     std::vector<Target> jac = targets("dfdq", eq.dforces_dq);
     for (auto& t : targets("dfdqd", eq.dforces_dqd)) jac.push_back(t);
     for (auto& t : targets("dMqdd_dq", eq.dMqdd_dq)) jac.push_back(t);
@@ -668,7 +771,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
                                     (extra.empty() ? "" : ", spread over this file and " + std::to_string(extra.size()) +
                                                               " more translation units (" + name + "_2.cpp, ...)") +
                                     ".\n")
-       << "#include <cmath>\n" << (parts.empty() ? "" : "#include <vector>\n") << "\n#include \"robomill/model_abi.h\"\n\n"
+       << "#include <cmath>\n" << (parts.empty() && !eq.difference_jacobians ? "" : "#include <vector>\n") << "\n#include \"robomill/model_abi.h\"\n\n"
        << "namespace " << name << "_equations {\n" << (parts.empty() ? "" : arguments + declarations + local_parts)
        << "namespace {\n\n"
        << body.str() << dynamics << "\n" << (fused.empty() ? "" : fused + "\n") << jacobians << "\n" << energy << "\n" << outputs << "\n" << frames << "\n"

@@ -8,12 +8,13 @@
 
 namespace robomill::gen {
 
-GenerationResult generate_model(const std::string& model_file, int translation_units, Formulation formulation) {
+GenerationResult generate_model(const std::string& model_file, int translation_units, Formulation formulation,
+                                JacobianMethod jacobians) {
   const auto start = std::chrono::steady_clock::now();
   const ModelSpec spec = read_model_file(model_file);
   Equations eq;
   try {
-    build_equations(spec, eq, formulation);
+    build_equations(spec, eq, formulation, jacobians);
   } catch (const UserError&) {
     throw;
   } catch (const std::exception& e) {

@@ -20,7 +20,8 @@ struct GenerationResult {
 // Model file → C++ source. Throws robomill::UserError("FILE:LINE: ...") for a bad model file.
 // translation_units > 1 spreads the parts of long functions over that many files.
 GenerationResult generate_model(const std::string& model_file, int translation_units = 1,
-                                Formulation formulation = Formulation::recursive);
+                                Formulation formulation = Formulation::recursive,
+                                JacobianMethod jacobians = JacobianMethod::by_size);
 
 // File names of a generation's translation units: NAME.cpp, NAME_2.cpp, ...
 std::vector<std::string> source_file_names(const GenerationResult& r);

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   int units = 1;
   auto formulation = robomill::gen::Formulation::recursive;
+  auto jacobians = robomill::gen::JacobianMethod::by_size;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) {
@@ -33,13 +34,27 @@ int main(int argc, char** argv) {
         std::cerr << "robomill-gen: --formulation is recursive or body-partials, not '" << f << "'\n";
         return 2;
       }
+    } else if (a == "--jacobians" && i + 1 < argc) {
+      const std::string j = argv[++i];
+      using robomill::gen::JacobianMethod;
+      if (j == "by-size") jacobians = JacobianMethod::by_size;
+      else if (j == "symbolic") jacobians = JacobianMethod::symbolic;
+      else if (j == "tangent") jacobians = JacobianMethod::tangent;
+      else if (j == "differences") jacobians = JacobianMethod::differences;
+      else {
+        std::cerr << "robomill-gen: --jacobians is by-size, symbolic, tangent or differences, not '" << j << "'\n";
+        return 2;
+      }
     } else if (a == "--quiet") {
       quiet = true;
     } else if (a == "--help" || a == "-h") {
-      std::cout << "usage: robomill-gen MODEL.toml [--out DIR] [--units N] [--formulation recursive|body-partials] [--quiet]\n"
+      std::cout << "usage: robomill-gen MODEL.toml [--out DIR] [--units N] [--formulation recursive|body-partials]\n"
+                   "                    [--jacobians by-size|symbolic|tangent|differences] [--quiet]\n"
                    "Generates DIR/NAME.cpp, the equations of motion of the model; with --units N the parts of\n"
                    "long functions are spread over N translation units NAME.cpp, NAME_2.cpp, ... NAME_N.cpp. body-partials is the\n"
-                   "reference formulation (every body's partial velocities), recursive the default.\n";
+                   "reference formulation (every body's partial velocities), recursive the default. --jacobians:\n"
+                   "symbolic up to 8 coordinates, tangent code up to 100, central differences of M + f above\n"
+                   "(by-size, the default), or one of them for any size.\n";
       return 0;
     } else if (model.empty()) {
       model = a;
@@ -53,7 +68,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    auto r = robomill::gen::generate_model(model, units, formulation);
+    auto r = robomill::gen::generate_model(model, units, formulation, jacobians);
     const auto names = robomill::gen::source_file_names(r);
     for (size_t k = 0; k < names.size(); ++k)
       robomill::write_file_atomically(out + "/" + names[k], k == 0 ? r.code : r.parts[k - 1]);

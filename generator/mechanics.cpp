@@ -19,9 +19,6 @@ using Vec3 = std::array<ex, 3>;
 namespace {
 
 const char* const axis_name[3] = {"x", "y", "z"};
-// Above this many coordinates the Jacobians are generated as tangent code (see Equations).
-constexpr int tangent_threshold = 8;
-
 // Kinematics of one frame: rotation to ground, origin in ground, angular velocity in own axes.
 struct FrameKinematics {
   Mat3 R;
@@ -31,8 +28,8 @@ struct FrameKinematics {
 
 class Builder {
  public:
-  Builder(const ModelSpec& spec, Equations& eq, Formulation formulation)
-      : spec_(spec), eq_(eq), g_(eq.graph), formulation_(formulation) {}
+  Builder(const ModelSpec& spec, Equations& eq, Formulation formulation, JacobianMethod jacobians)
+      : spec_(spec), eq_(eq), g_(eq.graph), formulation_(formulation), jacobians_(jacobians) {}
 
   void run() {
     declare_symbols();
@@ -91,7 +88,13 @@ class Builder {
       numeric_[eq_.qd.back()] = c.rate;
       numeric_[eq_.qdd.back()] = 0;
     }
-    eq_.tangent_jacobians = eq_.n > tangent_threshold;
+    JacobianMethod method = jacobians_;
+    if (method == JacobianMethod::by_size)
+      method = eq_.n > difference_jacobian_threshold ? JacobianMethod::differences
+               : eq_.n > tangent_jacobian_threshold  ? JacobianMethod::tangent
+                                                     : JacobianMethod::symbolic;
+    eq_.tangent_jacobians = method == JacobianMethod::tangent;
+    eq_.difference_jacobians = method == JacobianMethod::differences;
     if (eq_.tangent_jacobians)
       for (int i = 0; i < eq_.n; ++i) {
         eq_.dq.push_back(g_.add_variable("tangent_" + spec_.coordinates[i].name, VariableKind::direction, i));
@@ -1341,12 +1344,12 @@ class Builder {
     eq_.dforces_du.assign(n * nu, ex(0));
     for (int j = 0; j < n; ++j) {
       ex mqdd = 0;
-      for (int l = 0; l < n; ++l) mqdd += eq_.mass_matrix[j + n * l] * eq_.qdd[l];
+      for (int l = 0; l < n && !eq_.difference_jacobians; ++l) mqdd += eq_.mass_matrix[j + n * l] * eq_.qdd[l];
       if (eq_.tangent_jacobians) {
         eq_.tangent_forces.push_back(g_.define(g_.directional_derivative(eq_.forces[j]), "tan_f_" + std::to_string(j)));
         eq_.tangent_Mqdd.push_back(g_.define(g_.directional_derivative(mqdd), "tan_Mqdd_" + std::to_string(j)));
       }
-      for (int k = 0; k < n && !eq_.tangent_jacobians; ++k) {
+      for (int k = 0; k < n && !eq_.tangent_jacobians && !eq_.difference_jacobians; ++k) {
         const std::string dj = std::to_string(j) + "_d" + spec_.coordinates[k].name;
         eq_.dforces_dq[j + n * k] = g_.define(g_.derivative(eq_.forces[j], eq_.q[k]), "df_" + dj);
         eq_.dforces_dqd[j + n * k] = g_.define(g_.derivative(eq_.forces[j], eq_.qd[k]), "df_" + dj + "_dot");
@@ -1401,6 +1404,7 @@ class Builder {
   Equations& eq_;
   Graph& g_;
   Formulation formulation_;
+  JacobianMethod jacobians_;
   GiNaC::symtab table_;
   std::map<GiNaC::ex, double, GiNaC::ex_is_less> numeric_;
   std::map<std::string, int> declared_;
@@ -1416,9 +1420,9 @@ class Builder {
 
 }  // namespace
 
-void build_equations(const ModelSpec& spec, Equations& eq, Formulation formulation) {
+void build_equations(const ModelSpec& spec, Equations& eq, Formulation formulation, JacobianMethod jacobians) {
   eq.spec = spec;
-  Builder(eq.spec, eq, formulation).run();
+  Builder(eq.spec, eq, formulation, jacobians).run();
 }
 
 }  // namespace robomill::gen

@@ -53,6 +53,9 @@ struct Equations {
   // d(M qdd) = d(M qdd)/dq dq, evaluated column by column (exact, forward mode), instead of
   // n^2 symbolic derivatives that would make the generated file explode.
   bool tangent_jacobians = false;
+  // Very large models: the Jacobians are central differences of the generated dynamics() (no
+  // Jacobian code at all; see JacobianMethod).
+  bool difference_jacobians = false;
   std::vector<GiNaC::symbol> dq, dqd;
   std::vector<GiNaC::ex> tangent_forces, tangent_Mqdd;
   GiNaC::ex kinetic_energy, potential_energy;
@@ -68,8 +71,19 @@ struct Equations {
 // coordinates (quadratic to cubic in the chain's length), kept as the reference.
 enum class Formulation { recursive, body_partials };
 
+// How the Jacobians of f and M qdd (the Newton matrix, the stiffness of `modes`) are generated.
+// by_size: symbolic up to 8 coordinates (n^2 derivatives, cheapest to evaluate), tangent code up
+// to 100 (exact, about three evaluations of M + f per column, and three times the code of M + f
+// to compile), central differences of dynamics() above (two evaluations per column, relative
+// error about 1e-9, and no Jacobian code: what makes 8 beam elements per link compile in
+// minutes). Measured in README.md (Performance).
+enum class JacobianMethod { by_size, symbolic, tangent, differences };
+constexpr int tangent_jacobian_threshold = 8;       // above: tangent code
+constexpr int difference_jacobian_threshold = 100;  // above: central differences
+
 // Checks the model's meaning (symbols, frames, masses, inertias, uses) and builds its equations.
 // Throws robomill::UserError("FILE:LINE: ...").
-void build_equations(const ModelSpec& spec, Equations& eq, Formulation formulation = Formulation::recursive);
+void build_equations(const ModelSpec& spec, Equations& eq, Formulation formulation = Formulation::recursive,
+                     JacobianMethod jacobians = JacobianMethod::by_size);
 
 }  // namespace robomill::gen

@@ -25,7 +25,11 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
   const auto spec = gen::read_model_file(model_file);
   const std::string hash = sha256_hex(spec.source);
   const std::string variant = std::string(options.formulation == gen::Formulation::body_partials ? "-body-partials" : "") +
-                              (options.optimize ? "" : "-O0");
+                              (options.optimize ? "" : "-O0") +
+                              (options.jacobians == gen::JacobianMethod::by_size ? ""
+                               : options.jacobians == gen::JacobianMethod::symbolic ? "-symbolic-jacobians"
+                               : options.jacobians == gen::JacobianMethod::tangent  ? "-tangent-jacobians"
+                                                                                    : "-difference-jacobians");
   // The interface is part of the key, by its version and the hash of its header's text: a library
   // built against another interface (another build's edit of the same version) is never picked up.
   const std::string abi_hash = sha256_hex(model_abi_header_text).substr(0, 8);
@@ -41,7 +45,7 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
   auto t0 = std::chrono::steady_clock::now();
   // As many translation units as cores: the parts of long functions compile in parallel.
   const int units = static_cast<int>(std::max(1u, std::min(8u, std::thread::hardware_concurrency())));
-  const auto generated = gen::generate_model(model_file, units, options.formulation);
+  const auto generated = gen::generate_model(model_file, units, options.formulation, options.jacobians);
   auto t1 = std::chrono::steady_clock::now();
   result.generate_seconds = std::chrono::duration<double>(t1 - t0).count();
   fs::create_directories(dir / "include" / "robomill");

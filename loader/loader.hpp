@@ -13,6 +13,7 @@ namespace robomill {
 struct CompileOptions {
   gen::Formulation formulation = gen::Formulation::recursive;
   bool optimize = true;  // -O2; false: -O0 (a quick build of a reference, for the tests)
+  gen::JacobianMethod jacobians = gen::JacobianMethod::by_size;
 };
 
 // Generates and compiles a model file with the system compiler and robomill's flags.

@@ -1,5 +1,6 @@
 #include "simulate/simulation.hpp"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +29,15 @@ void close_and_rename(std::ofstream& out, const std::string& path) {
   if (ec) throw UserError(path + ": cannot write the file (" + ec.message() + ")");
 }
 
+// Appends v as printf's "%.10g" would write it. std::to_chars with a precision is specified to
+// give printf's text; it is several times faster than snprintf, which was a third of the paper's
+// flexible milling case (a row of 40 numbers every step).
+void append_number(std::string& line, double v) {
+  char buf[32];
+  const auto end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10).ptr;
+  line.append(buf, end);
+}
+
 class CsvWriter {
  public:
   // Rows go to PATH.partial (flushed as they come, so a run killed hard still leaves them) and
@@ -46,13 +56,12 @@ class CsvWriter {
   }
   void row(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Data& data,
            const Eigen::VectorXd& u) {
-    char buf[32];
+    line_.clear();
+    append_number(line_, t);
     auto put = [&](double v) {
-      std::snprintf(buf, sizeof buf, ",%.10g", v);
-      out_ << buf;
+      line_ += ',';
+      append_number(line_, v);
     };
-    std::snprintf(buf, sizeof buf, "%.10g", t);
-    out_ << buf;
     for (int i = 0; i < q.size(); ++i) put(q[i]);
     for (int i = 0; i < qd.size(); ++i) put(qd[i]);
     for (int k = 0; k < data.output_position.cols(); ++k)
@@ -62,7 +71,8 @@ class CsvWriter {
       columns_->column_values(t, extra_);
       for (double v : extra_) put(v);
     }
-    out_ << "\n";
+    line_ += '\n';
+    out_ << line_;
     // Keep what we have on disk, so a run that fails later still leaves its rows.
     if (++rows_ % 256 == 0) out_.flush();
   }
@@ -76,6 +86,7 @@ class CsvWriter {
   std::ofstream out_;
   const OutputColumns* columns_;
   std::vector<double> extra_;
+  std::string line_;
   long rows_ = 0;
 };
 
@@ -105,9 +116,13 @@ class FrameWriter {
     if (binary_) {
       out_.write(reinterpret_cast<const char*>(values_.data()), std::streamsize(values_.size() * sizeof(double)));
     } else {
-      char buf[32];
-      for (size_t i = 0; i < values_.size(); ++i) std::snprintf(buf, sizeof buf, i ? ",%.10g" : "%.10g", values_[i]), out_ << buf;
-      out_ << "\n";
+      line_.clear();
+      for (size_t i = 0; i < values_.size(); ++i) {
+        if (i) line_ += ',';
+        append_number(line_, values_[i]);
+      }
+      line_ += '\n';
+      out_ << line_;
     }
     if (++rows_ % 256 == 0) out_.flush();
   }
@@ -120,6 +135,7 @@ class FrameWriter {
   std::ofstream out_;
   bool binary_;
   std::vector<double> values_;
+  std::string line_;
   long rows_ = 0;
 };
 
