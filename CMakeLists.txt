@@ -151,7 +151,7 @@ if(benchmark_FOUND)
   foreach(src ${BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE robomill_runtime benchmark::benchmark)
+    target_link_libraries(${name} PRIVATE robomill_loader robomill_runtime benchmark::benchmark)
   endforeach()
 endif()
 

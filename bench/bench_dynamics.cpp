@@ -1,14 +1,22 @@
 // Nanoseconds per evaluation of the generated equations of motion (M + f) and of their Jacobians,
 // for every shipped model. Run a Release build: build/bench_dynamics
+// For the models above 8 coordinates (tangent-code Jacobians) the same model file is also
+// generated with central-difference Jacobians (what models above 100 coordinates get) and
+// compiled on the first run (cached): jacobians_by_differences/NAME, the cost the generator's
+// choice by size weighs against the tangent code's exactness and compile time.
 #include <benchmark/benchmark.h>
 
+#include <memory>
+
 #include "core/registry.hpp"
+#include "loader.hpp"
 
 using namespace robomill;
 
 namespace {
 struct Fixture {
-  explicit Fixture(const std::string& name) : model(load_model(name)), data(model) {
+  explicit Fixture(const std::string& name) : Fixture(load_model(name)) {}
+  explicit Fixture(Model m) : model(std::move(m)), data(model) {
     q = model.initial_q.array() + 0.1;
     qd = Eigen::VectorXd::Constant(model.nq, 0.2);
     qdd = Eigen::VectorXd::Constant(model.nq, 0.3);
@@ -35,6 +43,17 @@ void jacobians(benchmark::State& state, std::string name) {
     benchmark::ClobberMemory();
   }
 }
+void jacobians_by_differences(benchmark::State& state, std::string name) {
+  CompileOptions options;
+  options.jacobians = gen::JacobianMethod::differences;
+  const auto compiled = compile_model_file(std::string(ROBOMILL_SOURCE_DIR) + "/models/" + name + ".toml", false, options);
+  Fixture f(load_model_library(compiled.library));
+  for (auto _ : state) {
+    compute_jacobians(f.model, f.data, 0.0, f.q, f.qd, f.qdd, f.u);
+    benchmark::DoNotOptimize(f.data.dforces_dq.data());
+    benchmark::ClobberMemory();
+  }
+}
 void outputs(benchmark::State& state, std::string name) {
   Fixture f(name);
   for (auto _ : state) {
@@ -48,6 +67,8 @@ const int registered = [] {
   for (const auto& name : shipped_model_names()) {
     benchmark::RegisterBenchmark(("dynamics/" + name).c_str(), dynamics, name);
     benchmark::RegisterBenchmark(("jacobians/" + name).c_str(), jacobians, name);
+    if (load_model(name).nq > gen::tangent_jacobian_threshold)
+      benchmark::RegisterBenchmark(("jacobians_by_differences/" + name).c_str(), jacobians_by_differences, name);
     benchmark::RegisterBenchmark(("outputs/" + name).c_str(), outputs, name);
   }
   return 0;
