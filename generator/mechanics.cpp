@@ -377,11 +377,12 @@ class Builder {
     for (size_t i = 0; i < values.size(); ++i) {
       if (!evaluate(values[i], v[i], line)) return;  // not a real number: left to the runtime's evaluation
     }
-    const std::string wrong = check_violation(kind, v, v);
+    const std::string too_large = check_magnitude(kind, v);  // an error for every kind
+    const std::string wrong = too_large.empty() ? check_violation(kind, v, v) : too_large;
     if (!wrong.empty()) {
       const std::string text = what + " = " + check_values_text(kind, v) + " " + wrong +
                                (names.empty() ? "" : " (from " + names + ")");
-      if (kind == ParameterCheck::nonnegative || kind == ParameterCheck::direction)
+      if (too_large.empty() && (kind == ParameterCheck::nonnegative || kind == ParameterCheck::direction))
         std::fprintf(stderr, "warning: %s:%d: %s\n", spec_.file.c_str(), line, text.c_str());
       else
         fail(line, text);

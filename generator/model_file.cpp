@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 #include "core/toml_input.hpp"
 
 namespace robomill::gen {
@@ -138,8 +139,11 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
     for (auto&& [k, v] : *t) {
       if (!v.is_number())
         r.fail(Reader::line_of(v), "parameter '" + std::string(k.str()) + "' must be a number (SI units)");
-      m.parameters.push_back({std::string(k.str()), r.finite(v, "parameter '" + std::string(k.str()) + "'"),
-                              Reader::line_of(v)});
+      const double value = r.finite(v, "parameter '" + std::string(k.str()) + "'");
+      if (std::abs(value) > max_parameter_magnitude)  // (runtime/core/parameter_checks.hpp says why)
+        r.fail(Reader::line_of(v), "parameter '" + std::string(k.str()) + "' " +
+                                       check_magnitude(ROBOMILL_CHECK_POSITIVE, &value));
+      m.parameters.push_back({std::string(k.str()), value, Reader::line_of(v)});
     }
   }
 

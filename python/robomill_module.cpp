@@ -167,7 +167,7 @@ py::dict sweep_case(const std::string& file, const std::vector<std::string>& var
   s.quiet = true;
   // The sweep runs on a thread of its own while this one, holding the GIL between naps, watches for
   // Ctrl-C: then the sweep is asked to stop as the CLI's signal handler would (the runs in flight
-  // are abandoned, sweep.csv of those done is written).
+  // end at their current step as "interrupted", sweep.csv and summary.json are written).
   robomill::batch::SweepResult r;
   std::exception_ptr error;
   std::atomic<bool> done{false};
@@ -201,6 +201,7 @@ py::dict sweep_case(const std::string& file, const std::vector<std::string>& var
   d["ran"] = r.ran;
   d["complete"] = r.complete;
   d["failed"] = r.failed;
+  d["interrupted_runs"] = r.interrupted_runs;
   d["not_run"] = r.not_run;
   d["wall_seconds"] = r.wall_seconds;
   return d;

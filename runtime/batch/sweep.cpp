@@ -373,6 +373,7 @@ std::vector<size_t> prepare_out(const fs::path& out, const SweepPlan& plan, cons
     fs::remove_all(out / "runs");
     fs::remove(manifest_path);
     fs::remove(out / "sweep.csv");
+    fs::remove(out / "summary.json");
   }
   json old = read_json(manifest_path);
   // a shard that started a moment earlier may have written the manifest and runs/ meanwhile
@@ -442,10 +443,8 @@ mpi::RunOutcome execute_run(size_t r, const SweepPlan& plan, const fs::path& out
       // nothing can be written there: the run stays undone, and is redone next time
     }
   }
-  if (status == "interrupted" || (status == "error" && stop_requested())) {
-    fs::remove_all(partial, ec);
-    return mpi::RunOutcome::abandoned;
-  }
+  // an interrupted run is kept as such (rows, "status": "interrupted"): the sweep's table tells it
+  // from the runs never started, and a resume redoes it (keep_run)
   fs::remove_all(final_dir, ec);
   fs::rename(partial, final_dir, ec);
   if (ec) {  // (another process on the same run, a full disk: it stays undone, `not run`)
@@ -453,7 +452,9 @@ mpi::RunOutcome execute_run(size_t r, const SweepPlan& plan, const fs::path& out
                  final_dir.string().c_str(), ec.message().c_str());
     return mpi::RunOutcome::failed;
   }
-  return status == "complete" ? mpi::RunOutcome::complete : mpi::RunOutcome::failed;
+  return status == "complete"      ? mpi::RunOutcome::complete
+         : status == "interrupted" ? mpi::RunOutcome::interrupted
+                                   : mpi::RunOutcome::failed;
 }
 
 void print_number(std::ostream& csv, const json& v) {
@@ -498,6 +499,8 @@ SweepResult tally(const fs::path& out, const json& manifest, bool write, int sha
       ++result.complete;
     else if (s.is_null())
       ++result.not_run;
+    else if (status == "interrupted")
+      ++result.interrupted_runs;
     else
       ++result.failed;
     csv << r;
@@ -521,6 +524,19 @@ SweepResult tally(const fs::path& out, const json& manifest, bool write, int sha
     result.wrote_csv = true;
   }
   return result;
+}
+
+// OUT/summary.json: the sweep's status and counts, written with sweep.csv (last: a reader that
+// finds it finds the table it describes).
+void write_sweep_summary(const fs::path& out, const SweepResult& r, const std::string& status) {
+  const json j = {{"sweep", "sweep.json"}, {"table", "sweep.csv"},       {"status", status},
+                  {"runs", r.runs},         {"complete", r.complete},     {"failed", r.failed},
+                  {"interrupted", r.interrupted_runs}, {"not_run", r.not_run}};
+  write_file_atomically((out / "summary.json").string(), j.dump(2) + "\n");
+}
+
+std::string sweep_status(const SweepResult& r, bool stopped) {
+  return stopped || r.interrupted_runs > 0 ? "interrupted" : r.complete == r.runs ? "complete" : "incomplete";
 }
 
 double process_cpu_seconds() {
@@ -591,6 +607,7 @@ SweepResult run_sweep(const std::string& case_file, const std::vector<Axis>& axe
   std::atomic<int> ran{0}, failures{kept_failed};
   auto on_done = [&](size_t, mpi::RunOutcome outcome) {
     const int done = ++ran;
+    if (outcome == mpi::RunOutcome::interrupted) return;  // not done: the sweep is ending
     if (outcome == mpi::RunOutcome::failed) ++failures;
     progress.update(kept + done, failures.load());
   };
@@ -617,6 +634,8 @@ SweepResult run_sweep(const std::string& case_file, const std::vector<Axis>& axe
         tally(out, plan.manifest, settings.shard_count == 1, settings.shard_index, settings.shard_count);
     result.runs = counts.runs, result.complete = counts.complete, result.failed = counts.failed;
     result.not_run = counts.not_run, result.wrote_csv = counts.wrote_csv;
+    result.interrupted_runs = counts.interrupted_runs;
+    if (result.wrote_csv) write_sweep_summary(out, result, sweep_status(result, stop_requested()));
   }
   result.kept = kept;
   result.ran = ran;
@@ -634,6 +653,7 @@ SweepResult collect_sweep(const std::string& out_dir) {
       !manifest.contains("run_case_hashes"))
     throw UserError("--collect: " + (out / "sweep.json").string() + " is missing or not a sweep manifest");
   SweepResult result = tally(out, manifest, true);
+  write_sweep_summary(out, result, sweep_status(result, false));
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }

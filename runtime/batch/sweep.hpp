@@ -36,6 +36,7 @@ struct SweepResult {
   int kept = 0;         // found done in OUT
   int ran = 0;          // run by this call (this process, or every rank under MPI)
   int complete = 0, failed = 0, not_run = 0;  // over the sweep (failed: incomplete, timeout, error)
+  int interrupted_runs = 0;  // over the sweep: stopped by a signal at their current step, rows kept
   bool interrupted = false;  // a signal stopped it
   bool wrote_csv = false;    // false for a shard and for MPI ranks other than 0
   int ranks = 1, rank = 0;  // MPI processes (1 without MPI) and this one's rank
@@ -44,10 +45,13 @@ struct SweepResult {
   double cpu_seconds = 0;  // user + system time of this process over the sweep (all its threads)
 };
 
-// Writes OUT/sweep.json, OUT/runs/NNNN/{case.toml, timeseries.csv, summary.json, surface.csv} and
+// Writes OUT/sweep.json, OUT/runs/NNNN/{case.toml, timeseries.csv, summary.json, surface.csv},
 // OUT/sweep.csv (run, the axes' values, status, end_time_s, wall_time_s, the numbers of
-// summary.json, message). Every grid point is checked (key exists, value accepted) before any run
-// starts. Run under mpirun, rank 0 hands the runs out and writes sweep.csv.
+// summary.json, message) and OUT/summary.json (the sweep's status: complete, incomplete or
+// interrupted, and its counts). Every grid point is checked (key exists, value accepted) before
+// any run starts. Run under mpirun, rank 0 hands the runs out and writes sweep.csv. On a stop
+// signal (stop_requested()) no run is started, the runs in flight end at their current step as
+// "interrupted" (their rows kept), and sweep.csv and summary.json say so.
 SweepResult run_sweep(const std::string& case_file, const std::vector<Axis>& axes,
                       const std::string& out_dir, const SweepSettings& settings);
 

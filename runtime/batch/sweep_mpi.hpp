@@ -17,8 +17,10 @@ struct World {
   int rank = 0, size = 1;
 };
 
-// What a rank's run_one says of a run: done (complete or not), or abandoned on a stop signal.
-enum class RunOutcome { complete, failed, abandoned };
+// What a rank's run_one says of a run: done (complete or not); interrupted by a stop signal at its
+// current step (its directory kept, "status": "interrupted", redone by a resume); or abandoned
+// (handed out after the signal, never started).
+enum class RunOutcome { complete, failed, abandoned, interrupted };
 
 #ifdef ROBOMILL_HAVE_MPI
 // MPI_Init when the process was started by mpirun/srun (OpenMPI's, PMI's or PMIx's environment),

@@ -44,8 +44,8 @@ void add_batch_verbs(CLI::App& app) {
       if (!o->file.empty() || !o->vary.empty() || !o->shard.empty())
         throw UserError("--collect DIR takes no case, --vary or --shard: it reads DIR/sweep.json");
       const batch::SweepResult r = batch::collect_sweep(o->collect);
-      std::printf("%d runs: %d complete, %d failed, %d not run; wrote %s/sweep.csv\n", r.runs, r.complete, r.failed,
-                  r.not_run, o->collect.c_str());
+      std::printf("%d runs: %d complete, %d failed, %d interrupted, %d not run; wrote %s/sweep.csv\n", r.runs,
+                  r.complete, r.failed, r.interrupted_runs, r.not_run, o->collect.c_str());
       if (r.complete < r.runs) throw UserError("some runs did not complete (see sweep.csv)", 3);
       return;
     }
@@ -61,13 +61,16 @@ void add_batch_verbs(CLI::App& app) {
     s.run_timeout = o->run_timeout;
     s.quiet = o->quiet;
     if (!o->shard.empty()) batch::parse_shard(o->shard, s.shard_index, s.shard_count);
-    install_stop_handlers();  // Ctrl-C, SIGTERM: the runs in flight are abandoned, sweep.csv is written
+    // Ctrl-C, SIGTERM: no run starts, the runs in flight end at their current step ("interrupted",
+    // rows kept), sweep.csv and summary.json are written, exit 130
+    install_stop_handlers();
     const batch::SweepResult r = batch::run_sweep(o->file, axes, o->out, s);
     if (r.rank != 0) return;  // rank 0 reports
     const std::string where = r.ranks > 1 ? std::to_string(r.ranks) + " MPI ranks" : std::to_string(s.threads) + " threads";
-    std::printf("%d runs (%d complete, %d failed, %d not run; %d kept from before, %d run now) on %s in %.2f s (CPU %.2f s%s)",
-                r.runs, r.complete, r.failed, r.not_run, r.kept, r.ran, where.c_str(), r.wall_seconds, r.cpu_seconds,
-                r.ranks > 1 ? " on rank 0" : "");
+    std::printf("%d runs (%d complete, %d failed, %d interrupted, %d not run; %d kept from before, %d run now) on %s "
+                "in %.2f s (CPU %.2f s%s)",
+                r.runs, r.complete, r.failed, r.interrupted_runs, r.not_run, r.kept, r.ran, where.c_str(),
+                r.wall_seconds, r.cpu_seconds, r.ranks > 1 ? " on rank 0" : "");
     if (r.ranks > 1) std::printf("; a rank waited %.3f ms for each run id", 1e3 * r.mpi_wait_per_run);
     if (r.wrote_csv)
       std::printf("; wrote %s/sweep.csv\n", o->out.c_str());
@@ -75,7 +78,12 @@ void add_batch_verbs(CLI::App& app) {
       std::printf("; shard %d/%d done, `robomill sweep --collect %s` writes sweep.csv\n", s.shard_index,
                   s.shard_count, o->out.c_str());
     if (r.interrupted)
-      throw UserError("interrupted: the runs in flight were abandoned; the same command goes on from here", 130);
+      throw UserError("interrupted: " + std::to_string(r.interrupted_runs) +
+                          " runs stopped at their current step (\"interrupted\" in sweep.csv, their rows kept), " +
+                          std::to_string(r.not_run) + " not started; " + o->out +
+                          "/summary.json says \"status\": \"interrupted\"; the same command (or --resume) redoes "
+                          "exactly those",
+                      130);
     if (r.complete < r.runs) throw UserError("some runs did not complete (see sweep.csv)", 3);
   });
 }

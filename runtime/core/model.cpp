@@ -96,6 +96,8 @@ void check_parameter_values(const Model& m) {
   for (int i = 0; i < np; ++i)
     if (!std::isfinite(m.parameter_values[i]))
       throw UserError(set_where(m, {i}) + ": a parameter must be a finite number");
+    else if (std::abs(m.parameter_values[i]) > max_parameter_magnitude)
+      throw UserError(set_where(m, {i}) + ": a parameter " + check_magnitude(ROBOMILL_CHECK_POSITIVE, &m.parameter_values[i]));
   const robomill_model_desc& d = m.functions;
   if (d.n_checks > 0 && d.check_values) {
     int nv = 0;
@@ -105,13 +107,14 @@ void check_parameter_values(const Model& m) {
     d.check_values(d.parameter_defaults, defaults.data());
     for (int k = 0, at = 0; k < d.n_checks; at += check_value_count(d.check_kinds[k]), ++k) {
       const int kind = d.check_kinds[k];
-      const std::string wrong = check_violation(kind, &values[at], &defaults[at]);
+      const std::string too_large = check_magnitude(kind, &values[at]);  // an error for every kind
+      const std::string wrong = too_large.empty() ? check_violation(kind, &values[at], &defaults[at]) : too_large;
       if (wrong.empty()) continue;
       const std::vector<int> uses(d.check_parameters + d.check_parameter_offsets[k],
                                   d.check_parameters + d.check_parameter_offsets[k + 1]);
       const std::string text = set_where(m, uses) + " makes " + d.check_descriptions[k] + " = " +
                                check_values_text(kind, &values[at]) + ", which " + wrong;
-      if (check_is_warning(kind))
+      if (too_large.empty() && check_is_warning(kind))
         std::fprintf(stderr, "warning: %s\n", text.c_str());
       else
         throw UserError(text);

@@ -12,6 +12,23 @@ namespace robomill {
 
 inline int check_value_count(int kind) { return kind == ROBOMILL_CHECK_INERTIA ? 6 : 1; }
 
+// The largest magnitude a model parameter, or a quantity made of parameters (a mass, an inertia, a
+// beam's E, a stiffness, a denominator), may have: 1e15 in SI units. The largest values a robot
+// model needs stay far below it (E of steel 2.1e11 Pa, cutting coefficients up to about 1e10 and
+// at most 1e12 N/m^2, contact stiffnesses about 1e10 N/m, a whole robot's mass 1e3 kg), while a
+// larger one is a unit mistake and squares (m L^2, E I) that overflow or swamp the other terms of
+// the mass and stiffness matrices in double precision (16 digits).
+constexpr double max_parameter_magnitude = 1e15;
+
+// Empty if no value of `v` is larger in magnitude than max_parameter_magnitude, else what is
+// wrong. Always an error, also for the checks that only warn of a sign.
+inline std::string check_magnitude(int kind, const double* v) {
+  for (int i = 0; i < check_value_count(kind); ++i)
+    if (std::abs(v[i]) > max_parameter_magnitude)
+      return "is more than 1e15 in magnitude (SI units; E of steel is 2.1e11 Pa): a unit mistake?";
+  return "";
+}
+
 // Empty if `v` (check_value_count(kind) values) is acceptable, else what is wrong ("must be
 // positive"). `at_defaults` holds the values at the model's default parameters (the sign of a
 // denominator). A ROBOMILL_CHECK_NONNEGATIVE or _DIRECTION violation is a warning, not an error.

@@ -161,7 +161,15 @@ MachiningSpec read_machining(const std::string& path) {
     if (!c.feedback.empty() && c.feedback.size() != nj)
       r.fail(ctl->get("feedback"), "[controller] has " + std::to_string(nj) + " joints but " +
                                        std::to_string(c.feedback.size()) + " feedback coordinates");
-    if (ctl->get("sample_rate")) c.sample_rate = r.positive(*ctl, "sample_rate", "[controller]");
+    if (ctl->get("sample_rate")) {
+      c.sample_rate = r.positive(*ctl, "sample_rate", "[controller]");
+      // servo drives close their position loops at 1-10 kHz and their current loops at tens of
+      // kHz; a joint controller sampled above 1 MHz is a unit mistake (and below the resolution
+      // of a time of seconds in double precision at 1e15 Hz)
+      if (c.sample_rate > max_sample_rate)
+        r.fail(ctl->get("sample_rate"), "'sample_rate' is more than 1e6 Hz (a servo loop samples at 1-10 kHz)");
+      spec.lines["controller.sample_rate"] = toml_line(*ctl->get("sample_rate"));
+    }
     if (auto v = r.number(*ctl, "start_time")) {
       if (*v < 0) r.fail(ctl->get("start_time"), "'start_time' must not be negative (s)");
       c.start_time = *v;
@@ -273,6 +281,8 @@ MachiningSpec read_machining(const std::string& path) {
     const std::optional<double> program_rpm = spec.controller ? spec.controller->toolpath_spindle_rpm : std::nullopt;
     if (m->get("spindle_speed_rpm")) {
       s.spindle_speed = r.positive(*m, "spindle_speed_rpm", "[milling]") * M_PI / 30;
+      if (s.spindle_speed > milling::max_spindle_speed_rpm * M_PI / 30)
+        r.fail(m->get("spindle_speed_rpm"), milling::spindle_speed_too_high);
       if (program_rpm && std::abs(*program_rpm * M_PI / 30 - s.spindle_speed) > 1e-9 * s.spindle_speed)
         r.fail(m->get("spindle_speed_rpm"), "'spindle_speed_rpm' differs from the toolpath's S word");
     } else if (program_rpm) {
@@ -348,8 +358,25 @@ MachiningSpec read_machining(const std::string& path) {
 }
 
 void apply_to_case(const MachiningSpec& spec, CaseSpec& cs) {
-  if (spec.milling && spec.milling->steps_per_revolution > 0)
+  if (spec.milling && spec.milling->steps_per_revolution > 0) {
     cs.integrator.step = 2 * M_PI / spec.milling->spindle_speed / spec.milling->steps_per_revolution;
+    // told at the spindle speed, which made the step
+    const std::string problem = step_count_problem(cs, cs.integrator.step, "one revolution / 'steps_per_revolution'");
+    if (!problem.empty()) throw UserError(spec.where("milling.spindle_speed_rpm") + ": " + problem);
+  }
+  // Each controller sample ends an integration step (an event), so the samples count as steps:
+  // bounded as the steps are, before anything is allocated or run.
+  if (spec.controller) {
+    const double samples = std::max(0.0, cs.duration - spec.controller->start_time) * spec.controller->sample_rate;
+    if (!(samples <= max_integration_steps)) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "'sample_rate' = %g Hz over 'duration' makes %.3g controller samples (each one an integration "
+                    "step), more than %.0e",
+                    spec.controller->sample_rate, samples, max_integration_steps);
+      throw UserError(spec.where("controller.sample_rate") + ": " + text);
+    }
+  }
 }
 
 RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, const Model& model) {

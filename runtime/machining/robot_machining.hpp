@@ -86,9 +86,13 @@ struct MachiningScene {
 // Reads the [controller], [trajectory] and [milling] tables of a case file (FILE:LINE errors).
 MachiningSpec read_machining(const std::string& path);
 
+// The highest controller sample rate a case may ask for (Hz; robot_machining.cpp says why).
+constexpr double max_sample_rate = 1e6;
+
 // What the machining tables change in the rest of the case: with [milling] steps_per_revolution
 // the integrator step is one revolution divided by it (so a sweep over spindle speeds keeps the
-// same resolution per revolution).
+// same resolution per revolution). Then the run's steps and controller samples are bounded
+// (max_integration_steps), once every value is final; throws UserError(FILE:LINE).
 void apply_to_case(const MachiningSpec& spec, CaseSpec& case_spec);
 
 // The providers and output columns of one run. Checks every name against the model and the

@@ -2,12 +2,15 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <fstream>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 #include "core/toml_input.hpp"
 
 namespace robomill::milling {
@@ -49,6 +52,11 @@ struct Reader : TomlReader {
           throw UserError(
               "give {frequency (Hz), damping_ratio, mass (kg)}, {frequency, damping_ratio, "
               "stiffness (N/m)} or {mass, damping (N s/m), stiffness}");
+        // as a model's parameters (core/parameter_checks.hpp): a 1e300 Hz mode has an infinite stiffness
+        const Mode& made = out.back();
+        for (double v : {made.mass, made.damping, made.stiffness})
+          if (!std::isfinite(v) || std::abs(v) > max_parameter_magnitude)
+            throw UserError("its mass, damping or stiffness is more than 1e15 in magnitude (kg, N s/m, N/m): a unit mistake?");
       } catch (const UserError& e) {
         fail(&item, std::string("mode: ") + e.what());
       }
@@ -159,6 +167,7 @@ MillingCase read_milling_case(const std::string& path) {
       r.fail(cut->get("axial_depth"), "'axial_depth' must be from 0 to 1 m");
     if (auto s = r.number(*cut, "spindle_speed_rpm")) {
       if (!(*s > 0)) r.fail(cut->get("spindle_speed_rpm"), "'spindle_speed_rpm' must be positive");
+      if (*s > max_spindle_speed_rpm) r.fail(cut->get("spindle_speed_rpm"), spindle_speed_too_high);
       c.spindle_speed = *s * 2 * M_PI / 60;
     }
     c.max_disc_thickness = r.number(*cut, "max_disc_thickness").value_or(0.0);
@@ -166,6 +175,7 @@ MillingCase read_milling_case(const std::string& path) {
   }
   if (const toml::table* p = r.table(root, "path", false)) {
     c.has_path = true;
+    c.length_line = toml_line(*p);
     const toml::table* w = r.table(root, "workpiece", true);
     if (const toml::node* poly = w->get("polygon")) {
       const toml::array* a = poly->as_array();
@@ -178,6 +188,7 @@ MillingCase read_milling_case(const std::string& path) {
     c.axial_depth = r.positive(*p, "axial_depth", "[path]");
     if (c.axial_depth > 1) r.fail(p->get("axial_depth"), "'axial_depth' must be from 0 to 1 m");
     c.spindle_speed = r.positive(*p, "spindle_speed_rpm", "[path]") * 2 * M_PI / 60;
+    if (c.spindle_speed > max_spindle_speed_rpm * 2 * M_PI / 60) r.fail(p->get("spindle_speed_rpm"), spindle_speed_too_high);
     c.max_disc_thickness = r.number(*p, "max_disc_thickness").value_or(0.0);
     double fz = r.positive(*p, "feed_per_tooth", "[path]");
     if (!(fz < c.tool.diameter)) r.fail(p->get("feed_per_tooth"), "'feed_per_tooth' must be less than the tool's diameter");
@@ -222,6 +233,8 @@ MillingCase read_milling_case(const std::string& path) {
     if (!(c.surface_angle_step > 0)) r.fail(s->get("surface_angle_step"), "'surface_angle_step' must be positive (rad)");
     c.duration = r.number(*s, "duration").value_or(0.0);
     if (!(c.duration >= 0)) r.fail(s->get("duration"), "'duration' must not be negative (s; 0: from tooth_periods)");
+    for (const char* key : {"tooth_periods", "duration"})
+      if (const toml::node* n = s->get(key)) c.length_line = toml_line(*n);
   }
   if (const toml::table* s = r.table(root, "sdm", false)) {
     check_known_keys(*s, {"intervals"}, "[sdm]", path);
@@ -267,6 +280,24 @@ MillingScenario mill_scenario(const MillingCase& c) {
   if (!(c.spindle_speed > 0))
     throw UserError(c.file + ":1: 'spindle_speed_rpm' is needed to mill ([cut] or [path])");
   if (!(c.axial_depth > 0)) throw UserError(c.file + ":1: 'axial_depth' is needed to mill");
+  {  // the run's steps, in floating point (an int of steps per tooth period could overflow)
+    double w_max = 0;
+    for (const auto* list : {&c.modes.x, &c.modes.y})
+      for (const auto& m : *list) w_max = std::max(w_max, m.natural_frequency());
+    const double tooth_period = 2 * M_PI / (c.tool.teeth * c.spindle_speed);
+    const double per_tooth = std::max(std::ceil(double(c.steps_per_revolution) / c.tool.teeth),
+                                      std::ceil(tooth_period * w_max / (2 * M_PI) * c.steps_per_mode_period));
+    const double duration = c.duration > 0 ? c.duration : c.has_path ? c.path.duration() : c.tooth_periods * tooth_period;
+    const double steps = duration / tooth_period * per_tooth;
+    if (!(steps <= max_milling_steps)) {
+      char text[300];
+      std::snprintf(text, sizeof text,
+                    "the run is %.3g integration steps (%.3g s in steps of a tooth period / %.3g, from the spindle "
+                    "speed, the teeth, the modes' highest frequency and steps_per_*), more than %.0e",
+                    steps, duration, per_tooth, max_milling_steps);
+      throw UserError(c.file + ":" + std::to_string(c.length_line) + ": " + text);
+    }
+  }
   MillingScenario sc;
   if (c.has_path) {
     sc.modes = c.modes;

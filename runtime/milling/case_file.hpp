@@ -10,6 +10,12 @@
 
 namespace robomill::milling {
 
+// The fastest spindles (air-bearing, for micro-milling) turn at a few 1e5 rpm; a spindle speed
+// above 1e6 rpm is a unit mistake (rad/s or Hz written as rpm would be lower, not higher), and it
+// would make the steps of a revolution too short to count.
+constexpr double max_spindle_speed_rpm = 1e6;
+inline const char* const spindle_speed_too_high = "'spindle_speed_rpm' is more than 1e6 rpm (the fastest spindles turn at a few 1e5 rpm)";
+
 struct MillingCase {
   std::string file;
   ModalDynamics modes;
@@ -35,7 +41,12 @@ struct MillingCase {
   double rho_infinity = 1.0;
   double surface_angle_step = M_PI / 180;
   int sdm_intervals = 40;
+  int length_line = 1;  // the line that sets the run's length ([simulation] duration, tooth_periods, [path])
 };
+
+// The most integration steps a `mill` run may take (it keeps a row of every step): 1e9, checked
+// by mill_scenario before anything is allocated.
+constexpr double max_milling_steps = 1e9;
 
 // Throws UserError "FILE:LINE: what is wrong".
 MillingCase read_milling_case(const std::string& path);

@@ -1,6 +1,7 @@
 #include "simulate/case_file.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <toml++/toml.h>
 
@@ -140,7 +141,15 @@ CaseSpec read_case_file(const std::string& path) {
     }
     if (const auto* n = t->get("step")) { s.step = r.number(*n, "'step'"); if (!(s.step > 0)) r.fail(line_of(*n), "'step' must be positive (s)"); }
     if (const auto* n = t->get("rho_infinity")) { s.rho_infinity = r.number(*n, "'rho_infinity'"); if (!(s.rho_infinity >= 0 && s.rho_infinity <= 1)) r.fail(line_of(*n), "'rho_infinity' must lie in [0, 1]"); }
-    if (const auto* n = t->get("tolerance")) s.tolerance = r.positive(*n, "'tolerance'");
+    // Both are relative (Newton: residual against the size of the forces; CVODE: local error
+    // against the state). Below 1e-15 double precision (16 digits) cannot meet them, so every run
+    // fails; above 1e-2 a step is accepted on a wrong answer, so every run "completes" wrongly.
+    auto relative = [&](const toml::node& n, const char* what) {
+      const double v = r.positive(n, what);
+      if (!(v >= 1e-15 && v <= 1e-2)) r.fail(line_of(n), std::string(what) + " must lie in [1e-15, 1e-2] (a relative tolerance)");
+      return v;
+    };
+    if (const auto* n = t->get("tolerance")) s.tolerance = relative(*n, "'tolerance'");
     if (const auto* n = t->get("max_iterations")) {
       const double v = r.number(*n, "'max_iterations'");
       if (!(v >= 1 && v <= 1000 && v == std::floor(v))) r.fail(line_of(*n), "'max_iterations' must be a whole number from 1 to 1000");
@@ -151,16 +160,40 @@ CaseSpec read_case_file(const std::string& path) {
       if (v < 0 || v != std::floor(v)) r.fail(line_of(*n), "'jacobian_refresh' must be 0 (keep across steps) or a positive integer");
       s.jacobian_refresh = static_cast<int>(v);
     }
-    if (const auto* n = t->get("relative_tolerance")) s.relative_tolerance = r.positive(*n, "'relative_tolerance'");
-    if (const auto* n = t->get("absolute_tolerance")) s.absolute_tolerance = r.positive(*n, "'absolute_tolerance'");
+    if (const auto* n = t->get("relative_tolerance")) s.relative_tolerance = relative(*n, "'relative_tolerance'");
+    if (const auto* n = t->get("absolute_tolerance")) {
+      s.absolute_tolerance = r.positive(*n, "'absolute_tolerance'");
+      // in the coordinates' units (m, rad): an error of more than 1 m or 1 rad accepts anything
+      if (s.absolute_tolerance > 1) r.fail(line_of(*n), "'absolute_tolerance' must be at most 1 (m or rad of the coordinates)");
+    }
     if (const auto* n = t->get("max_steps")) {
       const double v = r.number(*n, "'max_steps'");
       if (!(v >= 1 && v <= 1e9 && v == std::floor(v))) r.fail(line_of(*n), "'max_steps' must be a whole number from 1 to 1e9");
       s.max_steps = static_cast<long>(v);
     }
     if (s.method == "trapezoidal") s.rho_infinity = 1.0;
+    if (const auto* n = t->get("step")) c.lines["integrator.step"] = line_of(*n);
   }
+  if (const auto* n = root.get("duration")) c.lines["duration"] = line_of(*n);
+  check_step_count(c, c.integrator.step, "integrator.step", "'step'");
   return c;
+}
+
+std::string step_count_problem(const CaseSpec& spec, double step, const std::string& what) {
+  if (spec.integrator.method == "cvode") return "";  // its own steps, bounded per output row by max_steps
+  const double steps = spec.duration / step;
+  if (steps <= max_integration_steps) return "";
+  char text[240];
+  std::snprintf(text, sizeof text,
+                "%s = %g s makes 'duration' / step = %.3g integration steps, more than %.0e (days of computing; "
+                "a step in ms or us written as s?)",
+                what.c_str(), step, steps, max_integration_steps);
+  return text;
+}
+
+void check_step_count(const CaseSpec& spec, double step, const std::string& key, const std::string& what) {
+  const std::string problem = step_count_problem(spec, step, what);
+  if (!problem.empty()) throw UserError(spec.where(spec.lines.count(key) ? key : "duration") + ": " + problem);
 }
 
 int initial_target(const Model& model, const std::string& name, bool& rate) {

@@ -51,6 +51,16 @@ struct CaseSpec {
 // Reads a case file; throws UserError("FILE:LINE: ...").
 CaseSpec read_case_file(const std::string& path);
 
+// The most integration steps a run may ask for, checked before anything is allocated or run: a
+// step of about 1 us per row of a small model, 1e9 steps are hours to days of computing, and a
+// run of more is a mistake in a step or a duration (1e-300 s would never end).
+constexpr double max_integration_steps = 1e9;
+// What is wrong if a fixed step of `step` s over spec.duration is more than
+// max_integration_steps (`what` names the step), else empty.
+std::string step_count_problem(const CaseSpec& spec, double step, const std::string& what);
+// The same as UserError("FILE:LINE: ..."), the line of `key` in spec.lines, else of 'duration'.
+void check_step_count(const CaseSpec& spec, double step, const std::string& key, const std::string& what);
+
 // The coordinate an [initial] entry sets ("q0" or "q0_dot", then rate = true), or -1.
 int initial_target(const Model& model, const std::string& name, bool& rate);
 

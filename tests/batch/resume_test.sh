@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Kill-and-resume: a sweep SIGKILLed at several moments (while it plans, early, midway, near the
 # end), then run again into the same --out, gives the sweep.csv of an uninterrupted run (apart
-# from wall times), every run once; SIGINT writes sweep.csv of what is done and exits 130; a
+# from wall times), every run once; SIGINT ends the runs in flight as "interrupted" with their
+# rows, writes sweep.csv and summary.json and exits 130, and the resume redoes exactly those; a
 # different sweep into a used --out is refused (exit 2) and leaves it as it was, and so is the
 # same sweep while another process runs it; `robomill simulate` on SIGINT ends as "interrupted".
 # usage: resume_test.sh ROBOMILL CASE.toml
@@ -48,20 +49,57 @@ grep -q "$((runs - 2)) kept from before, 2 run now" "$dir/log" || { cat "$dir/lo
 cp "$dir/ref/sweep.csv" "$dir/redone.csv"
 same_sweep "$dir/killed_0.3/sweep.csv" "$dir/redone.csv" "two runs redone"
 
-# SIGINT: exit 130, sweep.csv of what is done, then the same command finishes it
-"$cli" "${args[@]}" --out "$dir/int" >/dev/null 2>&1 &
+# SIGINT: no run starts, the runs in flight end at their current step ("interrupted", their rows
+# kept), sweep.csv and summary.json say so, exit 130; the same command keeps every complete run
+# byte for byte, redoes exactly the interrupted and never-started runs and ends with the table of
+# the uninterrupted sweep.
+"$cli" "${args[@]}" --out "$dir/int" >/dev/null 2>"$dir/int.log" &
 pid=$!
 sleep "$(awk -v t="$total" 'BEGIN { print t / 2 }')"
 kill -INT $pid
 wait $pid
 rc=$?
-if [ $rc -ne 0 ]; then  # (0: it had finished before the signal)
-  [ $rc -eq 130 ] || fail "SIGINT: exit code $rc, not 130"
-  [ -f "$dir/int/sweep.csv" ] || fail "SIGINT: no sweep.csv"
-  [ "$(tail -n +2 "$dir/int/sweep.csv" | wc -l)" -eq $runs ] || fail "SIGINT: sweep.csv lacks rows"
-fi
-"$cli" "${args[@]}" --out "$dir/int" >/dev/null 2>&1 || fail "resume after SIGINT failed"
+[ $rc -eq 130 ] || { cat "$dir/int.log"; fail "SIGINT: exit code $rc, not 130"; }
+csv="$dir/int/sweep.csv"
+[ "$(tail -n +2 "$csv" | wc -l)" -eq $runs ] || fail "SIGINT: sweep.csv lacks rows"
+status_of() {  # the status column of sweep.csv, one line per run: RUN STATUS
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "status") c = i; next } { print $1, $c }' "$1"
+}
+n_complete=$(status_of "$csv" | grep -c ' complete$')
+n_interrupted=$(status_of "$csv" | grep -c ' interrupted$')
+n_not_run=$(status_of "$csv" | grep -c ' not run$')
+echo "SIGINT at half time: $n_complete complete, $n_interrupted interrupted, $n_not_run not run"
+[ $((n_complete + n_interrupted + n_not_run)) -eq $runs ] || { cat "$csv"; fail "SIGINT: runs neither complete, interrupted nor not run"; }
+[ "$n_interrupted" -ge 1 ] || { cat "$csv"; fail "SIGINT: no run in flight was recorded as interrupted (2 threads run back to back)"; }
+grep -q '"status": "interrupted"' "$dir/int/summary.json" || fail "SIGINT: the sweep's summary.json does not say interrupted"
+grep -q "\"interrupted\": $n_interrupted," "$dir/int/summary.json" || fail "SIGINT: summary.json's count of interrupted runs"
+grep -q "\"complete\": $n_complete," "$dir/int/summary.json" || fail "SIGINT: summary.json's count of complete runs"
+grep -q "$n_interrupted runs stopped at their current step" "$dir/int.log" || { cat "$dir/int.log"; fail "SIGINT: no message"; }
+[ -z "$(ls -A "$dir/int/runs" | grep partial)" ] || fail "SIGINT: a partial run directory is left"
+: > "$dir/kept.md5"
+while read -r r status; do
+  run=$(printf '%04d' "$r")
+  case "$status" in
+    complete)  # as the uninterrupted sweep's run, and kept as it is by the resume
+      cmp -s "$dir/ref/runs/$run/timeseries.csv" "$dir/int/runs/$run/timeseries.csv" ||
+        fail "SIGINT: complete run $run differs from the uninterrupted sweep's"
+      md5sum "$dir/int/runs/$run/timeseries.csv" "$dir/int/runs/$run/summary.json" >> "$dir/kept.md5" ;;
+    interrupted)  # its rows: the first rows of the uninterrupted run, and its summary counts them
+      grep -q '"status": "interrupted"' "$dir/int/runs/$run/summary.json" || fail "SIGINT: run $run's summary.json not interrupted"
+      lines=$(wc -l < "$dir/int/runs/$run/timeseries.csv")
+      [ "$lines" -ge 2 ] || fail "SIGINT: interrupted run $run kept no row"
+      cmp -s <(head -n "$lines" "$dir/ref/runs/$run/timeseries.csv") "$dir/int/runs/$run/timeseries.csv" ||
+        fail "SIGINT: interrupted run $run's rows are not those of the uninterrupted run"
+      grep -q "\"rows\": $((lines - 1))," "$dir/int/runs/$run/summary.json" || fail "SIGINT: run $run's summary.json miscounts its rows" ;;
+    "not run") [ ! -e "$dir/int/runs/$run" ] || fail "SIGINT: run $run, not run, has a directory" ;;
+  esac
+done < <(status_of "$csv")
+"$cli" "${args[@]}" --out "$dir/int" >"$dir/log" 2>&1 || { cat "$dir/log"; fail "resume after SIGINT failed"; }
+grep -q "$n_complete kept from before, $((n_interrupted + n_not_run)) run now" "$dir/log" ||
+  { cat "$dir/log"; fail "the resume after SIGINT did not redo exactly the interrupted and never-started runs"; }
+md5sum --quiet -c "$dir/kept.md5" || fail "the resume after SIGINT changed a complete run"
 same_sweep "$dir/ref/sweep.csv" "$dir/int/sweep.csv" "SIGINT, resumed"
+grep -q '"status": "complete"' "$dir/int/summary.json" || fail "the resumed sweep's summary.json does not say complete"
 
 # a different sweep into a used --out: refused, OUT untouched
 cp "$dir/ref/sweep.csv" "$dir/before.csv"

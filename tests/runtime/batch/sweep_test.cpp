@@ -2,11 +2,15 @@
 #include "batch/sweep.hpp"
 
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
+#include "core/stop.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -166,5 +170,59 @@ TEST_CASE("a failing run and a timed-out run are isolated and reported", "[batch
                            " --vary integrator.max_iterations=30,1 --vary duration=1,2000 --run-timeout 0.3 --quiet "
                            "--out " + (dir / "grid").string());
   CHECK(again.output.find("4 kept from before, 0 run now") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a stop request ends the run in flight as interrupted, with its rows, and a resume redoes it", "[batch]") {
+  // Reference: a second path. The run stopped in flight keeps the first rows of the same run done
+  // whole by the resume, byte for byte; the runs never started are "not run"; the resume redoes
+  // exactly the interrupted and never-started runs.
+  namespace batch = robomill::batch;
+  const fs::path dir = robomill::test::scratch_dir("sweep_stop");
+  const std::string pendulum = std::string(ROBOMILL_SOURCE_DIR) + "/tests/batch/pendulum_sweep.toml";
+  const std::vector<batch::Axis> axes = {batch::parse_axis("parameters.L=1:2:4")};
+  batch::SweepSettings s;
+  s.threads = 1;
+  s.quiet = true;
+  // (rows stream into timeseries.csv.partial in the run's directory, itself partial while it runs)
+  const fs::path out = dir / "out", partial_rows = out / "runs" / ".0000.partial" / "timeseries.csv.partial";
+  std::thread watcher([&] {  // the signal handler's part: a stop once run 0 has written rows
+    std::error_code ec;
+    for (int i = 0; i < 20000; ++i) {
+      const auto size = fs::file_size(partial_rows, ec);
+      if (!ec && size > 1000) break;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    robomill::request_stop();
+  });
+  const batch::SweepResult stopped = batch::run_sweep(pendulum, axes, out.string(), s);
+  watcher.join();
+  robomill::clear_stop_request();
+  CHECK(stopped.interrupted);
+  CHECK(stopped.interrupted_runs == 1);
+  CHECK(stopped.not_run == 3);
+  CHECK(stopped.complete == 0);
+  const auto table = robomill::test::read_csv(out / "sweep.csv");
+  REQUIRE(table.rows.size() == 4);
+  CHECK(table.text(0, "status") == "interrupted");
+  CHECK(table.number(0, "end_time_s") < 20);
+  for (size_t r = 1; r < 4; ++r) CHECK(table.text(r, "status") == "not run");
+  const std::string sweep_summary = robomill::test::read_text(out / "summary.json");
+  CHECK(sweep_summary.find("\"status\": \"interrupted\"") != std::string::npos);
+  CHECK(sweep_summary.find("\"interrupted\": 1,") != std::string::npos);
+  CHECK(robomill::test::read_text(out / "runs" / "0000" / "summary.json").find("\"status\": \"interrupted\"") !=
+        std::string::npos);
+  const std::string rows = robomill::test::read_text(out / "runs" / "0000" / "timeseries.csv");
+  CHECK(std::count(rows.begin(), rows.end(), '\n') >= 2);
+
+  const batch::SweepResult resumed = batch::run_sweep(pendulum, axes, out.string(), s);
+  CHECK_FALSE(resumed.interrupted);
+  CHECK(resumed.kept == 0);
+  CHECK(resumed.ran == 4);
+  CHECK(resumed.complete == 4);
+  const std::string whole = robomill::test::read_text(out / "runs" / "0000" / "timeseries.csv");
+  CHECK(whole.size() > rows.size());
+  CHECK(whole.compare(0, rows.size(), rows) == 0);
+  CHECK(robomill::test::read_text(out / "summary.json").find("\"status\": \"complete\"") != std::string::npos);
   fs::remove_all(dir);
 }

@@ -71,8 +71,12 @@ TEST_CASE("shipped models: the values a run uses are checked, with where they we
   CHECK(refusal(pendulum, {{"m", -1}}).find("--set m: parameter m = -1 makes body 'bob' mass (pendulum.toml:") == 0);
   CHECK(refusal(pendulum, {{"m", 0}}).find("which must be positive") != std::string::npos);
   CHECK(refusal(pendulum, {{"L", std::nan("")}}).find("--set L: parameter L = nan: a parameter must be a finite number") == 0);
-  // m L^2 overflows although each value is finite
-  CHECK(refusal(pendulum, {{"m", 1e200}, {"L", 1e200}}).find("infinite or not a number") != std::string::npos);
+  // finite but absurd: bounded at 1e15 in SI units, the bound itself legal
+  CHECK(refusal(pendulum, {{"m", 1e300}}) ==
+        "--set m: parameter m = 1e+300: a parameter is more than 1e15 in magnitude (SI units; E of steel is 2.1e11 Pa): "
+        "a unit mistake?");
+  CHECK(refusal(pendulum, {{"L", -1e16}}).find("--set L: parameter L = -1e+16: a parameter is more than 1e15") == 0);
+  CHECK(refusal(pendulum, {{"m", 1e15}}).empty());
 
   const Model rigid = load_model("planar3r_rigid");
   CHECK(refusal(rigid, {{"Ra", 0}}).find("the denominator Ra") != std::string::npos);
@@ -86,4 +90,24 @@ TEST_CASE("shipped models: the values a run uses are checked, with where they we
   CHECK(refusal(flexible, {{"m1", 50}, {"rho", 2700}}).empty());
   CHECK(refusal(flexible, {{"E", -2.1e11}}).find("beam 'beam1' young") != std::string::npos);
   CHECK(refusal(flexible, {{"Iyy2", 0}}).find("beam 'beam2' iyy") != std::string::npos);
+  // each parameter within the bound, the quantity they make beyond it: the area m1 / (rho L1) =
+  // 1e15 / (1e-3 * 1) = 1e18 m^2 (the reference: that arithmetic)
+  const std::string area = refusal(flexible, {{"m1", 1e15}, {"rho", 1e-3}});
+  CHECK(area.find("makes beam 'beam1' area") != std::string::npos);
+  CHECK(area.find("= 1e+18, which is more than 1e15 in magnitude") != std::string::npos);
+  // a quantity that is only warned of for its sign is refused for its size
+  CHECK(refusal(rigid, {{"Kr", 1e15}}).empty());
+  // a 1e15 m link is a legal parameter, but its bar's inertia m L^2 / 12 = 1.35e30 kg m^2 is not
+  CHECK(refusal(rigid, {{"L3", 1e15}}).find("makes body 'link3' inertia") != std::string::npos);
+}
+
+TEST_CASE("the magnitude bound: every kind of check, the bound itself legal", "[parameter_checks]") {
+  const double big = 1e15, bigger = 1.0000001e15, minus_bigger = -1.0000001e15;
+  for (int kind : {ROBOMILL_CHECK_POSITIVE, ROBOMILL_CHECK_NONZERO, ROBOMILL_CHECK_NONNEGATIVE, ROBOMILL_CHECK_DIRECTION}) {
+    CHECK(check_magnitude(kind, &big).empty());
+    CHECK(check_magnitude(kind, &bigger).find("is more than 1e15 in magnitude") == 0);
+    CHECK(check_magnitude(kind, &minus_bigger).find("is more than 1e15 in magnitude") == 0);
+  }
+  const double inertia[6] = {1, 1, 1, 0, 0, 2e15};
+  CHECK(check_magnitude(ROBOMILL_CHECK_INERTIA, inertia).find("is more than 1e15") == 0);
 }

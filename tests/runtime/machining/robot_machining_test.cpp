@@ -13,6 +13,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "core/error.hpp"
 #include "milling/lobes.hpp"
 #include "test_support.hpp"
 
@@ -116,6 +117,52 @@ TEST_CASE("robot machining case mistakes name the file and line, and nothing is 
   expect_error("Cr = 100.0", "Cx = 100.0", "model planar3r_rigid has no parameter 'Cx'");
   expect_error("rotation = \"ccw\"", "rotation = \"up\"", "'rotation' must be \"cw\" or \"ccw\"");
   expect_error("workpiece_origin = [1.21, -0.3]", "workpiece_origin = [1.21]", "'workpiece_origin' must be [x, y] (m)");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("absurd controller and spindle values are refused at their line, once the step is final", "[machining]") {
+  // Reference: the bounds (1e6 Hz, 1e6 rpm, 1e9 steps or samples) and the step and sample counts
+  // by hand; the seed's case is accepted.
+  const std::string base = test::read_text(paper_case("milling_spring_rigid.toml"));
+  const fs::path dir = scratch("bounds");
+  auto refusal = [&](const std::vector<std::pair<std::string, std::string>>& edits) -> std::string {
+    std::string body = base;
+    for (const auto& [from, to] : edits) {
+      const size_t at = body.find(from);
+      REQUIRE(at != std::string::npos);
+      body.replace(at, from.size(), to);
+    }
+    const fs::path file = dir / "case.toml";
+    std::ofstream(file) << body;
+    try {
+      CaseSpec cs = read_case_file(file.string());
+      machining::apply_to_case(machining::read_machining(file.string()), cs);
+    } catch (const UserError& e) {
+      CHECK(e.exit_code == 2);
+      const std::string m = e.what();
+      return m.rfind(file.string() + ":", 0) == 0 ? "case.toml:" + m.substr(file.string().size() + 1) : m;
+    }
+    return "";
+  };
+  auto line_of = [&](const std::string& text) {
+    return std::to_string(std::count(base.begin(), base.begin() + base.find(text), '\n') + 1);
+  };
+  const std::string rate = line_of("sample_rate = 100.0"), spindle = line_of("spindle_speed_rpm = 8000.0");
+  CHECK(refusal({}).empty());
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1e300"}}) ==
+        "case.toml:" + rate + ": 'sample_rate' is more than 1e6 Hz (a servo loop samples at 1-10 kHz)");
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1e6"}}).empty());  // 5.2e6 samples
+  // (2000 - 0.05) s at 9e5 Hz: 1.8e9 samples, each one a step
+  CHECK(refusal({{"duration = 5.25", "duration = 2000.0"}, {"sample_rate = 100.0", "sample_rate = 9e5"}})
+            .find("case.toml:" + rate + ": 'sample_rate' = 900000 Hz over 'duration' makes 1.8e+09 controller samples") == 0);
+  CHECK(refusal({{"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 1e300"}}) ==
+        "case.toml:" + spindle + ": 'spindle_speed_rpm' is more than 1e6 rpm (the fastest spindles turn at a few 1e5 rpm)");
+  // the step one revolution / steps_per_revolution = 7.5e-8 s over 1000 s: 1.33e10 steps, told at
+  // the spindle speed that made the step
+  CHECK(refusal({{"duration = 5.25", "duration = 1000.0"},
+                 {"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 8000.0\nsteps_per_revolution = 100000"}})
+            .find("case.toml:" + spindle + ": one revolution / 'steps_per_revolution' = 7.5e-08 s makes 'duration' / "
+                  "step = 1.33e+10 integration steps") == 0);
   fs::remove_all(dir);
 }
 
