@@ -103,10 +103,11 @@ def sweep(case, vary, out, threads=2, summary_only=False, resume=False, fresh=Fa
 
     vary: {key: values} (a list of numbers, or "FIRST:LAST:COUNT[:log]"), or a list of
     "KEY=..." strings as given to --vary. Returns (table, counts): OUT/sweep.csv as
-    {column: numpy array} and the counts of runs (runs, complete, failed, not_run, kept, ran).
-    Runs that did not complete raise SimulationError (with .table and .counts). Ctrl-C abandons
-    the runs in flight, writes sweep.csv of those done and raises KeyboardInterrupt; the same call
-    again goes on from there."""
+    {column: numpy array} and the counts of runs (runs, complete, failed, interrupted_runs,
+    not_run, kept, ran). Runs that did not complete raise SimulationError (with .table and
+    .counts). Ctrl-C starts no further run, ends the runs in flight at their current step
+    ("interrupted" in sweep.csv, their rows kept), writes sweep.csv and OUT/summary.json and raises
+    KeyboardInterrupt; the same call again redoes the interrupted and never-started runs."""
     if isinstance(vary, dict):
         axes = [_axis_text(k, v) for k, v in vary.items()]
     elif isinstance(vary, str):
@@ -118,8 +119,9 @@ def sweep(case, vary, out, threads=2, summary_only=False, resume=False, fresh=Fa
                               bool(fresh), float(run_timeout))
     table = _read_csv_columns(os.path.join(out, "sweep.csv"))
     if counts.pop("interrupted"):
-        raise KeyboardInterrupt("sweep interrupted: %d of %d runs complete in %s/sweep.csv; the same call goes on"
-                                % (counts["complete"], counts["runs"], out))
+        raise KeyboardInterrupt("sweep interrupted: %d of %d runs complete, %d interrupted at their current step, "
+                                "in %s/sweep.csv; the same call goes on"
+                                % (counts["complete"], counts["runs"], counts["interrupted_runs"], out))
     if counts["complete"] < counts["runs"]:
         raise SimulationError("%s: %d of %d runs did not complete (see %s/sweep.csv)"
                               % (case, counts["runs"] - counts["complete"], counts["runs"], out),

@@ -1,7 +1,8 @@
 #pragma once
 // SIGINT / SIGTERM (Ctrl-C, `kill`, Slurm's end of a time limit) ask the work in progress to stop
-// cleanly: a simulation ends after its current step and writes what it has, a sweep abandons its
-// runs in flight and writes sweep.csv of those done. A second signal kills as usual.
+// cleanly: a simulation ends after its current step and writes what it has, a sweep starts no
+// further run, its runs in flight end so ("interrupted"), and it writes sweep.csv and its
+// summary. A second signal kills as usual.
 #include <atomic>
 
 namespace robomill {

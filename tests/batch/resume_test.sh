@@ -55,7 +55,12 @@ same_sweep "$dir/killed_0.3/sweep.csv" "$dir/redone.csv" "two runs redone"
 # the uninterrupted sweep.
 "$cli" "${args[@]}" --out "$dir/int" >/dev/null 2>"$dir/int.log" &
 pid=$!
-sleep "$(awk -v t="$total" 'BEGIN { print t / 2 }')"
+# the signal once two runs are done (so the sweep is running, its handler installed, and far from
+# its end: 2 of 12 runs), polled every 5 ms
+for ((i = 0; i < 6000; ++i)); do
+  [ "$(ls "$dir/int/runs" 2>/dev/null | grep -vc partial)" -ge 2 ] && break
+  sleep 0.005
+done
 kill -INT $pid
 wait $pid
 rc=$?
@@ -68,7 +73,7 @@ status_of() {  # the status column of sweep.csv, one line per run: RUN STATUS
 n_complete=$(status_of "$csv" | grep -c ' complete$')
 n_interrupted=$(status_of "$csv" | grep -c ' interrupted$')
 n_not_run=$(status_of "$csv" | grep -c ' not run$')
-echo "SIGINT at half time: $n_complete complete, $n_interrupted interrupted, $n_not_run not run"
+echo "SIGINT after two runs: $n_complete complete, $n_interrupted interrupted, $n_not_run not run"
 [ $((n_complete + n_interrupted + n_not_run)) -eq $runs ] || { cat "$csv"; fail "SIGINT: runs neither complete, interrupted nor not run"; }
 [ "$n_interrupted" -ge 1 ] || { cat "$csv"; fail "SIGINT: no run in flight was recorded as interrupted (2 threads run back to back)"; }
 grep -q '"status": "interrupted"' "$dir/int/summary.json" || fail "SIGINT: the sweep's summary.json does not say interrupted"

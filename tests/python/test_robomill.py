@@ -258,7 +258,12 @@ def test_ctrl_c_stops_a_sweep_which_goes_on_afterwards(tmp_path):
     printed = interrupt_after_start(tmp_path, script, str(out / "runs"))
     assert "interrupted: sweep interrupted" in printed
     done = robomill._read_csv_columns(str(out / "sweep.csv"))
-    assert list(done["status"]).count("complete") < 8
+    statuses = list(done["status"])
+    assert statuses.count("complete") < 8
+    # the runs in flight end as "interrupted" with their rows, the others were never started
+    assert statuses.count("interrupted") >= 1
+    assert statuses.count("complete") + statuses.count("interrupted") + statuses.count("not run") == 8
+    assert '"status": "interrupted"' in open(out / "summary.json").read()
     # the same call again goes on and completes (the stop request does not stick)
     table, counts = eval(call)
     assert counts["complete"] == 8 and counts["kept"] < 8
