@@ -25,6 +25,12 @@ inline std::filesystem::path scratch_dir(const std::string& tag) {
   return d;
 }
 
+// An error message with its leading "PATH:" written as "NAME:" (a scratch file's path is not
+// known to the test's expected text).
+inline std::string named_as(const std::string& message, const std::string& path, const std::string& name) {
+  return message.rfind(path + ":", 0) == 0 ? name + message.substr(path.size()) : message;
+}
+
 // The whole text of a file ("" when it cannot be read).
 inline std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path);

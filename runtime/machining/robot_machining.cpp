@@ -10,6 +10,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 #include "core/toml_input.hpp"
 #include "milling/case_file.hpp"
 #include "milling/chatter.hpp"
@@ -181,6 +182,11 @@ MachiningSpec read_machining(const std::string& path) {
     for (size_t i = 0; i < nj; ++i) {
       if (!std::isfinite(kp[i]) || !std::isfinite(ki[i]) || !std::isfinite(kd[i]))
         r.fail(ctl->get("kp"), "[controller] gains must be finite numbers");
+      // as a model parameter (core/parameter_checks.hpp): the seed's gains are 0.1-40 V/rad
+      for (const auto& [key, gains] : {std::pair{"kp", &kp}, std::pair{"ki", &ki}, std::pair{"kd", &kd}})
+        if (std::abs((*gains)[i]) > max_parameter_magnitude)
+          r.fail(ctl->get(key), "[controller] '" + std::string(key) + "' of joint " + std::to_string(i) +
+                                    " is more than 1e15 in magnitude (the seed's gains are 0.1-40 V/rad)");
       // legal (a joint wired the other way round) but usually a sign slip: told, not refused
       for (const auto& [key, gains] : {std::pair{"kp", &kp}, std::pair{"ki", &ki}, std::pair{"kd", &kd}})
         if ((*gains)[i] < 0 && ctl->get(key))
@@ -535,6 +541,11 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       tool = milling::make_tool(m.tool, depth_limit, m.max_disc_thickness);
     } catch (const UserError& e) {
       fail("milling.axial_depth", std::string("[milling] ") + e.what());
+    }
+    try {  // (a workpiece too large for its grid is told at the workpiece)
+      milling::Surface::check_grid(m.workpiece, tool.discs, tool.radius / 4);
+    } catch (const UserError& e) {
+      fail("milling.workpiece", std::string("[milling] ") + e.what());
     }
     surface_ = std::make_unique<milling::Surface>(m.workpiece, tool.discs, tool.radius / 4);
     MachiningScene scene;

@@ -177,6 +177,7 @@ MillingCase read_milling_case(const std::string& path) {
     c.has_path = true;
     c.length_line = toml_line(*p);
     const toml::table* w = r.table(root, "workpiece", true);
+    c.workpiece_line = toml_line(*w);
     if (const toml::node* poly = w->get("polygon")) {
       const toml::array* a = poly->as_array();
       if (!a || a->size() < 3) r.fail(poly, "'polygon' must be an array of at least 3 points");
@@ -320,6 +321,12 @@ MillingScenario mill_scenario(const MillingCase& c) {
     if (c.max_disc_thickness > 0) sc.max_disc_thickness = c.max_disc_thickness;
     if (c.duration > 0) sc.duration = c.duration;
     sc.rho_infinity = c.rho_infinity;
+  }
+  try {  // the surface grid, before the run allocates it
+    const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
+    Surface::check_grid(sc.workpiece, tool.discs, sc.cell_size > 0 ? sc.cell_size : tool.radius / 4);
+  } catch (const UserError& e) {
+    throw UserError(c.file + ":" + std::to_string(c.has_path ? c.workpiece_line : c.length_line) + ": " + e.what());
   }
   return sc;
 }

@@ -42,6 +42,7 @@ struct MillingCase {
   double surface_angle_step = M_PI / 180;
   int sdm_intervals = 40;
   int length_line = 1;  // the line that sets the run's length ([simulation] duration, tooth_periods, [path])
+  int workpiece_line = 1;  // [workpiece]'s (a straight cut's workpiece follows from the run's length)
 };
 
 // The most integration steps a `mill` run may take (it keeps a row of every step): 1e9, checked

@@ -28,6 +28,20 @@ std::vector<Vector2d> Surface::rectangle(double width, double height) {
   return {Vector2d(0, 0), Vector2d(0, -height), Vector2d(width, -height), Vector2d(width, 0)};
 }
 
+void Surface::check_grid(const std::vector<Vector2d>& polygon, int discs, double cell_size) {
+  Vector2d lo = polygon[0], hi = polygon[0];
+  for (const auto& p : polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double nx = std::ceil((hi.x() - lo.x()) / cell_size) + 6, ny = std::ceil((hi.y() - lo.y()) / cell_size) + 6;
+  if (!(nx * ny * discs <= 1e8)) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the workpiece's surface grid would be %.3g x %.3g cells of %.3g m over %d discs, more than 1e8 "
+                  "cells: a workpiece of %.3g x %.3g m is larger than this tool can mill",
+                  nx, ny, cell_size, discs, hi.x() - lo.x(), hi.y() - lo.y());
+    throw UserError(text);
+  }
+}
+
 Surface::Surface(const std::vector<Vector2d>& polygon_in, int discs, double cell_size) {
   if (polygon_in.size() < 3) throw UserError("workpiece polygon needs at least 3 points");
   if (discs < 1) throw UserError("surface needs at least one disc");
@@ -36,15 +50,13 @@ Surface::Surface(const std::vector<Vector2d>& polygon_in, int discs, double cell
   double a = signed_area(polygon);
   if (std::abs(a) <= 0) throw UserError("workpiece polygon has zero area");
   if (a < 0) std::reverse(polygon.begin(), polygon.end());  // material on the left
+  check_grid(polygon, discs, cell_size);
   cell_ = cell_size;
   Vector2d lo = polygon[0], hi = polygon[0];
   for (const auto& p : polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   origin_ = lo - Vector2d(2 * cell_, 2 * cell_);
   nx_ = static_cast<int>(std::ceil((hi.x() - origin_.x()) / cell_)) + 2;
   ny_ = static_cast<int>(std::ceil((hi.y() - origin_.y()) / cell_)) + 2;
-  if (double(nx_) * ny_ > 5e7)
-    throw UserError("surface grid too fine for the workpiece (" + std::to_string(nx_) + " x " +
-                    std::to_string(ny_) + " cells)");
   disc_.resize(discs);
   for (auto& d : disc_) {
     d.cell.resize(size_t(nx_) * ny_);

@@ -43,6 +43,11 @@ class Surface {
   // (m), a fraction of the tool radius is right. `max_edge`: initial edges are split to this length.
   Surface(const std::vector<Eigen::Vector2d>& polygon, int discs, double cell_size);
 
+  // Throws UserError when the grid of `polygon` at `cell_size` over `discs` discs would be more
+  // than 1e8 cells (over a gigabyte), checked in floating point before anything is allocated (a
+  // workpiece of 1e300 m would overflow the cell counts).
+  static void check_grid(const std::vector<Eigen::Vector2d>& polygon, int discs, double cell_size);
+
   // The paper's workpiece: upper-left corner at (0, 0), so [0, width] x [-height, 0].
   static std::vector<Eigen::Vector2d> rectangle(double width, double height);
 

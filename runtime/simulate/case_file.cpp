@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 #include "core/toml_input.hpp"
 #include "core/registry.hpp"
 
@@ -37,6 +38,13 @@ struct CaseReader {
     const double v = *n.value<double>();
     // NaN and infinities are never a time, a parameter or an initial value
     if (!std::isfinite(v)) fail(line_of(n), what + " must be a finite number");
+    return v;
+  }
+  // An initial value or an input: finite and, as a parameter, at most 1e15 in magnitude in SI
+  // units (core/parameter_checks.hpp: 1e300 rad or V overflows the first step)
+  double bounded(const toml::node& n, const std::string& what) const {
+    const double v = number(n, what);
+    if (std::abs(v) > max_parameter_magnitude) fail(line_of(n), what + " " + check_magnitude(ROBOMILL_CHECK_POSITIVE, &v));
     return v;
   }
   double positive(const toml::node& n, const std::string& what) const {
@@ -99,7 +107,7 @@ CaseSpec read_case_file(const std::string& path) {
     }
   if (const auto* t = root["initial"].as_table())
     for (auto&& [k, v] : *t) {
-      c.initial[std::string(k.str())] = r.number(v, "initial value '" + std::string(k.str()) + "'");
+      c.initial[std::string(k.str())] = r.bounded(v, "initial value '" + std::string(k.str()) + "'");
       c.lines["initial." + std::string(k.str())] = line_of(v);
     }
   if (const auto* t = root["inputs"].as_table()) {
@@ -108,7 +116,7 @@ CaseSpec read_case_file(const std::string& path) {
       c.lines["inputs." + name] = line_of(v);
       TimeFunction f;
       if (v.is_number()) {
-        f.value = r.number(v, "input '" + name + "'");
+        f.value = r.bounded(v, "input '" + name + "'");
       } else if (const auto* ft = v.as_table()) {
         const std::string where = "input '" + name + "'";
         r.known(*ft, {"function", "value", "offset", "time", "before", "after", "start", "slope", "amplitude", "frequency", "phase"}, where);
@@ -116,7 +124,7 @@ CaseSpec read_case_file(const std::string& path) {
         if (!kind) r.fail(line_of(v), where + " needs 'function' (constant, step, ramp or sine)");
         auto get = [&](const char* key, double fallback) {
           const toml::node* n = ft->get(key);
-          return n ? r.number(*n, where + " '" + key + "'") : fallback;
+          return n ? r.bounded(*n, where + " '" + key + "'") : fallback;
         };
         f.value = get("value", get("offset", 0));
         if (*kind == "constant") f.kind = TimeFunction::constant;

@@ -139,8 +139,7 @@ TEST_CASE("absurd controller and spindle values are refused at their line, once 
       machining::apply_to_case(machining::read_machining(file.string()), cs);
     } catch (const UserError& e) {
       CHECK(e.exit_code == 2);
-      const std::string m = e.what();
-      return m.rfind(file.string() + ":", 0) == 0 ? "case.toml:" + m.substr(file.string().size() + 1) : m;
+      return test::named_as(e.what(), file.string(), "case.toml");
     }
     return "";
   };
@@ -163,6 +162,36 @@ TEST_CASE("absurd controller and spindle values are refused at their line, once 
                  {"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 8000.0\nsteps_per_revolution = 100000"}})
             .find("case.toml:" + spindle + ": one revolution / 'steps_per_revolution' = 7.5e-08 s makes 'duration' / "
                   "step = 1.33e+10 integration steps") == 0);
+  CHECK(refusal({{"kp = [19.62, 5.45, 2.18]", "kp = [1e300, 5.45, 2.18]"}}) ==
+        "case.toml:" + line_of("kp = [19.62") + ": [controller] 'kp' of joint 0 is more than 1e15 in magnitude (the "
+        "seed's gains are 0.1-40 V/rad)");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a workpiece too large for its surface grid is refused at its line before anything is allocated",
+          "[machining]") {
+  // Reference: the grid's arithmetic: cells of a quarter tool radius (1.25 mm) over 1e6 m x 0.02 m
+  // are 8e8 x 22 cells, far above 1e8; 1e300 m would overflow an int count of cells.
+  const std::string base = test::read_text(paper_case("milling_spring_rigid.toml"));
+  const fs::path dir = scratch("grid");
+  const std::string line = std::to_string(std::count(base.begin(), base.begin() + base.find("workpiece = {"), '\n') + 1);
+  for (const char* width : {"1e6", "1e300"}) {
+    std::string body = base;
+    body.replace(body.find("width = 0.04"), 12, std::string("width = ") + width);
+    std::ofstream(dir / "case.toml") << body;
+    const std::string file = (dir / "case.toml").string();
+    const CaseSpec cs = read_case_file(file);
+    const machining::MachiningSpec ms = machining::read_machining(file);
+    const Model model = load_case_model(cs);
+    try {
+      machining::RobotMachining job(ms, cs, model);
+      FAIL("accepted a workpiece " << width << " m wide");
+    } catch (const UserError& e) {
+      CHECK(test::named_as(e.what(), file, "case.toml").find("case.toml:" + line + ": [milling] the workpiece's surface grid "
+                                                               "would be ") == 0);
+      CHECK(std::string(e.what()).find("more than 1e8 cells") != std::string::npos);
+    }
+  }
   fs::remove_all(dir);
 }
 

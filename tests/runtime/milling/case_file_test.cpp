@@ -26,9 +26,7 @@ std::string refusal(const std::string& from, const std::string& to) {
     mill_scenario(read_milling_case(file.string()));
   } catch (const UserError& e) {
     CHECK(e.exit_code == 2);
-    const std::string message = e.what();
-    const std::string prefix = file.string() + ":";
-    return message.rfind(prefix, 0) == 0 ? "case.toml:" + message.substr(prefix.size()) : message;
+    return test::named_as(e.what(), file.string(), "case.toml");
   }
   return "";
 }
@@ -49,4 +47,13 @@ TEST_CASE("absurd milling values are refused at their line before anything runs"
   CHECK(refusal("steps_per_mode_period = 32", "steps_per_mode_period = 3000000").empty());  // 6.6e8
   CHECK(refusal("tooth_periods = 80", "tooth_periods = 80\nduration = 1e5")
             .find("case.toml:23: the run is") == 0);  // the duration sets the length
+  // a straight cut's workpiece is as long as the cut: 80 tooth periods of 9 mm are 0.72 m, legal;
+  // 1e7 of them are 9e4 m, a grid of 7.2e7 x 30 cells of 1.25 mm (the reference: that
+  // arithmetic), above 1e8
+  CHECK(refusal("feed_per_tooth = 1e-4", "feed_per_tooth = 9e-3").empty());
+  CHECK(refusal("feed_per_tooth = 1e-4  # m (time domain only)\naxial_depth = 3e-4     # m (robomill mill)\n"
+                "spindle_speed_rpm = 10100\n\n[simulation]\ntooth_periods = 80\nsteps_per_mode_period = 32",
+                "feed_per_tooth = 9e-3\naxial_depth = 3e-4\nspindle_speed_rpm = 10100\n\n[simulation]\n"
+                "tooth_periods = 10000000\nsteps_per_mode_period = 1")
+            .find("case.toml:22: the workpiece's surface grid would be 7.2e+07 x ") == 0);
 }

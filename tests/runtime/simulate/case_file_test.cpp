@@ -22,9 +22,7 @@ std::string refusal(const std::string& text) {
     read_case_file(file.string());
   } catch (const UserError& e) {
     CHECK(e.exit_code == 2);
-    const std::string message = e.what();
-    const std::string prefix = file.string() + ":";
-    return message.rfind(prefix, 0) == 0 ? "case.toml:" + message.substr(prefix.size()) : message;
+    return test::named_as(e.what(), file.string(), "case.toml");
   }
   return "";
 }
@@ -63,4 +61,14 @@ TEST_CASE("tolerances outside what double precision can meet or what means anyth
   CHECK(refusal(pendulum + "[integrator]\nmethod = \"cvode\"\nabsolute_tolerance = 10\n")
             .find("case.toml:4: 'absolute_tolerance' must be at most 1") == 0);
   CHECK(refusal(pendulum + "[integrator]\nmethod = \"cvode\"\nabsolute_tolerance = 1e-14\n").empty());
+}
+
+TEST_CASE("initial values and inputs are bounded as parameters are, at their line", "[case_file]") {
+  CHECK(refusal(pendulum + "[initial]\ntheta = 1e15\n").empty());
+  CHECK(refusal(pendulum + "[initial]\ntheta = 1e300\n") ==
+        "case.toml:3: initial value 'theta' is more than 1e15 in magnitude (SI units; E of steel is 2.1e11 Pa): a unit "
+        "mistake?");
+  CHECK(refusal(pendulum + "[inputs]\ntorque = -1e300\n").find("case.toml:3: input 'torque' is more than 1e15") == 0);
+  CHECK(refusal(pendulum + "[inputs]\ntorque = { function = \"sine\", amplitude = 1e300 }\n")
+            .find("case.toml:3: input 'torque' 'amplitude' is more than 1e15") == 0);
 }
