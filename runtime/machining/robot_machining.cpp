@@ -169,6 +169,8 @@ MachiningSpec read_machining(const std::string& path) {
       // of a time of seconds in double precision at 1e15 Hz)
       if (c.sample_rate > max_sample_rate)
         r.fail(ctl->get("sample_rate"), "'sample_rate' is more than 1e6 Hz (a servo loop samples at 1-10 kHz)");
+      // below 1 Hz the controller holds each voltage for seconds: not a loop (the seed's: 100 Hz)
+      if (c.sample_rate < 1) r.fail(ctl->get("sample_rate"), "'sample_rate' is less than 1 Hz (a servo loop samples at 1-10 kHz)");
       spec.lines["controller.sample_rate"] = toml_line(*ctl->get("sample_rate"));
     }
     if (auto v = r.number(*ctl, "start_time")) {
@@ -289,6 +291,8 @@ MachiningSpec read_machining(const std::string& path) {
       s.spindle_speed = r.positive(*m, "spindle_speed_rpm", "[milling]") * M_PI / 30;
       if (s.spindle_speed > milling::max_spindle_speed_rpm * M_PI / 30)
         r.fail(m->get("spindle_speed_rpm"), milling::spindle_speed_too_high);
+      if (s.spindle_speed < milling::min_spindle_speed_rpm * M_PI / 30)
+        r.fail(m->get("spindle_speed_rpm"), milling::spindle_speed_too_low);
       if (program_rpm && std::abs(*program_rpm * M_PI / 30 - s.spindle_speed) > 1e-9 * s.spindle_speed)
         r.fail(m->get("spindle_speed_rpm"), "'spindle_speed_rpm' differs from the toolpath's S word");
     } else if (program_rpm) {
@@ -310,7 +314,11 @@ MachiningSpec read_machining(const std::string& path) {
     }
     s.axial_depth = r.positive(*m, "axial_depth", "[milling]");
     s.max_disc_thickness = m->get("max_disc_thickness") ? r.positive(*m, "max_disc_thickness", "[milling]") : s.axial_depth;
-    if (m->get("surface_angle_step")) s.surface_angle_step = r.positive(*m, "surface_angle_step", "[milling]");
+    if (m->get("surface_angle_step")) {
+      s.surface_angle_step = r.positive(*m, "surface_angle_step", "[milling]");
+      if (s.surface_angle_step < milling::min_surface_angle_step)
+        r.fail(m->get("surface_angle_step"), milling::surface_angle_step_too_small);
+    }
     if (m->get("steps_per_revolution")) {
       const double n = r.positive(*m, "steps_per_revolution", "[milling]");
       if (n < 30 || n > 100000 || n != std::floor(n))

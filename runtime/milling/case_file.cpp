@@ -168,6 +168,7 @@ MillingCase read_milling_case(const std::string& path) {
     if (auto s = r.number(*cut, "spindle_speed_rpm")) {
       if (!(*s > 0)) r.fail(cut->get("spindle_speed_rpm"), "'spindle_speed_rpm' must be positive");
       if (*s > max_spindle_speed_rpm) r.fail(cut->get("spindle_speed_rpm"), spindle_speed_too_high);
+      if (*s < min_spindle_speed_rpm) r.fail(cut->get("spindle_speed_rpm"), spindle_speed_too_low);
       c.spindle_speed = *s * 2 * M_PI / 60;
     }
     c.max_disc_thickness = r.number(*cut, "max_disc_thickness").value_or(0.0);
@@ -190,6 +191,7 @@ MillingCase read_milling_case(const std::string& path) {
     if (c.axial_depth > 1) r.fail(p->get("axial_depth"), "'axial_depth' must be from 0 to 1 m");
     c.spindle_speed = r.positive(*p, "spindle_speed_rpm", "[path]") * 2 * M_PI / 60;
     if (c.spindle_speed > max_spindle_speed_rpm * 2 * M_PI / 60) r.fail(p->get("spindle_speed_rpm"), spindle_speed_too_high);
+    if (c.spindle_speed < min_spindle_speed_rpm * 2 * M_PI / 60) r.fail(p->get("spindle_speed_rpm"), spindle_speed_too_low);
     c.max_disc_thickness = r.number(*p, "max_disc_thickness").value_or(0.0);
     double fz = r.positive(*p, "feed_per_tooth", "[path]");
     if (!(fz < c.tool.diameter)) r.fail(p->get("feed_per_tooth"), "'feed_per_tooth' must be less than the tool's diameter");
@@ -232,6 +234,7 @@ MillingCase read_milling_case(const std::string& path) {
     if (!(c.rho_infinity >= 0 && c.rho_infinity <= 1)) r.fail(s->get("rho_infinity"), "'rho_infinity' must be in [0, 1]");
     c.surface_angle_step = r.number(*s, "surface_angle_step").value_or(M_PI / 180);
     if (!(c.surface_angle_step > 0)) r.fail(s->get("surface_angle_step"), "'surface_angle_step' must be positive (rad)");
+    if (c.surface_angle_step < min_surface_angle_step) r.fail(s->get("surface_angle_step"), surface_angle_step_too_small);
     c.duration = r.number(*s, "duration").value_or(0.0);
     if (!(c.duration >= 0)) r.fail(s->get("duration"), "'duration' must not be negative (s; 0: from tooth_periods)");
     for (const char* key : {"tooth_periods", "duration"})

@@ -15,6 +15,13 @@ namespace robomill::milling {
 // would make the steps of a revolution too short to count.
 constexpr double max_spindle_speed_rpm = 1e6;
 inline const char* const spindle_speed_too_high = "'spindle_speed_rpm' is more than 1e6 rpm (the fastest spindles turn at a few 1e5 rpm)";
+// Below 1 rpm a tool does not mill (it turns once a minute); a tool at rest is a drill's feed.
+constexpr double min_spindle_speed_rpm = 1;
+inline const char* const spindle_speed_too_low = "'spindle_speed_rpm' is less than 1 rpm (a milling spindle turns at 100s to 10000s)";
+// The surface is swept in angle steps of at most this (rad) per integration step: below 1e-6 rad
+// (0.2 arc seconds; the seed's 0.0044 rad) a step's sweep would take 1e5 pieces or more.
+constexpr double min_surface_angle_step = 1e-6;
+inline const char* const surface_angle_step_too_small = "'surface_angle_step' is less than 1e-6 rad (the seed's is 0.0044 rad)";
 
 struct MillingCase {
   std::string file;

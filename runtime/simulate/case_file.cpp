@@ -184,6 +184,9 @@ CaseSpec read_case_file(const std::string& path) {
   }
   if (const auto* n = root.get("duration")) c.lines["duration"] = line_of(*n);
   check_step_count(c, c.integrator.step, "integrator.step", "'step'");
+  // (a step longer than an output interval is cut at each row; one longer than the run is a slip)
+  if (c.integrator.method != "cvode" && c.integrator.step > c.duration)
+    r.fail(c.lines.count("integrator.step") ? c.lines["integrator.step"] : 1, "'step' must not exceed 'duration' (s)");
   return c;
 }
 

@@ -162,6 +162,12 @@ TEST_CASE("absurd controller and spindle values are refused at their line, once 
                  {"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 8000.0\nsteps_per_revolution = 100000"}})
             .find("case.toml:" + spindle + ": one revolution / 'steps_per_revolution' = 7.5e-08 s makes 'duration' / "
                   "step = 1.33e+10 integration steps") == 0);
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1e-300"}}).find("case.toml:" + rate + ": 'sample_rate' is less than 1 Hz") == 0);
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1.0"}}).empty());
+  CHECK(refusal({{"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 1e-300"}}).find("case.toml:" + spindle + ": 'spindle_speed_rpm' is less than 1 rpm") == 0);
+  // one sweep of the surface per 1e-300 rad would be 1e299 pieces a step (an int overflow before)
+  CHECK(refusal({{"surface_angle_step = 0.0043633", "surface_angle_step = 1e-300"}})
+            .find("case.toml:" + line_of("surface_angle_step = 0.0043633") + ": 'surface_angle_step' is less than 1e-6 rad") == 0);
   CHECK(refusal({{"kp = [19.62, 5.45, 2.18]", "kp = [1e300, 5.45, 2.18]"}}) ==
         "case.toml:" + line_of("kp = [19.62") + ": [controller] 'kp' of joint 0 is more than 1e15 in magnitude (the "
         "seed's gains are 0.1-40 V/rad)");

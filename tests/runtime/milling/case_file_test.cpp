@@ -39,6 +39,10 @@ TEST_CASE("absurd milling values are refused at their line before anything runs"
                                                                 "more than 1e15") == 0);
   CHECK(refusal("spindle_speed_rpm = 10100", "spindle_speed_rpm = 2e6") ==
         "case.toml:19: 'spindle_speed_rpm' is more than 1e6 rpm (the fastest spindles turn at a few 1e5 rpm)");
+  CHECK(refusal("spindle_speed_rpm = 10100", "spindle_speed_rpm = 0.5") ==
+        "case.toml:19: 'spindle_speed_rpm' is less than 1 rpm (a milling spindle turns at 100s to 10000s)");
+  CHECK(refusal("tooth_periods = 80", "tooth_periods = 80\nsurface_angle_step = 1e-300")
+            .find("case.toml:23: 'surface_angle_step' is less than 1e-6 rad") == 0);
   // Reference: the step count by hand. At 10100 rpm and 2 teeth a tooth period is 2.97 ms; 1e7
   // steps per period of the 922 Hz mode make ceil(2.97e-3 * 922 * 1e7) = 2.74e7 steps per tooth
   // period, times 80 tooth periods: 2.19e9 steps.

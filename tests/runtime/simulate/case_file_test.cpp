@@ -44,6 +44,8 @@ TEST_CASE("a run of more than 1e9 integration steps is refused at the step's lin
   CHECK(refusal(pendulum + "duration = 2e6\noutput_step = 1.0\n").find("case.toml:2: 'step' = 0.001 s makes") == 0);
   // CVODE chooses its own steps (bounded per output row by max_steps)
   CHECK(refusal(pendulum + "duration = 2e6\noutput_step = 1.0\n[integrator]\nmethod = \"cvode\"\n").empty());
+  CHECK(refusal(pendulum + "[integrator]\nstep = 1e300\n") == "case.toml:3: 'step' must not exceed 'duration' (s)");
+  CHECK(refusal(pendulum + "[integrator]\nstep = 1.0\n").empty());  // the default duration, 1 s
   // an output step far below the step: bounded as rows
   CHECK(refusal(pendulum + "output_step = 1e-300\n").find("case.toml:2: 'duration' / 'output_step' is more than 1e8") == 0);
 }
