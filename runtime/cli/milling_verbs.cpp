@@ -1,4 +1,5 @@
 // robomill lobes / robomill mill: stability lobes and time-domain milling runs of a case file.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -79,7 +80,18 @@ void run_lobes(const LobesOptions& o) {
   const StabilityProblem p = o.method == "time-domain" ? StabilityProblem{} : stability_problem(c);
   std::optional<TimeDomainSettings> time_domain;
   std::optional<StraightCut> straight;
-  if (o.method == "time-domain") time_domain = time_domain_settings(c), straight = straight_cut(c);
+  if (o.method == "time-domain") {
+    time_domain = time_domain_settings(c), straight = straight_cut(c);
+    if (o.depth_max > 1) throw UserError("--depth-max must be at most 1 m");
+    // each of its simulations is bounded as a `mill` run of the cut is (steps, surface grid); the
+    // slowest speed takes the most steps, the deepest cut the most discs
+    MillingCase slowest = c;
+    slowest.has_path = false;
+    slowest.duration = 0;
+    slowest.spindle_speed = *std::min_element(speeds.begin(), speeds.end());
+    slowest.axial_depth = o.depth_max;
+    mill_scenario(slowest);
+  }
   prepare_run_directory(o.out, o.no_clobber);  // only now that the whole input is checked
   install_stop_handlers();  // Ctrl-C, SIGTERM: the speeds done are written, status "interrupted"
   size_t done = rpm.size();
