@@ -10,6 +10,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 #include "core/toml_input.hpp"
 #include "milling/case_file.hpp"
 #include "milling/chatter.hpp"
@@ -161,7 +162,17 @@ MachiningSpec read_machining(const std::string& path) {
     if (!c.feedback.empty() && c.feedback.size() != nj)
       r.fail(ctl->get("feedback"), "[controller] has " + std::to_string(nj) + " joints but " +
                                        std::to_string(c.feedback.size()) + " feedback coordinates");
-    if (ctl->get("sample_rate")) c.sample_rate = r.positive(*ctl, "sample_rate", "[controller]");
+    if (ctl->get("sample_rate")) {
+      c.sample_rate = r.positive(*ctl, "sample_rate", "[controller]");
+      // servo drives close their position loops at 1-10 kHz and their current loops at tens of
+      // kHz; a joint controller sampled above 1 MHz is a unit mistake (and below the resolution
+      // of a time of seconds in double precision at 1e15 Hz)
+      if (c.sample_rate > max_sample_rate)
+        r.fail(ctl->get("sample_rate"), "'sample_rate' is more than 1e6 Hz (a servo loop samples at 1-10 kHz)");
+      // below 1 Hz the controller holds each voltage for seconds: not a loop (the seed's: 100 Hz)
+      if (c.sample_rate < 1) r.fail(ctl->get("sample_rate"), "'sample_rate' is less than 1 Hz (a servo loop samples at 1-10 kHz)");
+      spec.lines["controller.sample_rate"] = toml_line(*ctl->get("sample_rate"));
+    }
     if (auto v = r.number(*ctl, "start_time")) {
       if (*v < 0) r.fail(ctl->get("start_time"), "'start_time' must not be negative (s)");
       c.start_time = *v;
@@ -173,6 +184,11 @@ MachiningSpec read_machining(const std::string& path) {
     for (size_t i = 0; i < nj; ++i) {
       if (!std::isfinite(kp[i]) || !std::isfinite(ki[i]) || !std::isfinite(kd[i]))
         r.fail(ctl->get("kp"), "[controller] gains must be finite numbers");
+      // as a model parameter (core/parameter_checks.hpp): the seed's gains are 0.1-40 V/rad
+      for (const auto& [key, gains] : {std::pair{"kp", &kp}, std::pair{"ki", &ki}, std::pair{"kd", &kd}})
+        if (std::abs((*gains)[i]) > max_parameter_magnitude)
+          r.fail(ctl->get(key), "[controller] '" + std::string(key) + "' of joint " + std::to_string(i) +
+                                    " is more than 1e15 in magnitude (the seed's gains are 0.1-40 V/rad)");
       // legal (a joint wired the other way round) but usually a sign slip: told, not refused
       for (const auto& [key, gains] : {std::pair{"kp", &kp}, std::pair{"ki", &ki}, std::pair{"kd", &kd}})
         if ((*gains)[i] < 0 && ctl->get(key))
@@ -273,6 +289,10 @@ MachiningSpec read_machining(const std::string& path) {
     const std::optional<double> program_rpm = spec.controller ? spec.controller->toolpath_spindle_rpm : std::nullopt;
     if (m->get("spindle_speed_rpm")) {
       s.spindle_speed = r.positive(*m, "spindle_speed_rpm", "[milling]") * M_PI / 30;
+      if (s.spindle_speed > milling::max_spindle_speed_rpm * M_PI / 30)
+        r.fail(m->get("spindle_speed_rpm"), milling::spindle_speed_too_high);
+      if (s.spindle_speed < milling::min_spindle_speed_rpm * M_PI / 30)
+        r.fail(m->get("spindle_speed_rpm"), milling::spindle_speed_too_low);
       if (program_rpm && std::abs(*program_rpm * M_PI / 30 - s.spindle_speed) > 1e-9 * s.spindle_speed)
         r.fail(m->get("spindle_speed_rpm"), "'spindle_speed_rpm' differs from the toolpath's S word");
     } else if (program_rpm) {
@@ -294,7 +314,11 @@ MachiningSpec read_machining(const std::string& path) {
     }
     s.axial_depth = r.positive(*m, "axial_depth", "[milling]");
     s.max_disc_thickness = m->get("max_disc_thickness") ? r.positive(*m, "max_disc_thickness", "[milling]") : s.axial_depth;
-    if (m->get("surface_angle_step")) s.surface_angle_step = r.positive(*m, "surface_angle_step", "[milling]");
+    if (m->get("surface_angle_step")) {
+      s.surface_angle_step = r.positive(*m, "surface_angle_step", "[milling]");
+      if (s.surface_angle_step < milling::min_surface_angle_step)
+        r.fail(m->get("surface_angle_step"), milling::surface_angle_step_too_small);
+    }
     if (m->get("steps_per_revolution")) {
       const double n = r.positive(*m, "steps_per_revolution", "[milling]");
       if (n < 30 || n > 100000 || n != std::floor(n))
@@ -348,8 +372,25 @@ MachiningSpec read_machining(const std::string& path) {
 }
 
 void apply_to_case(const MachiningSpec& spec, CaseSpec& cs) {
-  if (spec.milling && spec.milling->steps_per_revolution > 0)
+  if (spec.milling && spec.milling->steps_per_revolution > 0) {
     cs.integrator.step = 2 * M_PI / spec.milling->spindle_speed / spec.milling->steps_per_revolution;
+    // told at the spindle speed, which made the step
+    const std::string problem = step_count_problem(cs, cs.integrator.step, "one revolution / 'steps_per_revolution'");
+    if (!problem.empty()) throw UserError(spec.where("milling.spindle_speed_rpm") + ": " + problem);
+  }
+  // Each controller sample ends an integration step (an event), so the samples count as steps:
+  // bounded as the steps are, before anything is allocated or run.
+  if (spec.controller) {
+    const double samples = std::max(0.0, cs.duration - spec.controller->start_time) * spec.controller->sample_rate;
+    if (!(samples <= max_integration_steps)) {
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "'sample_rate' = %g Hz over 'duration' makes %.3g controller samples (each one an integration "
+                    "step), more than %.0e",
+                    spec.controller->sample_rate, samples, max_integration_steps);
+      throw UserError(spec.where("controller.sample_rate") + ": " + text);
+    }
+  }
 }
 
 RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, const Model& model) {
@@ -508,6 +549,11 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       tool = milling::make_tool(m.tool, depth_limit, m.max_disc_thickness);
     } catch (const UserError& e) {
       fail("milling.axial_depth", std::string("[milling] ") + e.what());
+    }
+    try {  // (a workpiece too large for its grid is told at the workpiece)
+      milling::Surface::check_grid(m.workpiece, tool.discs, tool.radius / 4);
+    } catch (const UserError& e) {
+      fail("milling.workpiece", std::string("[milling] ") + e.what());
     }
     surface_ = std::make_unique<milling::Surface>(m.workpiece, tool.discs, tool.radius / 4);
     MachiningScene scene;

@@ -10,6 +10,19 @@
 
 namespace robomill::milling {
 
+// The fastest spindles (air-bearing, for micro-milling) turn at a few 1e5 rpm; a spindle speed
+// above 1e6 rpm is a unit mistake (rad/s or Hz written as rpm would be lower, not higher), and it
+// would make the steps of a revolution too short to count.
+constexpr double max_spindle_speed_rpm = 1e6;
+inline const char* const spindle_speed_too_high = "'spindle_speed_rpm' is more than 1e6 rpm (the fastest spindles turn at a few 1e5 rpm)";
+// Below 1 rpm a tool does not mill (it turns once a minute); a tool at rest is a drill's feed.
+constexpr double min_spindle_speed_rpm = 1;
+inline const char* const spindle_speed_too_low = "'spindle_speed_rpm' is less than 1 rpm (a milling spindle turns at 100s to 10000s)";
+// The surface is swept in angle steps of at most this (rad) per integration step: below 1e-6 rad
+// (0.2 arc seconds; the seed's 0.0044 rad) a step's sweep would take 1e5 pieces or more.
+constexpr double min_surface_angle_step = 1e-6;
+inline const char* const surface_angle_step_too_small = "'surface_angle_step' is less than 1e-6 rad (the seed's is 0.0044 rad)";
+
 struct MillingCase {
   std::string file;
   ModalDynamics modes;
@@ -35,7 +48,13 @@ struct MillingCase {
   double rho_infinity = 1.0;
   double surface_angle_step = M_PI / 180;
   int sdm_intervals = 40;
+  int length_line = 1;  // the line that sets the run's length ([simulation] duration, tooth_periods, [path])
+  int workpiece_line = 1;  // [workpiece]'s (a straight cut's workpiece follows from the run's length)
 };
+
+// The most integration steps a `mill` run may take (it keeps a row of every step): 1e9, checked
+// by mill_scenario before anything is allocated.
+constexpr double max_milling_steps = 1e9;
 
 // Throws UserError "FILE:LINE: what is wrong".
 MillingCase read_milling_case(const std::string& path);

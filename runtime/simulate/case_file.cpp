@@ -1,6 +1,7 @@
 #include "simulate/case_file.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <toml++/toml.h>
 
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 #include "core/toml_input.hpp"
 #include "core/registry.hpp"
 
@@ -36,6 +38,13 @@ struct CaseReader {
     const double v = *n.value<double>();
     // NaN and infinities are never a time, a parameter or an initial value
     if (!std::isfinite(v)) fail(line_of(n), what + " must be a finite number");
+    return v;
+  }
+  // An initial value or an input: finite and, as a parameter, at most 1e15 in magnitude in SI
+  // units (core/parameter_checks.hpp: 1e300 rad or V overflows the first step)
+  double bounded(const toml::node& n, const std::string& what) const {
+    const double v = number(n, what);
+    if (std::abs(v) > max_parameter_magnitude) fail(line_of(n), what + " " + check_magnitude(ROBOMILL_CHECK_POSITIVE, &v));
     return v;
   }
   double positive(const toml::node& n, const std::string& what) const {
@@ -98,7 +107,7 @@ CaseSpec read_case_file(const std::string& path) {
     }
   if (const auto* t = root["initial"].as_table())
     for (auto&& [k, v] : *t) {
-      c.initial[std::string(k.str())] = r.number(v, "initial value '" + std::string(k.str()) + "'");
+      c.initial[std::string(k.str())] = r.bounded(v, "initial value '" + std::string(k.str()) + "'");
       c.lines["initial." + std::string(k.str())] = line_of(v);
     }
   if (const auto* t = root["inputs"].as_table()) {
@@ -107,7 +116,7 @@ CaseSpec read_case_file(const std::string& path) {
       c.lines["inputs." + name] = line_of(v);
       TimeFunction f;
       if (v.is_number()) {
-        f.value = r.number(v, "input '" + name + "'");
+        f.value = r.bounded(v, "input '" + name + "'");
       } else if (const auto* ft = v.as_table()) {
         const std::string where = "input '" + name + "'";
         r.known(*ft, {"function", "value", "offset", "time", "before", "after", "start", "slope", "amplitude", "frequency", "phase"}, where);
@@ -115,7 +124,7 @@ CaseSpec read_case_file(const std::string& path) {
         if (!kind) r.fail(line_of(v), where + " needs 'function' (constant, step, ramp or sine)");
         auto get = [&](const char* key, double fallback) {
           const toml::node* n = ft->get(key);
-          return n ? r.number(*n, where + " '" + key + "'") : fallback;
+          return n ? r.bounded(*n, where + " '" + key + "'") : fallback;
         };
         f.value = get("value", get("offset", 0));
         if (*kind == "constant") f.kind = TimeFunction::constant;
@@ -140,7 +149,15 @@ CaseSpec read_case_file(const std::string& path) {
     }
     if (const auto* n = t->get("step")) { s.step = r.number(*n, "'step'"); if (!(s.step > 0)) r.fail(line_of(*n), "'step' must be positive (s)"); }
     if (const auto* n = t->get("rho_infinity")) { s.rho_infinity = r.number(*n, "'rho_infinity'"); if (!(s.rho_infinity >= 0 && s.rho_infinity <= 1)) r.fail(line_of(*n), "'rho_infinity' must lie in [0, 1]"); }
-    if (const auto* n = t->get("tolerance")) s.tolerance = r.positive(*n, "'tolerance'");
+    // Both are relative (Newton: residual against the size of the forces; CVODE: local error
+    // against the state). Below 1e-15 double precision (16 digits) cannot meet them, so every run
+    // fails; above 1e-2 a step is accepted on a wrong answer, so every run "completes" wrongly.
+    auto relative = [&](const toml::node& n, const char* what) {
+      const double v = r.positive(n, what);
+      if (!(v >= 1e-15 && v <= 1e-2)) r.fail(line_of(n), std::string(what) + " must lie in [1e-15, 1e-2] (a relative tolerance)");
+      return v;
+    };
+    if (const auto* n = t->get("tolerance")) s.tolerance = relative(*n, "'tolerance'");
     if (const auto* n = t->get("max_iterations")) {
       const double v = r.number(*n, "'max_iterations'");
       if (!(v >= 1 && v <= 1000 && v == std::floor(v))) r.fail(line_of(*n), "'max_iterations' must be a whole number from 1 to 1000");
@@ -151,16 +168,43 @@ CaseSpec read_case_file(const std::string& path) {
       if (v < 0 || v != std::floor(v)) r.fail(line_of(*n), "'jacobian_refresh' must be 0 (keep across steps) or a positive integer");
       s.jacobian_refresh = static_cast<int>(v);
     }
-    if (const auto* n = t->get("relative_tolerance")) s.relative_tolerance = r.positive(*n, "'relative_tolerance'");
-    if (const auto* n = t->get("absolute_tolerance")) s.absolute_tolerance = r.positive(*n, "'absolute_tolerance'");
+    if (const auto* n = t->get("relative_tolerance")) s.relative_tolerance = relative(*n, "'relative_tolerance'");
+    if (const auto* n = t->get("absolute_tolerance")) {
+      s.absolute_tolerance = r.positive(*n, "'absolute_tolerance'");
+      // in the coordinates' units (m, rad): an error of more than 1 m or 1 rad accepts anything
+      if (s.absolute_tolerance > 1) r.fail(line_of(*n), "'absolute_tolerance' must be at most 1 (m or rad of the coordinates)");
+    }
     if (const auto* n = t->get("max_steps")) {
       const double v = r.number(*n, "'max_steps'");
       if (!(v >= 1 && v <= 1e9 && v == std::floor(v))) r.fail(line_of(*n), "'max_steps' must be a whole number from 1 to 1e9");
       s.max_steps = static_cast<long>(v);
     }
     if (s.method == "trapezoidal") s.rho_infinity = 1.0;
+    if (const auto* n = t->get("step")) c.lines["integrator.step"] = line_of(*n);
   }
+  if (const auto* n = root.get("duration")) c.lines["duration"] = line_of(*n);
+  check_step_count(c, c.integrator.step, "integrator.step", "'step'");
+  // (a step longer than an output interval is cut at each row; one longer than the run is a slip)
+  if (c.integrator.method != "cvode" && c.integrator.step > c.duration)
+    r.fail(c.lines.count("integrator.step") ? c.lines["integrator.step"] : 1, "'step' must not exceed 'duration' (s)");
   return c;
+}
+
+std::string step_count_problem(const CaseSpec& spec, double step, const std::string& what) {
+  if (spec.integrator.method == "cvode") return "";  // its own steps, bounded per output row by max_steps
+  const double steps = spec.duration / step;
+  if (steps <= max_integration_steps) return "";
+  char text[240];
+  std::snprintf(text, sizeof text,
+                "%s = %g s makes 'duration' / step = %.3g integration steps, more than %.0e (days of computing; "
+                "a step in ms or us written as s?)",
+                what.c_str(), step, steps, max_integration_steps);
+  return text;
+}
+
+void check_step_count(const CaseSpec& spec, double step, const std::string& key, const std::string& what) {
+  const std::string problem = step_count_problem(spec, step, what);
+  if (!problem.empty()) throw UserError(spec.where(spec.lines.count(key) ? key : "duration") + ": " + problem);
 }
 
 int initial_target(const Model& model, const std::string& name, bool& rate) {

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "core/error.hpp"
 #include "milling/lobes.hpp"
 #include "test_support.hpp"
 
@@ -116,6 +117,87 @@ TEST_CASE("robot machining case mistakes name the file and line, and nothing is 
   expect_error("Cr = 100.0", "Cx = 100.0", "model planar3r_rigid has no parameter 'Cx'");
   expect_error("rotation = \"ccw\"", "rotation = \"up\"", "'rotation' must be \"cw\" or \"ccw\"");
   expect_error("workpiece_origin = [1.21, -0.3]", "workpiece_origin = [1.21]", "'workpiece_origin' must be [x, y] (m)");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("absurd controller and spindle values are refused at their line, once the step is final", "[machining]") {
+  // Reference: the bounds (1e6 Hz, 1e6 rpm, 1e9 steps or samples) and the step and sample counts
+  // by hand; the seed's case is accepted.
+  const std::string base = test::read_text(paper_case("milling_spring_rigid.toml"));
+  const fs::path dir = scratch("bounds");
+  auto refusal = [&](const std::vector<std::pair<std::string, std::string>>& edits) -> std::string {
+    std::string body = base;
+    for (const auto& [from, to] : edits) {
+      const size_t at = body.find(from);
+      REQUIRE(at != std::string::npos);
+      body.replace(at, from.size(), to);
+    }
+    const fs::path file = dir / "case.toml";
+    std::ofstream(file) << body;
+    try {
+      CaseSpec cs = read_case_file(file.string());
+      machining::apply_to_case(machining::read_machining(file.string()), cs);
+    } catch (const UserError& e) {
+      CHECK(e.exit_code == 2);
+      return test::named_as(e.what(), file.string(), "case.toml");
+    }
+    return "";
+  };
+  auto line_of = [&](const std::string& text) {
+    return std::to_string(std::count(base.begin(), base.begin() + base.find(text), '\n') + 1);
+  };
+  const std::string rate = line_of("sample_rate = 100.0"), spindle = line_of("spindle_speed_rpm = 8000.0");
+  CHECK(refusal({}).empty());
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1e300"}}) ==
+        "case.toml:" + rate + ": 'sample_rate' is more than 1e6 Hz (a servo loop samples at 1-10 kHz)");
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1e6"}}).empty());  // 5.2e6 samples
+  // (2000 - 0.05) s at 9e5 Hz: 1.8e9 samples, each one a step
+  CHECK(refusal({{"duration = 5.25", "duration = 2000.0"}, {"sample_rate = 100.0", "sample_rate = 9e5"}})
+            .find("case.toml:" + rate + ": 'sample_rate' = 900000 Hz over 'duration' makes 1.8e+09 controller samples") == 0);
+  CHECK(refusal({{"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 1e300"}}) ==
+        "case.toml:" + spindle + ": 'spindle_speed_rpm' is more than 1e6 rpm (the fastest spindles turn at a few 1e5 rpm)");
+  // the step one revolution / steps_per_revolution = 7.5e-8 s over 1000 s: 1.33e10 steps, told at
+  // the spindle speed that made the step
+  CHECK(refusal({{"duration = 5.25", "duration = 1000.0"},
+                 {"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 8000.0\nsteps_per_revolution = 100000"}})
+            .find("case.toml:" + spindle + ": one revolution / 'steps_per_revolution' = 7.5e-08 s makes 'duration' / "
+                  "step = 1.33e+10 integration steps") == 0);
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1e-300"}}).find("case.toml:" + rate + ": 'sample_rate' is less than 1 Hz") == 0);
+  CHECK(refusal({{"sample_rate = 100.0", "sample_rate = 1.0"}}).empty());
+  CHECK(refusal({{"spindle_speed_rpm = 8000.0", "spindle_speed_rpm = 1e-300"}}).find("case.toml:" + spindle + ": 'spindle_speed_rpm' is less than 1 rpm") == 0);
+  // one sweep of the surface per 1e-300 rad would be 1e299 pieces a step (an int overflow before)
+  CHECK(refusal({{"surface_angle_step = 0.0043633", "surface_angle_step = 1e-300"}})
+            .find("case.toml:" + line_of("surface_angle_step = 0.0043633") + ": 'surface_angle_step' is less than 1e-6 rad") == 0);
+  CHECK(refusal({{"kp = [19.62, 5.45, 2.18]", "kp = [1e300, 5.45, 2.18]"}}) ==
+        "case.toml:" + line_of("kp = [19.62") + ": [controller] 'kp' of joint 0 is more than 1e15 in magnitude (the "
+        "seed's gains are 0.1-40 V/rad)");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a workpiece too large for its surface grid is refused at its line before anything is allocated",
+          "[machining]") {
+  // Reference: the grid's arithmetic: cells of a quarter tool radius (1.25 mm) over 1e6 m x 0.02 m
+  // are 8e8 x 22 cells, far above 1e8; 1e300 m would overflow an int count of cells.
+  const std::string base = test::read_text(paper_case("milling_spring_rigid.toml"));
+  const fs::path dir = scratch("grid");
+  const std::string line = std::to_string(std::count(base.begin(), base.begin() + base.find("workpiece = {"), '\n') + 1);
+  for (const char* width : {"1e6", "1e300"}) {
+    std::string body = base;
+    body.replace(body.find("width = 0.04"), 12, std::string("width = ") + width);
+    std::ofstream(dir / "case.toml") << body;
+    const std::string file = (dir / "case.toml").string();
+    const CaseSpec cs = read_case_file(file);
+    const machining::MachiningSpec ms = machining::read_machining(file);
+    const Model model = load_case_model(cs);
+    try {
+      machining::RobotMachining job(ms, cs, model);
+      FAIL("accepted a workpiece " << width << " m wide");
+    } catch (const UserError& e) {
+      CHECK(test::named_as(e.what(), file, "case.toml").find("case.toml:" + line + ": [milling] the workpiece's surface grid "
+                                                               "would be ") == 0);
+      CHECK(std::string(e.what()).find("more than 1e8 cells") != std::string::npos);
+    }
+  }
   fs::remove_all(dir);
 }
 
