@@ -25,7 +25,8 @@ const std::set<std::string>& reserved_names() {
       "union", "enum", "goto", "sizeof", "typedef", "volatile", "register", "extern", "inline",
       "and", "or", "not", "xor", "bitand", "bitor", "compl", "asm", "try", "catch", "throw",
       "operator", "template", "typename", "private", "public", "protected", "friend", "virtual",
-      "mutable", "explicit", "export", "using", "bool", "wchar_t", "NULL", "nullptr", "main"};
+      "mutable", "explicit", "export", "using", "bool", "wchar_t", "NULL", "nullptr", "main",
+      "primal_ready", "store_arrays"};
   return names;
 }
 
@@ -182,6 +183,7 @@ struct WrittenFunction {
   std::string text;                // the function (and nothing else)
   std::vector<std::string> parts;  // definitions of its parts, in call order
   std::vector<std::string> part_declarations;
+  OperationCount primal_ops;  // split_primal: the operations of the parts a primal_ready call skips
 };
 
 // Above this many temporaries a function is cut into parts of about this size: GCC's register
@@ -198,9 +200,12 @@ class FunctionWriter {
  public:
   FunctionWriter(const Graph& g, const std::vector<int>& constant_slot) : g_(g), slot_(constant_slot) {}
 
+  // split_primal (tangent code): the nodes that do not depend on the direction (dq, dqd) go first,
+  // in parts of their own that the function skips when called with primal_ready = true: their
+  // values are still in its workspace from the call before (same q, qd, qdd, u, t; same thread).
   WrittenFunction write(const std::string& signature, const std::vector<Target>& targets,
                         const std::vector<std::pair<std::string, int>>& zero_fill, OperationCount& ops,
-                        long& temporaries) {
+                        long& temporaries, bool split_primal = false) {
     std::vector<char> needed(g_.nodes().size(), 0);
     std::set<int> variables;
     std::vector<int> constants;
@@ -227,7 +232,8 @@ class FunctionWriter {
     std::vector<int> order;
     for (size_t n = 0; n < g_.nodes().size(); ++n)
       if (needed[n] && !g_.nodes()[n].constant) order.push_back(static_cast<int>(n));
-    if (order.size() > part_temporaries) return write_in_parts(signature, targets, zero_fill, ops, temporaries, order);
+    if (order.size() > part_temporaries)
+      return write_in_parts(signature, targets, zero_fill, ops, temporaries, order, split_primal);
 
     Printer printer(g_, ops);
     std::ostringstream out;
@@ -237,6 +243,7 @@ class FunctionWriter {
     for (int n : constants)
       out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = c[" << slot_[n] << "];\n";
     if (!uses_time && signature.find("double t,") != std::string::npos) out << "  (void)t;\n";
+    if (split_primal) out << "  (void)primal_ready;  // short enough to be computed whole each time\n";
     for (const char* arg : {"q", "qd", "qdd", "u", "c", "dq", "dqd"}) {
       const std::string decl = std::string("* ") + arg + ",";
       const std::string decl_end = std::string("* ") + arg + ")";
@@ -316,12 +323,38 @@ class FunctionWriter {
 
   WrittenFunction write_in_parts(const std::string& signature, const std::vector<Target>& targets,
                                  const std::vector<std::pair<std::string, int>>& zero_fill, OperationCount& ops,
-                                 long& temporaries, const std::vector<int>& order) {
+                                 long& temporaries, std::vector<int> order, bool split_primal) {
     const std::string fname = signature.substr(5, signature.find('(') - 5);
-    const size_t count = (order.size() + part_temporaries - 1) / part_temporaries;
-    const size_t size = (order.size() + count - 1) / count;
     std::vector<int> part_of(g_.nodes().size(), -1);
-    for (size_t i = 0; i < order.size(); ++i) part_of[order[i]] = static_cast<int>(i / size);
+    size_t count = 0, primal_parts = 0;
+    auto assign_parts = [&](size_t begin, size_t end) {  // order[begin, end) into parts of about part_temporaries
+      if (begin == end) return size_t(0);
+      const size_t parts = (end - begin + part_temporaries - 1) / part_temporaries;
+      const size_t size = (end - begin + parts - 1) / parts;
+      for (size_t i = begin; i < end; ++i) part_of[order[i]] = static_cast<int>(count + (i - begin) / size);
+      count += parts;
+      return parts;
+    };
+    if (split_primal) {
+      // graph order is topological, and a primal node reads no direction node: primal nodes first
+      // keeps every node after what it reads
+      std::vector<char> directional(g_.nodes().size(), 0);
+      for (int n : order) {
+        std::set<int> variables, constants, nodes;
+        reads(g_.nodes()[n].definition, variables, constants, nodes);
+        bool d = false;
+        for (int v : variables)
+          d = d || g_.variables()[v].kind == VariableKind::direction || g_.variables()[v].kind == VariableKind::direction_rate;
+        for (int m : nodes) d = d || directional[m];
+        directional[n] = d;
+      }
+      std::stable_partition(order.begin(), order.end(), [&](int n) { return !directional[n]; });
+      const size_t primal = size_t(std::count_if(order.begin(), order.end(), [&](int n) { return !directional[n]; }));
+      primal_parts = assign_parts(0, primal);
+      assign_parts(primal, order.size());
+    } else {
+      assign_parts(0, order.size());
+    }
     // A node read outside its part gets a workspace slot.
     std::vector<int> slot(g_.nodes().size(), -1);
     int slots = 0;
@@ -344,7 +377,9 @@ class FunctionWriter {
 
     WrittenFunction result;
     Printer printer(g_, ops);
+    Printer primal_printer(g_, result.primal_ops);
     for (size_t k = 0; k < count; ++k) {
+      Printer& part_printer = k < primal_parts ? primal_printer : printer;
       const std::string head = "void " + fname + "_part" + std::to_string(k + 1) + "(const Arguments& a, double* w)";
       result.part_declarations.push_back(head + ";");
       std::ostringstream out;
@@ -357,7 +392,7 @@ class FunctionWriter {
       for (int n : order) {
         if (part_of[n] != static_cast<int>(k)) continue;
         const std::string name = printer.name(g_.nodes()[n].symbol);
-        out << "  const double " << name << " = " << printer.print(g_.nodes()[n].definition) << ";\n";
+        out << "  const double " << name << " = " << part_printer.print(g_.nodes()[n].definition) << ";\n";
         if (slot[n] >= 0) out << "  w[" << slot[n] << "] = " << name << ";\n";
         ++temporaries;
       }
@@ -374,7 +409,14 @@ class FunctionWriter {
         << "  const Arguments a{" << argument_or_null(signature, "c") << ", " << (signature.find("double t,") != std::string::npos ? "t" : "0.0");
     for (const char* arg : {"q", "qd", "qdd", "u", "dq", "dqd"}) out << ", " << argument_or_null(signature, arg);
     out << "};\n";
-    for (size_t k = 0; k < count; ++k) out << "  " << fname << "_part" << k + 1 << "(a, w);\n";
+    if (primal_parts > 0) {
+      out << "  if (!primal_ready) {  // parts 1-" << primal_parts << ": the nodes the direction does not change\n";
+      for (size_t k = 0; k < primal_parts; ++k) out << "    " << fname << "_part" << k + 1 << "(a, w);\n";
+      out << "  }\n";
+    } else if (split_primal) {
+      out << "  (void)primal_ready;\n";
+    }
+    for (size_t k = primal_parts; k < count; ++k) out << "  " << fname << "_part" << k + 1 << "(a, w);\n";
     // The stores of the results: when long, in functions of their own too (GCC is as slow on
     // 30,000 plain loads and stores in one function as on arithmetic: a 147-coordinate M).
     std::vector<Target> stores;
@@ -633,10 +675,15 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
     OperationCount tangent_ops, input_ops;
     std::vector<Target> tan = targets("df", eq.tangent_forces);
     for (auto& t : targets("dMqdd", eq.tangent_Mqdd)) tan.push_back(t);
-    jacobians = "// d f and d(M qdd) along the direction (dq, dqd): forward-mode derivative of dynamics().\n" +
-                keep(writer.write("void tangent(const double* c, double t, const double* q, const double* qd, const double* qdd, "
-                             "const double* u, const double* dq, const double* dqd, double* df, double* dMqdd)",
-                             tan, {}, tangent_ops, temporaries)) + "\n" +
+    // The nodes the direction does not change (the kinematics and most of the dynamics) are
+    // computed by the first column's call only: one primal pass per Newton matrix.
+    const WrittenFunction tangent = writer.write(
+        "void tangent(const double* c, double t, const double* q, const double* qd, const double* qdd, "
+        "const double* u, const double* dq, const double* dqd, double* df, double* dMqdd, bool primal_ready)",
+        tan, {}, tangent_ops, temporaries, true);
+    jacobians = "// d f and d(M qdd) along the direction (dq, dqd): forward-mode derivative of dynamics(); with\n"
+                "// primal_ready, the nodes that do not depend on the direction are those of the call before.\n" +
+                keep(tangent) + "\n" +
                 keep(writer.write("void input_jacobian(const double* c, double t, const double* q, const double* qd, "
                              "const double* u, double* dfdu)",
                              targets("dfdu", eq.dforces_du), {{"dfdu", n * nu}}, input_ops, temporaries));
@@ -646,17 +693,18 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
                  "  double dq[" + N + "] = {}, dqd[" + N + "] = {}, unused[" + N + "];\n"
                  "  for (int k = 0; k < " + N + "; ++k) {\n"
                  "    dq[k] = 1.0;\n"
-                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdq + " + N + " * k, dMqdd_dq + " + N + " * k);\n"
+                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdq + " + N + " * k, dMqdd_dq + " + N + " * k, k > 0);\n"
                  "    dq[k] = 0.0;\n"
                  "    dqd[k] = 1.0;\n"
-                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdqd + " + N + " * k, unused);\n"
+                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdqd + " + N + " * k, unused, true);\n"
                  "    dqd[k] = 0.0;\n"
                  "  }\n"
                  "  input_jacobian(c, t, q, qd, u, dfdu);\n}\n";
-    stats.jacobians.additions = 2 * n * tangent_ops.additions + input_ops.additions;
-    stats.jacobians.multiplications = 2 * n * tangent_ops.multiplications + input_ops.multiplications;
-    stats.jacobians.divisions = 2 * n * tangent_ops.divisions + input_ops.divisions;
-    stats.jacobians.calls = 2 * n * tangent_ops.calls + input_ops.calls;
+    const OperationCount& primal = tangent.primal_ops;  // once; tangent_ops: each of the 2n columns
+    stats.jacobians.additions = primal.additions + 2 * n * tangent_ops.additions + input_ops.additions;
+    stats.jacobians.multiplications = primal.multiplications + 2 * n * tangent_ops.multiplications + input_ops.multiplications;
+    stats.jacobians.divisions = primal.divisions + 2 * n * tangent_ops.divisions + input_ops.divisions;
+    stats.jacobians.calls = primal.calls + 2 * n * tangent_ops.calls + input_ops.calls;
   }
 
   std::string energy = keep(writer.write(
