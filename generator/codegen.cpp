@@ -321,6 +321,17 @@ class FunctionWriter {
     }
   }
 
+  // What a part (or the stores) of a long function reads: the variables from its Arguments a, the
+  // constant block from `constants_array` ("a.c" or "c"), the other nodes from the workspace w.
+  void write_reads(std::ostringstream& out, const Printer& printer, const std::set<int>& variables,
+                   const std::set<int>& constants, const std::set<int>& nodes, const std::vector<int>& slot,
+                   const std::string& constants_array) const {
+    write_variable_aliases(out, printer, variables, "a.");
+    for (int n : constants)
+      out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = " << constants_array << "[" << slot_[n] << "];\n";
+    for (int n : nodes) out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
+  }
+
   WrittenFunction write_in_parts(const std::string& signature, const std::vector<Target>& targets,
                                  const std::vector<std::pair<std::string, int>>& zero_fill, OperationCount& ops,
                                  long& temporaries, std::vector<int> order, bool split_primal) {
@@ -348,8 +359,8 @@ class FunctionWriter {
         for (int m : nodes) d = d || directional[m];
         directional[n] = d;
       }
-      std::stable_partition(order.begin(), order.end(), [&](int n) { return !directional[n]; });
-      const size_t primal = size_t(std::count_if(order.begin(), order.end(), [&](int n) { return !directional[n]; }));
+      const size_t primal = size_t(
+          std::stable_partition(order.begin(), order.end(), [&](int n) { return !directional[n]; }) - order.begin());
       primal_parts = assign_parts(0, primal);
       assign_parts(primal, order.size());
     } else {
@@ -384,11 +395,7 @@ class FunctionWriter {
       result.part_declarations.push_back(head + ";");
       std::ostringstream out;
       out << head << " {\n";
-      write_variable_aliases(out, printer, part_variables[k], "a.");
-      for (int n : part_constants[k])
-        out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = a.c[" << slot_[n] << "];\n";
-      for (int n : part_inputs[k])
-        out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
+      write_reads(out, printer, part_variables[k], part_constants[k], part_inputs[k], slot, "a.c");
       for (int n : order) {
         if (part_of[n] != static_cast<int>(k)) continue;
         const std::string name = printer.name(g_.nodes()[n].symbol);
@@ -427,11 +434,7 @@ class FunctionWriter {
       if (!filled) stores.push_back(t);
     }
     if (stores.size() + final_nodes.size() <= store_chunk) {
-      write_variable_aliases(out, printer, final_variables, "a.");
-      for (int n : final_constants)
-        out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = c[" << slot_[n] << "];\n";
-      for (int n : final_nodes)
-        out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
+      write_reads(out, printer, final_variables, final_constants, final_nodes, slot, "c");
       write_targets(out, printer, targets, zero_fill);
       out << "}\n";
       result.text = out.str();
@@ -461,10 +464,7 @@ class FunctionWriter {
         for (const auto& t : chunk) used = used || t.array == arrays[i];
         if (used) part << "  double* const " << arrays[i] << " = store_arrays[" << i << "];\n";
       }
-      write_variable_aliases(part, printer, variables, "a.");
-      for (int n : constants)
-        part << "  const double " << printer.name(g_.nodes()[n].symbol) << " = a.c[" << slot_[n] << "];\n";
-      for (int n : nodes) part << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
+      write_reads(part, printer, variables, constants, nodes, slot, "a.c");
       write_targets(part, printer, chunk, {});
       part << "}\n";
       result.parts.push_back(part.str());

@@ -37,11 +37,11 @@ int main(int argc, char** argv) {
     } else if (a == "--jacobians" && i + 1 < argc) {
       const std::string j = argv[++i];
       using robomill::gen::JacobianMethod;
-      if (j == "by-size") jacobians = JacobianMethod::by_size;
-      else if (j == "symbolic") jacobians = JacobianMethod::symbolic;
-      else if (j == "tangent") jacobians = JacobianMethod::tangent;
-      else if (j == "differences") jacobians = JacobianMethod::differences;
-      else {
+      bool known = false;
+      for (JacobianMethod m : {JacobianMethod::by_size, JacobianMethod::symbolic, JacobianMethod::tangent,
+                               JacobianMethod::differences})
+        if (j == robomill::gen::jacobian_method_name(m)) jacobians = m, known = true;
+      if (!known) {
         std::cerr << "robomill-gen: --jacobians is by-size, symbolic, tangent or differences, not '" << j << "'\n";
         return 2;
       }

@@ -80,6 +80,15 @@ enum class Formulation { recursive, body_partials };
 enum class JacobianMethod { by_size, symbolic, tangent, differences };
 constexpr int tangent_jacobian_threshold = 8;       // above: tangent code
 constexpr int difference_jacobian_threshold = 100;  // above: central differences
+// "by-size", "symbolic", "tangent", "differences": robomill-gen's --jacobians values.
+inline const char* jacobian_method_name(JacobianMethod m) {
+  switch (m) {
+    case JacobianMethod::symbolic: return "symbolic";
+    case JacobianMethod::tangent: return "tangent";
+    case JacobianMethod::differences: return "differences";
+    default: return "by-size";
+  }
+}
 
 // Checks the model's meaning (symbols, frames, masses, inertias, uses) and builds its equations.
 // Throws robomill::UserError("FILE:LINE: ...").

@@ -26,10 +26,9 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
   const std::string hash = sha256_hex(spec.source);
   const std::string variant = std::string(options.formulation == gen::Formulation::body_partials ? "-body-partials" : "") +
                               (options.optimize ? "" : "-O0") +
-                              (options.jacobians == gen::JacobianMethod::by_size ? ""
-                               : options.jacobians == gen::JacobianMethod::symbolic ? "-symbolic-jacobians"
-                               : options.jacobians == gen::JacobianMethod::tangent  ? "-tangent-jacobians"
-                                                                                    : "-difference-jacobians");
+                              (options.jacobians == gen::JacobianMethod::by_size
+                                   ? std::string()
+                                   : std::string("-") + gen::jacobian_method_name(options.jacobians) + "-jacobians");
   // The interface is part of the key, by its version and the hash of its header's text: a library
   // built against another interface (another build's edit of the same version) is never picked up.
   const std::string abi_hash = sha256_hex(model_abi_header_text).substr(0, 8);
