@@ -1,5 +1,6 @@
 #include "core/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -48,6 +49,9 @@ Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library)
     m.nframes = desc.n_frames;
     m.frame_names = copy_names(desc.frame_names, m.nframes);
     m.frame_parents.assign(desc.frame_parents, desc.frame_parents + m.nframes);
+    m.output_frames.clear();
+    for (const auto& o : m.output_names) m.output_frames.push_back(m.frame_index(o));
+    if (std::count(m.output_frames.begin(), m.output_frames.end(), -1) > 0) m.output_frames.clear();
   }
   m.initial_q = Eigen::Map<const Eigen::VectorXd>(desc.initial_q, m.nq);
   m.initial_qd = Eigen::Map<const Eigen::VectorXd>(desc.initial_qd, m.nq);
@@ -192,6 +196,17 @@ void compute_outputs(const Model& m, Data& d, double t, const Eigen::VectorXd& q
 void compute_frames(const Model& m, Data& d, double t, const Eigen::VectorXd& q) {
   m.functions.frames(m.constants.data(), t, q.data(), d.frame_position.data(), d.frame_rotation.data(),
                      d.frame_rest_length.data());
+}
+
+void compute_output_poses(const Model& m, Data& d, double t, const Eigen::VectorXd& q,
+                          const Eigen::VectorXd& qd) {
+  if (m.output_frames.empty()) return compute_outputs(m, d, t, q, qd);
+  compute_frames(m, d, t, q);
+  for (int k = 0; k < m.nout; ++k) {
+    const int f = m.output_frames[size_t(k)];
+    d.output_position.col(k) = d.frame_position.col(f);
+    d.output_rotation.block<3, 3>(0, 3 * k) = d.frame_rotation.block<3, 3>(0, 3 * f);
+  }
 }
 
 }  // namespace robomill

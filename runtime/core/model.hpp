@@ -21,6 +21,7 @@ struct Model {
   int nframes = 0;  // every frame (0: the model does not describe them)
   std::vector<std::string> coordinate_names, input_names, parameter_names, output_names, frame_names;
   std::vector<int> frame_parents;  // index of each frame's parent, -1: ground
+  std::vector<int> output_frames;  // each output's index among the frames; empty: not all are frames
   Eigen::VectorXd initial_q, initial_qd;
   std::vector<double> parameter_values;
   // where each value was written ("" for the model's default): "case.toml:12", "--set m=2"
@@ -81,5 +82,10 @@ void compute_outputs(const Model& model, Data& data, double t, const Eigen::Vect
                      const Eigen::VectorXd& qd);
 // Every frame's pose (model.nframes > 0).
 void compute_frames(const Model& model, Data& data, double t, const Eigen::VectorXd& q);
+// Only output_position and output_rotation, from the frames' poses when every output is a frame
+// (on planar3r_flexible 254 operations against outputs()' 1822 with its velocities and
+// Jacobians), else from compute_outputs. For the tool point at every Newton iteration and row.
+void compute_output_poses(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
+                          const Eigen::VectorXd& qd);
 
 }  // namespace robomill

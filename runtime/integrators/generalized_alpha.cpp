@@ -111,7 +111,7 @@ void GeneralizedAlpha::step(double t_end) {
           settings_.jacobian_refresh > 0
               ? iteration % settings_.jacobian_refresh == 0
               : !matrix_valid_ || std::abs(h - matrix_step_) > 0.01 * h ||
-                    (!fresh && r > 0.25 * previous_residual);
+                    (!fresh && r > settings_.kept_contraction * previous_residual);
       previous_residual = r;
       if (refresh) {
         compute_jacobians(model_, data_, t_new, q_new_, qd_new_, qdd_new_, u_trial_);

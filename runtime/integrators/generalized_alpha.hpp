@@ -18,9 +18,15 @@ struct GeneralizedAlphaSettings {
   int max_iterations = 30;     // Newton iterations per step
   double tolerance = 1e-10;    // on the residual, relative to the size of M qdd and f
   // Re-evaluate the Jacobians every n iterations (1: full Newton). 0: keep the iteration matrix
-  // across steps while the residual falls at least 4x per iteration (modified Newton); a step
-  // that does not converge is redone with a fresh matrix. Same solution, far fewer Jacobians.
+  // across steps while an iteration divides the residual by at least 1 / kept_contraction
+  // (modified Newton); a step that does not converge is redone with a fresh matrix. Same
+  // solution, far fewer Jacobians.
   int jacobian_refresh = 1;
+  // A kept matrix drifts from the true one as the state moves: on the paper's flexible milling
+  // case an iteration divides the residual by 6e4 just after a refresh, by 50 after 2.5 s. Past
+  // 1e-3 most steps need a third evaluation of M and f; renewing the matrix then costs one
+  // Jacobian (about 90 evaluations of M and f on that robot) every 190 steps instead.
+  double kept_contraction = 1e-3;
 };
 
 // Raised when a step fails: Newton does not converge, or the state becomes NaN/Inf.

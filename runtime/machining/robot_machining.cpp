@@ -715,7 +715,7 @@ void RobotMachining::Recorder::accept(double t, const Eigen::VectorXd& q, const 
   if (process_.spatial()) {  // in the cutting plane
     tool_point.push_back(process_.accepted_centre().head<2>());
   } else {
-    compute_outputs(model_, data_, t, q, qd);
+    compute_output_poses(model_, data_, t, q, qd);
     tool_point.push_back(data_.output_position.col(frame_).head<2>());
   }
   next_sample_ += tooth_period_;

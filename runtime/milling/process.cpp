@@ -53,7 +53,7 @@ void MillingProcess::check_axis(const Eigen::Vector3d& tool_axis, double max_til
 
 Eigen::Vector3d MillingProcess::tool_centre(double t, const Eigen::VectorXd& q,
                                             const Eigen::VectorXd& qd) {
-  compute_outputs(model_, data_, t, q, qd);
+  compute_output_poses(model_, data_, t, q, qd);
   Eigen::Vector3d c = data_.output_position.col(frame_);
   if (spatial_) {
     const Eigen::Matrix3d& Rw = placement_.rotation;
@@ -105,7 +105,8 @@ bool MillingProcess::input_jacobians(double t, const Eigen::VectorXd& q, const E
 
 bool MillingProcess::force_jacobian(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                     Eigen::MatrixXd& du_dq, Eigen::MatrixXd& du_dqd) {
-  const Eigen::Vector3d c = tool_centre(t, q, qd);  // also refreshes the output Jacobian
+  compute_outputs(model_, data_, t, q, qd);  // the output Jacobian
+  const Eigen::Vector3d c = tool_centre(t, q, qd);
   force_at(t, c);
   if (du_dq.rows() != model_.nu || du_dq.cols() != model_.nq) du_dq.resize(model_.nu, model_.nq);
   if (du_dqd.rows() != model_.nu || du_dqd.cols() != model_.nq) du_dqd.resize(model_.nu, model_.nq);

@@ -275,21 +275,21 @@ bool Surface::contains(int disc, const Vector2d& p) const {
   if (p.x() < origin_.x() || p.y() < origin_.y() || p.x() > origin_.x() + nx_ * cell_ ||
       p.y() > origin_.y() + ny_ * cell_)
     return false;
-  std::vector<int> edges;
-  for (int i = i0; i < nx_; ++i) {
-    const auto& c = d.cell[size_t(j0) * nx_ + i];
-    edges.insert(edges.end(), c.begin(), c.end());
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  // Crossings of the ray to +x. An edge is listed in every cell of its box, so each crossing is
+  // counted in the one cell of the row that holds its x (as index_edge computes cells; x kept
+  // within the edge's box against round-off): no list of the edges seen, no sort. This runs for
+  // every eraser that meets no edge, three steps in four of the paper's cut.
   int count = 0;
-  for (int a : edges) {
-    const Vector2d& pa = d.point[a];
-    const Vector2d& pb = d.point[d.next[a]];
-    if ((pa.y() > p.y()) == (pb.y() > p.y())) continue;
-    double x = pa.x() + (p.y() - pa.y()) * (pb.x() - pa.x()) / (pb.y() - pa.y());
-    if (x > p.x()) ++count;
-  }
+  for (int i = i0; i < nx_; ++i)
+    for (int a : d.cell[size_t(j0) * nx_ + i]) {
+      const Vector2d& pa = d.point[a];
+      const Vector2d& pb = d.point[d.next[a]];
+      if ((pa.y() > p.y()) == (pb.y() > p.y())) continue;
+      const double x = std::clamp(pa.x() + (p.y() - pa.y()) * (pb.x() - pa.x()) / (pb.y() - pa.y()),
+                                  std::min(pa.x(), pb.x()), std::max(pa.x(), pb.x()));
+      const int cell_of_x = std::min(std::max(int(std::floor((x - origin_.x()) / cell_)), 0), nx_ - 1);
+      if (cell_of_x == i && x > p.x()) ++count;
+    }
   return count % 2 == 1;
 }
 
@@ -333,6 +333,12 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
   };
   // Cyrus-Beck clipping of every nearby edge; a point on the eraser boundary counts as outside,
   // the same test for both edges of a vertex, so entries and exits alternate along each chain.
+  // An edge wholly outside one side is done with there, and its neighbours along the chain are
+  // mostly outside the same one: each edge tries first the side that last separated one (the
+  // order of the sides does not change the result).
+  ws.sides.resize(size_t(n));
+  for (int k = 0; k < n; ++k) ws.sides[size_t(k)] = E[(k + 1) % n] - E[k];
+  int first_side = 0;
   for (size_t ci = 0; ci < ws.candidates.size(); ++ci) {
     int a = ws.candidates[ci], b = d.next[a];
     const Vector2d& pa = d.point[a];
@@ -340,14 +346,14 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
     double t0 = 0, t1 = 1;
     int k0 = -1, k1 = -1;
     bool empty = false, a_inside = true;
-    for (int k = 0; k < n; ++k) {
-      const Vector2d ex = E[(k + 1) % n] - E[k];
+    for (int i = 0, k = first_side; i < n; ++i, k = k + 1 == n ? 0 : k + 1) {
+      const Vector2d& ex = ws.sides[size_t(k)];
       double oa = cross(ex, pa - E[k]), ob = cross(ex, pb - E[k]);
       if (oa <= 0) a_inside = false;
-      if (empty) continue;
-      if (oa <= 0 && ob <= 0) {
+      if (oa <= 0 && ob <= 0) {  // wholly outside this side (so a is outside too)
         empty = true;
-        continue;
+        first_side = k;
+        break;
       }
       if (oa > 0 && ob > 0) continue;
       double t = oa / (oa - ob);
@@ -545,11 +551,16 @@ void erase_swept(const Tool& tool, Surface& surface, double theta0, const Vector
         if (engagement && !((*engagement)[k] > 0)) continue;
         ws.points.clear();
         ws.points.push_back(0.5 * (centre_at(a0) + centre_at(a1)));
+        // The tip's direction turns by the same angle every chord: a rotation instead of a sine
+        // and cosine per point (the error grows by an ulp a chord, 1e-17 m over a step's arc).
+        const double psi0 = tooth_direction(tool, j, k, a0);
+        const double turn = tooth_direction(tool, j, k, a1) - psi0;
+        const Eigen::Rotation2Dd chord(turn / steps);
+        Vector2d tip(std::cos(psi0), std::sin(psi0));
         for (int i = 0; i <= steps; ++i) {
-          double th = a0 + (a1 - a0) * i / steps;
-          double psi = tooth_direction(tool, j, k, th);
-          ws.points.push_back(centre_at(th) +
-                              tool.radius * Vector2d(std::cos(psi), std::sin(psi)));
+          const double th = a0 + (a1 - a0) * i / steps;
+          ws.points.push_back(centre_at(th) + tool.radius * tip);
+          tip = chord * tip;
         }
         convex_hull(ws.points, ws.hull);
         surface.erase(k, ws.hull, ws);

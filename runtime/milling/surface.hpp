@@ -35,6 +35,7 @@ struct EraseWorkspace {
   std::vector<Crossing> crossings;
   std::vector<int> removed;
   std::vector<Eigen::Vector2d> points, hull;
+  std::vector<Eigen::Vector2d> sides;  // eraser edge vectors
 };
 
 class Surface {

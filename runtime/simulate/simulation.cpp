@@ -1,6 +1,10 @@
 #include "simulate/simulation.hpp"
 
+#include <atomic>
 #include <charconv>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,8 +44,10 @@ void append_number(std::string& line, double v) {
 
 class CsvWriter {
  public:
-  // Rows go to PATH.partial (flushed as they come, so a run killed hard still leaves them) and
-  // the file takes its name in finish(): a reader of PATH never sees half a file.
+  // Rows go to PATH.partial (flushed every block, so a run killed hard still leaves them) and the
+  // file takes its name in finish(): a reader of PATH never sees half a file. The numbers are
+  // turned into text on a second thread, a block of rows at a time: on the paper's flexible
+  // milling case (a row of 64 numbers every step) that text was a sixth of the run.
   CsvWriter(const std::string& path, const Model& model, const OutputColumns* columns)
       : path_(path), out_(path + ".partial"), columns_(columns) {
     if (!out_) throw UserError(path + ".partial: cannot write");
@@ -53,41 +59,94 @@ class CsvWriter {
     if (columns_)
       for (const auto& c : columns_->column_names()) out_ << "," << c;
     out_ << "\n";
+    out_.flush();
+    filling_.reserve(block_rows * 64);
+    writer_ = std::thread([this] { write_blocks(); });
   }
+  ~CsvWriter() { stop_writer(); }
   void row(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Data& data,
            const Eigen::VectorXd& u) {
-    line_.clear();
-    append_number(line_, t);
-    auto put = [&](double v) {
-      line_ += ',';
-      append_number(line_, v);
-    };
-    for (int i = 0; i < q.size(); ++i) put(q[i]);
-    for (int i = 0; i < qd.size(); ++i) put(qd[i]);
+    const size_t start = filling_.size();
+    filling_.push_back(t);
+    filling_.insert(filling_.end(), q.data(), q.data() + q.size());
+    filling_.insert(filling_.end(), qd.data(), qd.data() + qd.size());
     for (int k = 0; k < data.output_position.cols(); ++k)
-      for (int i = 0; i < 3; ++i) put(data.output_position(i, k));
-    for (int i = 0; i < u.size(); ++i) put(u[i]);
+      for (int i = 0; i < 3; ++i) filling_.push_back(data.output_position(i, k));
+    filling_.insert(filling_.end(), u.data(), u.data() + u.size());
     if (columns_) {
       columns_->column_values(t, extra_);
-      for (double v : extra_) put(v);
+      filling_.insert(filling_.end(), extra_.begin(), extra_.end());
     }
-    line_ += '\n';
-    out_ << line_;
-    // Keep what we have on disk, so a run that fails later still leaves its rows.
-    if (++rows_ % 256 == 0) out_.flush();
+    width_ = filling_.size() - start;
+    if (++rows_ % block_rows == 0) hand_over();
   }
   long rows() const { return rows_; }
   void finish() {
+    hand_over();
+    stop_writer();
+    if (failed_) throw UserError(path_ + ".partial: cannot write (disk full?)");
     close_and_rename(out_, path_);
   }
 
  private:
+  static constexpr long block_rows = 256;
+  // Waits until the writer has taken the previous block, then gives it this one.
+  void hand_over() {
+    if (filling_.empty()) return;
+    std::unique_lock<std::mutex> lock(mutex_);
+    taken_.wait(lock, [this] { return !pending_ready_; });
+    pending_.swap(filling_);
+    pending_width_ = width_;
+    pending_ready_ = true;
+    filling_.clear();
+    ready_.notify_one();
+  }
+  void stop_writer() {
+    if (!writer_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    ready_.notify_one();
+    writer_.join();
+  }
+  void write_blocks() {
+    std::vector<double> block;
+    std::string text;
+    for (;;) {
+      size_t width = 0;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [this] { return pending_ready_ || done_; });
+        if (!pending_ready_) return;  // done, nothing left
+        block.swap(pending_);
+        width = pending_width_;
+        pending_ready_ = false;
+      }
+      taken_.notify_one();
+      text.clear();
+      for (size_t i = 0; i < block.size(); ++i) {
+        if (i % width) text += ',';
+        append_number(text, block[i]);
+        if (i % width == width - 1) text += '\n';
+      }
+      out_ << text;
+      out_.flush();  // what is computed is on disk, should the run fail later
+      if (!out_) failed_ = true;
+    }
+  }
+
   std::string path_;
   std::ofstream out_;
   const OutputColumns* columns_;
-  std::vector<double> extra_;
-  std::string line_;
+  std::vector<double> extra_, filling_, pending_;
+  size_t width_ = 0, pending_width_ = 0;
   long rows_ = 0;
+  std::thread writer_;
+  std::mutex mutex_;
+  std::condition_variable ready_, taken_;
+  bool pending_ready_ = false, done_ = false;
+  std::atomic<bool> failed_{false};
 };
 
 // DIR/frames.csv: every frame's origin (ground axes) and rotation vector per output row, from
@@ -252,7 +311,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
     }
     Eigen::VectorXd u_now = u0;
     inputs.evaluate(0, q, qd, u_now);
-    compute_outputs(model, data, 0, q, qd);
+    compute_output_poses(model, data, 0, q, qd);
     csv.row(0, q, qd, data, u_now);
     if (frames) compute_frames(model, data, 0, q), frames->row(0, data);
     for (long k = 1; k <= n_rows; ++k) {
@@ -267,7 +326,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
         while (alpha->time() < t_out - 1e-12 * std::max(1.0, t_out)) alpha->step(t_out);
         t = alpha->time();
       }
-      compute_outputs(model, data, t, *qs, *qds);
+      compute_output_poses(model, data, t, *qs, *qds);
       csv.row(t, *qs, *qds, data, *us);
       if (frames) compute_frames(model, data, t, *qs), frames->row(t, data);
       if (limits.progress) limits.progress(t);

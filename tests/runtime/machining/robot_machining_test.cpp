@@ -242,44 +242,48 @@ TEST_CASE("the chatter verdict of a machining run agrees with semi-discretizatio
   fs::remove_all(cache);
 }
 
-TEST_CASE("the paper's cases give the numbers they gave with the planar 3R controller",
-          "[machining][regression]") {
-  // Reference: the summaries of cases/paper/*.toml run with the algebraic planar 3R inverse
-  // kinematics and the 3-joint controller (commit 32b9984), before the numerical inverse
-  // kinematics became the default; they must agree to 1e-9 relative (the tool point's last row,
-  // printed to 10 digits in the CSV, to 1e-9 m).
-  // Except where the summary is not reproducible to 1e-9 at all: the flexible robot with the
-  // 9e8 N/m spring cuts sub-nanometre chips whose clipping against the surface's chords decides
-  // the once-per-tooth samples, so round-off picks one of several nearby outcomes. Measured: E
-  // changed by one ulp (2.1e11 -> 2.1000000000000002e11) moves its chatter metric by 7 % and its
-  // multiplier by 4 %, and the recursive equations (equal to the former ones to 2e-15) by 15 %
-  // and 12 %; its removed volume by 1e-4 and 3e-4. Those are checked to what they can hold; the
-  // milling run's chatter statistics, 4e-9 off after the change of formulation, to 1e-8.
+TEST_CASE("the paper's cases give their full-Newton solutions", "[machining][regression]") {
+  // Reference: the summaries of cases/paper/*.toml solved with a fresh Jacobian at every Newton
+  // iteration (integrator jacobian_refresh = 1, quadratic convergence to round-off; this tree, the
+  // numerical inverse kinematics; the spring cases on the algebraic one). The default run keeps
+  // its iteration matrix across steps and must land on the same solution: 1e-9 relative for the
+  // removed volume and the peak force, the tool point's last row (10 digits in the CSV) to 1e-9 m.
+  // Measured, default against full Newton: milling_rigid 4.7e-10 (volume), 2.7e-9 (chatter
+  // metric); milling_flexible 8.8e-10, 1.4e-8; the flexible spring case 1.5e-12, 1.1e-8. The
+  // matrix kept while it only divided the residual by 4 (before 2026-12-15) was 6e-8 and 1.6e-6
+  // off on milling_flexible.
+  // Not reproducible to that: with the 9e8 N/m spring the tool cuts sub-nanometre chips whose
+  // clipping against the surface's chords decides the once-per-tooth samples, so round-off picks
+  // one of several nearby outcomes. Measured: E changed by one ulp moves the flexible spring
+  // case's chatter metric by 7 % and its volume by 1e-4; the rigid spring case's chatter metric
+  // moved 5x and its volume 2e-4 when the eraser's arc points changed by 1e-17 m, its multiplier
+  // differs from full Newton's by 6 %. Those are checked to what they can hold (the rigid spring
+  // case's chatter statistics not at all: its verdict is).
   struct Expected {
     const char* name;
     std::vector<std::pair<const char*, double>> summary;
     double x_end, y_end;
     std::map<std::string, double> tolerance = {};  // relative, per key; 1e-9 where absent
+    double position_margin = 1e-9;                 // m
   };
   const std::vector<Expected> expected = {
       {"tracking_rigid.toml", {{"controller_samples", 521}}, 1.225464484, -0.299826429},
-      {"tracking_flexible.toml", {{"controller_samples", 521}}, 1.225464484, -0.2998264295},
+      {"tracking_flexible.toml", {{"controller_samples", 521}}, 1.225464484, -0.2998264302},
       {"milling_rigid.toml",
-       {{"removed_volume_m3", 7.339572181367039e-09}, {"peak_cutting_force_N", 1.1655008317609494},
-        {"chatter_metric", 0.0005641491547220239}, {"chatter_multiplier", 0.5230838129223232}},
-       1.224911522, -0.3032761501},
+       {{"chatter", 0}, {"removed_volume_m3", 7.339571635653841e-09}, {"peak_cutting_force_N", 1.165500831767726},
+        {"chatter_metric", 0.0005641494365038746}, {"chatter_multiplier", 0.5230831606421089}},
+       1.224911523, -0.3032761483, {{"chatter_metric", 1e-8}, {"chatter_multiplier", 1e-8}}},
       {"milling_flexible.toml",
-       {{"chatter", 0}, {"removed_volume_m3", 7.339580852100267e-09}, {"peak_cutting_force_N", 1.1655017736783189},
-        {"chatter_metric", 0.0005637970612248419}, {"chatter_multiplier", 0.5227691968589334}},
-       1.224911521, -0.30327616, {{"chatter_metric", 1e-8}, {"chatter_multiplier", 1e-8}}},
+       {{"chatter", 0}, {"removed_volume_m3", 7.339580416921844e-09}, {"peak_cutting_force_N", 1.165501766418779},
+        {"chatter_metric", 0.000563796176849096}, {"chatter_multiplier", 0.5227695677264432}},
+       1.224911522, -0.3032761594, {{"chatter_metric", 5e-8}, {"chatter_multiplier", 1e-8}}},
       {"milling_spring_rigid.toml",
-       {{"removed_volume_m3", 4.685246973797574e-09}, {"peak_cutting_force_N", 1.1883406387902535},
-        {"chatter_metric", 6.367599229519889e-05}},
-       1.224817519, -0.3000000012},
+       {{"chatter", 0}, {"removed_volume_m3", 4.686193252287471e-09}, {"peak_cutting_force_N", 1.1883406383697999}},
+       1.224821305, -0.3000000019, {{"removed_volume_m3", 1e-3}}, 2e-8},
       {"milling_spring_flexible.toml",
-       {{"chatter", 0}, {"removed_volume_m3", 4.688659870396119e-09}, {"peak_cutting_force_N", 1.1883420033546106},
-        {"chatter_metric", 0.0009688635977684359}, {"chatter_multiplier", 0.7153588150372798}},
-       1.224831167, -0.300000001,
+       {{"chatter", 0}, {"removed_volume_m3", 4.689391942320603e-09}, {"peak_cutting_force_N", 1.1883419915288864},
+        {"chatter_metric", 0.0010437721455067812}, {"chatter_multiplier", 0.766958772910216}},
+       1.224834104, -0.3000000021,
        {{"removed_volume_m3", 1e-3}, {"chatter_metric", 0.3}, {"chatter_multiplier", 0.3}}},
   };
   for (const Expected& e : expected) {
@@ -302,9 +306,52 @@ TEST_CASE("the paper's cases give the numbers they gave with the planar 3R contr
       CHECK(it->second == Approx(value).epsilon(tol == e.tolerance.end() ? 1e-9 : tol->second));
     }
     const test::CsvTable c = test::read_csv(dir / "timeseries.csv");
-    CHECK(c.number(c.rows.size() - 1, "tcp_x") == Approx(e.x_end).margin(1e-9));
-    CHECK(c.number(c.rows.size() - 1, "tcp_y") == Approx(e.y_end).margin(1e-9));
+    CHECK(c.number(c.rows.size() - 1, "tcp_x") == Approx(e.x_end).margin(e.position_margin));
+    CHECK(c.number(c.rows.size() - 1, "tcp_y") == Approx(e.y_end).margin(e.position_margin));
     fs::remove_all(dir);
+  }
+}
+
+TEST_CASE("the kept Newton matrix lands on the full-Newton solution of the paper's rigid cut",
+          "[machining][integrator]") {
+  // Reference: the same case with a fresh Jacobian at every iteration (a second solution of the
+  // same equations, converged to round-off), run here rather than stored, on the rigid robot
+  // whose Jacobians are cheap. Every row of the time series must agree to the CSV's last of 10
+  // digits (1e-9 m, 1e-9 rad: one unit there, plus its decimal round-off), and the summary as in
+  // the test above.
+  auto run = [&](int refresh, const char* tag, std::vector<std::pair<std::string, double>>& summary) {
+    const fs::path dir = scratch(tag);
+    CaseSpec spec = read_case_file(paper_case("milling_rigid.toml"));
+    spec.integrator.jacobian_refresh = refresh;
+    const machining::MachiningSpec ms = machining::read_machining(spec.file);
+    const Model model = load_case_model(spec);
+    machining::RobotMachining job(ms, spec, model);
+    const SimulationSummary s = run_simulation(spec, model, dir.string(), job.inputs(), &job);
+    REQUIRE(s.status == "complete");
+    summary = job.summary_values();
+    test::CsvTable table = test::read_csv(dir / "timeseries.csv");
+    fs::remove_all(dir);
+    return table;
+  };
+  std::vector<std::pair<std::string, double>> kept, full;
+  const test::CsvTable a = run(0, "kept_matrix", kept), b = run(1, "full_newton", full);
+  REQUIRE(a.rows.size() == b.rows.size());
+  double worst_position = 0, worst_angle = 0;
+  for (size_t r = 0; r < a.rows.size(); ++r) {
+    for (const char* col : {"tcp_x", "tcp_y"})
+      worst_position = std::max(worst_position, std::abs(a.number(r, col) - b.number(r, col)));
+    for (const char* col : {"q0", "q1", "q2"})
+      worst_angle = std::max(worst_angle, std::abs(a.number(r, col) - b.number(r, col)));
+  }
+  CHECK(worst_position <= 1.5e-9);
+  CHECK(worst_angle <= 1.5e-9);
+  REQUIRE(kept.size() == full.size());
+  for (size_t i = 0; i < kept.size(); ++i) {
+    INFO(kept[i].first);
+    if (kept[i].first == "chatter_metric" || kept[i].first == "chatter_multiplier")
+      CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-8));
+    else if (kept[i].first == "removed_volume_m3" || kept[i].first == "peak_cutting_force_N")
+      CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-9));
   }
 }
 
