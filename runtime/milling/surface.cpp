@@ -52,6 +52,7 @@ Surface::Surface(const std::vector<Vector2d>& polygon_in, int discs, double cell
   if (a < 0) std::reverse(polygon.begin(), polygon.end());  // material on the left
   check_grid(polygon, discs, cell_size);
   cell_ = cell_size;
+  inverse_cell_ = 1 / cell_size;
   Vector2d lo = polygon[0], hi = polygon[0];
   for (const auto& p : polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   origin_ = lo - Vector2d(2 * cell_, 2 * cell_);
@@ -92,13 +93,19 @@ int Surface::new_node(Disc& d, const Vector2d& p) {
   return int(d.point.size()) - 1;
 }
 
+int Surface::cell_index(double v, int n) {
+  // floor(v) clamped to [0, n - 1]; the comparisons first, so no huge or NaN value is converted
+  if (!(v >= 1)) return 0;
+  if (v >= n - 1) return n - 1;
+  return int(v);
+}
+
 void Surface::cell_range(const Vector2d& lo, const Vector2d& hi, int& i0, int& i1, int& j0,
                          int& j1) const {
-  auto clampi = [](int v, int n) { return std::min(std::max(v, 0), n - 1); };
-  i0 = clampi(int(std::floor((lo.x() - origin_.x()) / cell_)), nx_);
-  i1 = clampi(int(std::floor((hi.x() - origin_.x()) / cell_)), nx_);
-  j0 = clampi(int(std::floor((lo.y() - origin_.y()) / cell_)), ny_);
-  j1 = clampi(int(std::floor((hi.y() - origin_.y()) / cell_)), ny_);
+  i0 = cell_index((lo.x() - origin_.x()) * inverse_cell_, nx_);
+  i1 = cell_index((hi.x() - origin_.x()) * inverse_cell_, nx_);
+  j0 = cell_index((lo.y() - origin_.y()) * inverse_cell_, ny_);
+  j1 = cell_index((hi.y() - origin_.y()) * inverse_cell_, ny_);
 }
 
 void Surface::index_edge(Disc& d, int a) {
@@ -153,8 +160,8 @@ void Surface::gather_segment(int disc, const Vector2d& a, const Vector2d& b,
                              std::vector<int>& out) const {
   // Cell walk along the segment (Amanatides & Woo 1987).
   const Disc& d = disc_[disc];
-  const double fx = (a.x() - origin_.x()) / cell_, fy = (a.y() - origin_.y()) / cell_;
-  const double gx = (b.x() - origin_.x()) / cell_, gy = (b.y() - origin_.y()) / cell_;
+  const double fx = (a.x() - origin_.x()) * inverse_cell_, fy = (a.y() - origin_.y()) * inverse_cell_;
+  const double gx = (b.x() - origin_.x()) * inverse_cell_, gy = (b.y() - origin_.y()) * inverse_cell_;
   int i = int(std::floor(fx)), j = int(std::floor(fy));
   const int i_end = int(std::floor(gx)), j_end = int(std::floor(gy));
   const double dx = gx - fx, dy = gy - fy;
@@ -287,8 +294,7 @@ bool Surface::contains(int disc, const Vector2d& p) const {
       if ((pa.y() > p.y()) == (pb.y() > p.y())) continue;
       const double x = std::clamp(pa.x() + (p.y() - pa.y()) * (pb.x() - pa.x()) / (pb.y() - pa.y()),
                                   std::min(pa.x(), pb.x()), std::max(pa.x(), pb.x()));
-      const int cell_of_x = std::min(std::max(int(std::floor((x - origin_.x()) / cell_)), 0), nx_ - 1);
-      if (cell_of_x == i && x > p.x()) ++count;
+      if (cell_index((x - origin_.x()) * inverse_cell_, nx_) == i && x > p.x()) ++count;
     }
   return count % 2 == 1;
 }

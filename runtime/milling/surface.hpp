@@ -97,6 +97,8 @@ class Surface {
     std::vector<std::vector<int>> cell;  // start nodes of the edges meeting each cell
   };
   int new_node(Disc& d, const Eigen::Vector2d& p);
+  // Every grid lookup goes through these two, so that an edge is found in the cells it was listed in.
+  static int cell_index(double v, int n);  // v in cells from the origin
   void cell_range(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, int& i0, int& i1, int& j0,
                   int& j1) const;
   void index_edge(Disc& d, int a);
@@ -105,7 +107,7 @@ class Surface {
 
   std::vector<Disc> disc_;
   Eigen::Vector2d origin_;
-  double cell_ = 0;
+  double cell_ = 0, inverse_cell_ = 0;
   int nx_ = 0, ny_ = 0;
   long failed_ = 0;
 };

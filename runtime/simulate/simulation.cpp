@@ -343,10 +343,10 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   summary.end_time = cvode ? cvode->time() : alpha ? alpha->time() : 0;
   summary.steps = cvode ? cvode->steps() : alpha ? alpha->steps() : 0;
   summary.iterations = alpha ? alpha->iterations() : 0;
-  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.rows = csv.rows();
   csv.finish();
   if (frames) frames->finish();
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   nlohmann::json j;
   j["case"] = fs::path(spec.file).filename().string();
