@@ -64,6 +64,12 @@ LinearCuttingSystem state_space(const ModalDynamics& modes);
 // The problem's `system` if it has one, else the state space of its modes.
 LinearCuttingSystem cutting_system(const StabilityProblem& p);
 
+// Eigenvalues of the n x n upper Hessenberg matrix h (column-major, leading dimension ld; it is
+// overwritten) by Francis double-shift QR, in no particular order, complex pairs adjacent, each
+// exact for a matrix within about eps ||h|| of h (so the largest in modulus to working accuracy,
+// not the tiny ones to full relative accuracy). False if they did not converge in 40 n iterations.
+bool hessenberg_eigenvalues(double* h, int ld, int n, std::complex<double>* eigenvalues);
+
 // LU of H - shift I for an upper Hessenberg H (one elimination per column), for the inverse
 // iteration that gives the dominant Ritz vector.
 struct HessenbergLU {
@@ -101,8 +107,9 @@ class DelayMapStability {
  private:
   void apply_monodromy(const double* in, double* out);  // D values each
   Eigen::MatrixXd V_, H_;
-  Eigen::RealSchur<Eigen::MatrixXd> schur_;
-  Eigen::MatrixXd hessenberg_, no_vectors_;
+  Eigen::MatrixXd hessenberg_;
+  Eigen::VectorXcd ritz_values_, ritz_vector_;
+  Eigen::VectorXd arnoldi_w_;
   HessenbergLU ritz_lu_;
   Eigen::VectorXd gram_;
   Eigen::VectorXd z_, w_;

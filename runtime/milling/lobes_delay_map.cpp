@@ -3,6 +3,7 @@
 // critical-depth bisection and the speed x depth grid.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <thread>
 
@@ -10,6 +11,98 @@
 #include "milling/lobes.hpp"
 
 namespace robomill::milling {
+
+bool hessenberg_eigenvalues(double* h, int ld, int n, std::complex<double>* eigenvalues) {
+  // Francis double-shift QR (Golub & Van Loan, Alg. 7.5.2) on the active window [l, hi] only:
+  // without the Schur form or its vectors the rows above and the columns right of the window are
+  // never needed, and the eigenvalues deflate off its bottom one or two at a time. A subdiagonal
+  // entry is dropped when it is below eps ||H||, a change of H as large as the QR's own round-off:
+  // the eigenvalues of the modulus of ||H|| (the dominant one, here) keep their accuracy, and the
+  // cluster near zero of a delay equation's multipliers deflates without resolving its tiny values
+  // to full relative precision.
+  auto a = [h, ld](int r, int c) -> double& { return h[r + c * ld]; };
+  const double eps = std::numeric_limits<double>::epsilon();
+  double norm = 0;
+  for (int c = 0; c < n; ++c)
+    for (int r = 0; r <= std::min(c + 1, n - 1); ++r) norm += std::abs(a(r, c));
+  const double negligible = std::max(eps * norm, std::numeric_limits<double>::min());
+  int hi = n - 1, iter = 0, total = 0;
+  while (hi >= 0) {
+    int l = hi;
+    for (; l > 0; --l) {  // a negligible subdiagonal entry splits the window
+      if (std::abs(a(l, l - 1)) <= negligible) {
+        a(l, l - 1) = 0;
+        break;
+      }
+    }
+    if (l == hi) {  // a 1 x 1 block
+      eigenvalues[hi] = a(hi, hi);
+      --hi, iter = 0;
+      continue;
+    }
+    if (l == hi - 1) {  // a 2 x 2 block: its two eigenvalues in closed form
+      const double p = a(hi - 1, hi - 1), q = a(hi - 1, hi), r = a(hi, hi - 1), s = a(hi, hi);
+      const double half = 0.5 * (p - s), disc = half * half + q * r;
+      if (disc >= 0) {
+        const double z = half + std::copysign(std::sqrt(disc), half);
+        eigenvalues[hi - 1] = s + z;
+        eigenvalues[hi] = z == 0 ? s : s - q * r / z;  // mu1 mu2 = -q r for mu = lambda - s
+      } else {
+        eigenvalues[hi - 1] = std::complex<double>(s + half, std::sqrt(-disc));
+        eigenvalues[hi] = std::conj(eigenvalues[hi - 1]);
+      }
+      hi -= 2, iter = 0;
+      continue;
+    }
+    if (++total > 40 * n) return false;
+    ++iter;
+    // The shifts: the trailing 2 x 2 block's eigenvalues (their sum and product), or the classic
+    // exceptional pair every tenth iteration without deflation.
+    double sum, product;
+    if (iter % 10 == 0) {
+      const double e = std::abs(a(hi, hi - 1)) + std::abs(a(hi - 1, hi - 2));
+      sum = 1.5 * e, product = e * e;
+    } else {
+      sum = a(hi - 1, hi - 1) + a(hi, hi);
+      product = a(hi - 1, hi - 1) * a(hi, hi) - a(hi - 1, hi) * a(hi, hi - 1);
+    }
+    // First column of (H - s1 I)(H - s2 I) in the window, then chase the bulge down.
+    double x = a(l, l) * a(l, l) + a(l, l + 1) * a(l + 1, l) - sum * a(l, l) + product;
+    double y = a(l + 1, l) * (a(l, l) + a(l + 1, l + 1) - sum);
+    double z = a(l + 1, l) * a(l + 2, l + 1);
+    for (int k = l; k <= hi - 1; ++k) {
+      const bool three = k <= hi - 2;  // a 3-reflector, or the last 2-reflector
+      if (k > l) {
+        x = a(k, k - 1), y = a(k + 1, k - 1), z = three ? a(k + 2, k - 1) : 0;
+      }
+      const double scale = std::abs(x) + std::abs(y) + std::abs(z);
+      if (scale == 0) continue;
+      x /= scale, y /= scale, z /= scale;
+      const double alpha = -std::copysign(std::sqrt(x * x + y * y + z * z), x);
+      // P = I - beta v v^T with v = (x - alpha, y, z), P (x, y, z) = (alpha, 0, 0)
+      const double v0 = x - alpha, v1 = y, v2 = z, beta = 1 / (alpha * (alpha - x));  // 2 / |v|^2
+      if (k > l) {
+        a(k, k - 1) = alpha * scale, a(k + 1, k - 1) = 0;
+        if (three) a(k + 2, k - 1) = 0;
+      }
+      for (int c = k > l ? k : l; c <= hi; ++c) {
+        double t = v0 * a(k, c) + v1 * a(k + 1, c);
+        if (three) t += v2 * a(k + 2, c);
+        t *= beta;
+        a(k, c) -= t * v0, a(k + 1, c) -= t * v1;
+        if (three) a(k + 2, c) -= t * v2;
+      }
+      for (int r = l; r <= std::min(k + 3, hi); ++r) {
+        double t = a(r, k) * v0 + a(r, k + 1) * v1;
+        if (three) t += a(r, k + 2) * v2;
+        t *= beta;
+        a(r, k) -= t * v0, a(r, k + 1) -= t * v1;
+        if (three) a(r, k + 2) -= t * v2;
+      }
+    }
+  }
+  return true;
+}
 
 void HessenbergLU::compute(const Eigen::MatrixXd& H, int k, std::complex<double> shift) {
   U = H.topLeftCorner(k, k).cast<std::complex<double>>();
@@ -149,7 +242,8 @@ std::complex<double> DelayMapStability::dominant_multiplier(double depth) {
   V_.col(0).normalize();
   int built = 0;
   std::complex<double> best = 0;
-  Eigen::VectorXd w(D);
+  Eigen::VectorXd& w = arnoldi_w_;
+  w.resize(D);
   while (true) {
     for (int j = built; j < k; ++j) {
       apply_monodromy(V_.col(j).data(), w.data());  // a column of V_ is contiguous
@@ -167,30 +261,20 @@ std::complex<double> DelayMapStability::dominant_multiplier(double depth) {
       V_.col(j + 1) = w / beta;
     }
     built = k;
-    // Eigenvalues only (the Schur vectors would double the cost), then the dominant Ritz vector
-    // by two steps of inverse iteration on H - mu I, for the residual |h_{k+1,k}| |y_k| / |y|.
-    // H is already upper Hessenberg: the Schur form starts from it, without a reduction.
+    // Eigenvalues only, by a Francis QR on the window that is still coupled (H is already upper
+    // Hessenberg), then the dominant Ritz vector by two steps of inverse iteration on H - mu I,
+    // for the residual |h_{k+1,k}| |y_k| / |y|.
     hessenberg_ = H_.topLeftCorner(k, k);
-    schur_.computeFromHessenberg(hessenberg_, no_vectors_, false);
-    const auto& T = schur_.matrixT();
-    int b = -1;
-    for (int i = 0; i < k; ++i) {  // eigenvalues from the 1 x 1 and 2 x 2 blocks of T
-      std::complex<double> mu = T(i, i);
-      if (i + 1 < k && T(i + 1, i) != 0) {
-        const double a = T(i, i), bb = T(i, i + 1), c = T(i + 1, i), dd = T(i + 1, i + 1);
-        const double mean = 0.5 * (a + dd), disc = 0.25 * (a - dd) * (a - dd) + bb * c;
-        mu = disc >= 0 ? std::complex<double>(mean + std::copysign(std::sqrt(disc), mean), 0)
-                       : std::complex<double>(mean, std::sqrt(-disc));
-        if (disc >= 0) {  // two real eigenvalues: take the larger in modulus
-          const double other = mean - std::copysign(std::sqrt(disc), mean);
-          if (std::abs(other) > std::abs(mu)) mu = other;
-        }
-        ++i;
-      }
-      if (b < 0 || std::abs(mu) > std::abs(best)) best = mu, b = i;
+    ritz_values_.resize(k);
+    if (!hessenberg_eigenvalues(hessenberg_.data(), k, k, ritz_values_.data())) {
+      hessenberg_ = H_.topLeftCorner(k, k);  // no convergence: Eigen's eigensolver decides
+      ritz_values_ = Eigen::EigenSolver<Eigen::MatrixXd>(hessenberg_, false).eigenvalues();
     }
+    for (int i = 0; i < k; ++i)
+      if (i == 0 || std::norm(ritz_values_[i]) > std::norm(best)) best = ritz_values_[i];
     ritz_lu_.compute(H_, k, best * (1 + 1e-13));  // off the eigenvalue by round-off only
-    Eigen::VectorXcd y = Eigen::VectorXcd::Ones(k);
+    Eigen::VectorXcd& y = ritz_vector_;
+    y.setOnes(k);
     for (int step = 0; step < 2; ++step) {
       ritz_lu_.solve(y);
       y /= y.norm();
