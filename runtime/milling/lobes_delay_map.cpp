@@ -77,7 +77,8 @@ bool hessenberg_eigenvalues(double* h, int ld, int n, std::complex<double>* eige
       }
       const double scale = std::abs(x) + std::abs(y) + std::abs(z);
       if (scale == 0) continue;
-      x /= scale, y /= scale, z /= scale;
+      const double inverse = 1 / scale;
+      x *= inverse, y *= inverse, z *= inverse;
       const double alpha = -std::copysign(std::sqrt(x * x + y * y + z * z), x);
       // P = I - beta v v^T with v = (x - alpha, y, z), P (x, y, z) = (alpha, 0, 0)
       const double v0 = x - alpha, v1 = y, v2 = z, beta = 1 / (alpha * (alpha - x));  // 2 / |v|^2
@@ -184,16 +185,19 @@ void DelayMapStability::restrict(const Eigen::Matrix2d& K, Eigen::MatrixXd& out)
     for (int c = 0; c < p_; ++c) out(r, c) = K(sys_.directions[r], sys_.directions[c]);
 }
 
-void DelayMapStability::apply_monodromy(const double* in, double* out) {
-  // in = [y_0; X_{-1}; ...; X_{-m}], out = [y_m; X_{m-1}; ...; X_0]: the history is read and
-  // written in place by index instead of being shifted each interval. Plain loops: d and p are a
-  // few states, where Eigen's dynamic-size products cost more in set-up than in arithmetic.
-  const int m = m_, d = d_, p = p_;
+namespace {
+// One tooth period of the map, for d states and p directions known at compile time (FixedD,
+// FixedP > 0: the 1-DOF and the two-direction modal tools, loops the compiler unrolls) or at run
+// time (0). in = [y_0; X_{-1}; ...; X_{-m}], out = [y_m; X_{m-1}; ...; X_0]: the history is read
+// and written in place by index instead of being shifted each interval. Plain loops: d and p are a
+// few states, where Eigen's dynamic-size products cost more in set-up than in arithmetic.
+template <int FixedD, int FixedP>
+void apply_period(int m, int d_run, int p_run, const double* Cm, const std::vector<Eigen::MatrixXd>& Ps,
+                  const std::vector<Eigen::MatrixXd>& Q0s, const std::vector<Eigen::MatrixXd>& Q1s,
+                  const double* in, double* out, double* y, double* next) {
+  const int d = FixedD > 0 ? FixedD : d_run, p = FixedP > 0 ? FixedP : p_run;
   const double* history = in + d;  // X_{-j} at history + (j - 1) p
-  double* y = z_.data();
-  double* next = w_.data();
-  double* written = out + d;  // X_i at written + (m - 1 - i) p
-  const double* Cm = sys_.C.data();
+  double* written = out + d;       // X_i at written + (m - 1 - i) p
   for (int r = 0; r < d; ++r) y[r] = in[r];
   for (int i = 0; i < m; ++i) {
     double* Xi = written + (m - 1 - i) * p;
@@ -202,9 +206,9 @@ void DelayMapStability::apply_monodromy(const double* in, double* out) {
       for (int c = 0; c < d; ++c) x += Cm[r + c * p] * y[c];
       Xi[r] = x;
     }
-    const double* oldest = history + (m - 1 - i) * p;                     // X_{i-m}
+    const double* oldest = history + (m - 1 - i) * p;                                     // X_{i-m}
     const double* newer = i + 1 < m ? history + (m - 2 - i) * p : written + (m - 1) * p;  // X_{i+1-m}
-    const double *P = P_[i].data(), *Q0 = Q0_[i].data(), *Q1 = Q1_[i].data();
+    const double *P = Ps[i].data(), *Q0 = Q0s[i].data(), *Q1 = Q1s[i].data();
     for (int r = 0; r < d; ++r) {
       double v = 0;
       for (int c = 0; c < d; ++c) v += P[r + c * d] * y[c];
@@ -214,6 +218,18 @@ void DelayMapStability::apply_monodromy(const double* in, double* out) {
     std::swap(y, next);
   }
   for (int r = 0; r < d; ++r) out[r] = y[r];
+}
+}  // namespace
+
+void DelayMapStability::apply_monodromy(const double* in, double* out) {
+  const double* C = sys_.C.data();
+  double *y = z_.data(), *next = w_.data();
+  if (d_ == 2 && p_ == 1)
+    apply_period<2, 1>(m_, d_, p_, C, P_, Q0_, Q1_, in, out, y, next);
+  else if (d_ == 4 && p_ == 2)
+    apply_period<4, 2>(m_, d_, p_, C, P_, Q0_, Q1_, in, out, y, next);
+  else
+    apply_period<0, 0>(m_, d_, p_, C, P_, Q0_, Q1_, in, out, y, next);
 }
 
 Eigen::MatrixXd DelayMapStability::monodromy(double depth) {
