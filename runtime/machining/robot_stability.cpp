@@ -59,12 +59,18 @@ void static_state(const Model& model, Data& data, double t, const std::vector<in
   const int n = model.nq, no = int(others.size()), na = int(actuators.size());
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
   Eigen::MatrixXd J(n, no + na);
-  double scale = -1;
+  double scale = -1, previous = std::numeric_limits<double>::infinity();
   for (int iteration = 0; iteration < 30; ++iteration) {
     compute_dynamics_and_jacobians(model, data, t, q, zero, zero, u);
     const double r = data.forces.cwiseAbs().maxCoeff();
     if (scale < 0) scale = std::max(1.0, r);  // N or N m: the unheld load, at least 1
-    if (r <= 1e-10 * scale) return;
+    // The round-off of f itself: its terms are as large as |df/dq| |q| + |df/du| |u| (a stiff
+    // spring anchored far from the origin: 9e8 N/m at 1.2 m on the flexible paper robot), so a
+    // residual that has stopped falling below 10 eps of that is as held as f can tell.
+    const double round_off = 10 * std::numeric_limits<double>::epsilon() *
+                             (data.dforces_dq.cwiseAbs() * q.cwiseAbs() + data.dforces_du.cwiseAbs() * u.cwiseAbs()).maxCoeff();
+    if (r <= 1e-10 * scale || (r <= round_off && r > 0.5 * previous)) return;
+    previous = r;
     for (int c = 0; c < no; ++c) J.col(c) = data.dforces_dq.col(others[c]);
     for (int c = 0; c < na; ++c) J.col(no + c) = data.dforces_du.col(actuators[c]);
     const Eigen::VectorXd dx = J.completeOrthogonalDecomposition().solve(-data.forces);
@@ -261,8 +267,18 @@ milling::LinearCuttingSystem cutting_system(const ClosedLoop& loop, const Eigen:
 int reduce_to_cut(milling::LinearCuttingSystem& s, double* dropped_growth) {
   // Reachable from the force: j -> i when A(i, j) != 0, from the states B drives; observable: the
   // states that reach one C reads. Structural zeros are exact in the generated code (a planar
-  // robot's out-of-plane coordinates do not enter its in-plane rows at all).
+  // robot's out-of-plane coordinates do not enter its in-plane rows at all) unless the statics
+  // leave round-off in the out-of-plane coordinates: with the paper's 9e8 N/m spring on the
+  // flexible robot that gives couplings 1e-35 times their row's largest entry. An entry below
+  // eps^2 of the largest in its row and column (B: in B) is such round-off, not a coupling.
   const int d = s.states();
+  const double negligible = std::pow(std::numeric_limits<double>::epsilon(), 2);
+  const Eigen::VectorXd row_max = s.A.cwiseAbs().rowwise().maxCoeff(), col_max = s.A.cwiseAbs().colwise().maxCoeff().transpose();
+  Eigen::MatrixXd A = s.A;
+  for (int j = 0; j < d; ++j)
+    for (int i = 0; i < d; ++i)
+      if (std::abs(A(i, j)) <= negligible * std::max(row_max[i], col_max[j])) A(i, j) = 0;
+  const double b_max = s.B.cwiseAbs().maxCoeff(), c_max = s.C.cwiseAbs().maxCoeff();
   // Marks every state linked to a marked one, `forward`: j -> i when A(i, j) != 0, else i -> j.
   auto closure = [&](std::vector<char>& mark, bool forward) {
     std::vector<int> stack;
@@ -272,13 +288,13 @@ int reduce_to_cut(milling::LinearCuttingSystem& s, double* dropped_growth) {
       const int k = stack.back();
       stack.pop_back();
       for (int l = 0; l < d; ++l)
-        if (!mark[l] && (forward ? s.A(l, k) : s.A(k, l)) != 0) mark[l] = 1, stack.push_back(l);
+        if (!mark[l] && (forward ? A(l, k) : A(k, l)) != 0) mark[l] = 1, stack.push_back(l);
     }
   };
   std::vector<char> reached(d, 0), seen(d, 0);
   for (int i = 0; i < d; ++i) {
-    reached[i] = s.B.row(i).cwiseAbs().maxCoeff() > 0;
-    seen[i] = s.C.col(i).cwiseAbs().maxCoeff() > 0;
+    reached[i] = s.B.row(i).cwiseAbs().maxCoeff() > negligible * b_max;
+    seen[i] = s.C.col(i).cwiseAbs().maxCoeff() > negligible * c_max;
   }
   closure(reached, true);
   closure(seen, false);

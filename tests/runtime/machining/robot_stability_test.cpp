@@ -239,3 +239,29 @@ TEST_CASE("the flexible robot's lobe leaves out the modes the cut does not reach
   CHECK(af == Approx(milling::critical_depth(wr, 5e-3, 1e-8)).epsilon(0.01));
   CHECK(af > 1e-3);
 }
+
+TEST_CASE("the flexible robot on the y spring is held and has the rigid spring robot's lobe", "[stability]") {
+  // Reference: the rigid robot on the same spring. The chatter mode is the tool on the 9e8 N/m
+  // spring (446 Hz), which the links' compliance barely changes: flip lobes within 1 % of the
+  // rigid robot's at 5000 and 7000 rpm. Found by this test: the statics stalled at a residual of
+  // 8e-10 N (below the round-off of the spring's 1e9 N terms) and were refused, and the statics'
+  // round-off in the out-of-plane coordinates (couplings 1e-35 of their rows) kept the undamped
+  // out-of-plane modes in the lobe, which then sat at zero depth.
+  const Loaded flexible = load(source("cases/paper/milling_spring_flexible.toml"));
+  const Loaded rigid = load(source("cases/paper/milling_spring_rigid.toml"));
+  const auto f = machining::stability_poses(flexible.machining, flexible.spec, flexible.model, 0, {});
+  const auto r = machining::stability_poses(rigid.machining, rigid.spec, rigid.model, 0, {});
+  CHECK(f[0].dropped_states > 0);
+  CHECK(f[0].dropped_growth < 0);
+  milling::SdmWorkspace wf(f[0].problem, {40}), wr(r[0].problem, {40});
+  for (double rpm : {5000.0, 7000.0}) {
+    wf.set_speed(test::rpm(rpm));
+    wr.set_speed(test::rpm(rpm));
+    bool flip_f = false, flip_r = false;
+    const double af = milling::critical_depth(wf, 5e-3, 1e-8, &flip_f), ar = milling::critical_depth(wr, 5e-3, 1e-8, &flip_r);
+    INFO(rpm << " rpm: flexible " << af << " m, rigid " << ar << " m");
+    CHECK(flip_f);
+    CHECK(flip_r);
+    CHECK(af == Approx(ar).epsilon(0.01));
+  }
+}
