@@ -37,6 +37,12 @@ Loaded load(const std::string& case_file) {
   return {spec, ms, model};
 }
 
+// The stability pose at a shipped case's initial pose.
+machining::StabilityPose initial_pose(const std::string& case_file) {
+  const Loaded c = load(source(case_file));
+  return machining::stability_poses(c.machining, c.spec, c.model, 0, {}).at(0);
+}
+
 // C (i w I - A)^-1 B of the loop: the 3 x 3 ground-axis receptance of the tool point.
 Eigen::Matrix3cd loop_receptance(const machining::ClosedLoop& loop, double omega) {
   Eigen::MatrixXcd S = -loop.A.cast<std::complex<double>>();
@@ -220,17 +226,15 @@ TEST_CASE("the flexible robot's lobe leaves out the modes the cut does not reach
   // them the multiplier is 1 at zero depth and the lobe would sit at zero. Without them, at
   // 8000 rpm (no spring: the robot on its controller, Hopf) the links add little compliance to
   // the servo's: the lobe is within 1 % of the rigid robot's.
-  const Loaded flexible = load(source("cases/paper/milling_flexible.toml"));
-  const Loaded rigid = load(source("cases/paper/milling_rigid.toml"));
-  const auto f = machining::stability_poses(flexible.machining, flexible.spec, flexible.model, 0, {});
-  const auto r = machining::stability_poses(rigid.machining, rigid.spec, rigid.model, 0, {});
-  CHECK(f[0].dropped_states > 0);
-  CHECK(f[0].dropped_growth < 0);  // nothing grows by itself
-  CHECK(r[0].dropped_states == 0);
-  milling::LinearCuttingSystem full = machining::cutting_system(f[0].loop, f[0].plane);
+  const machining::StabilityPose f = initial_pose("cases/paper/milling_flexible.toml");
+  const machining::StabilityPose r = initial_pose("cases/paper/milling_rigid.toml");
+  CHECK(f.dropped_states > 0);
+  CHECK(f.dropped_growth < 0);  // nothing grows by itself
+  CHECK(r.dropped_states == 0);
+  milling::LinearCuttingSystem full = machining::cutting_system(f.loop, f.plane);
   const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(full.A, false).eigenvalues();
   CHECK(lambda.real().maxCoeff() > -1e-6);  // the undamped ones, left out
-  milling::SdmWorkspace wf(f[0].problem, {40}), wr(r[0].problem, {40});
+  milling::SdmWorkspace wf(f.problem, {40}), wr(r.problem, {40});
   wf.set_speed(test::rpm(8000));
   wr.set_speed(test::rpm(8000));
   bool flip = true;
@@ -247,13 +251,11 @@ TEST_CASE("the flexible robot on the y spring is held and has the rigid spring r
   // 8e-10 N (below the round-off of the spring's 1e9 N terms) and were refused, and the statics'
   // round-off in the out-of-plane coordinates (couplings 1e-35 of their rows) kept the undamped
   // out-of-plane modes in the lobe, which then sat at zero depth.
-  const Loaded flexible = load(source("cases/paper/milling_spring_flexible.toml"));
-  const Loaded rigid = load(source("cases/paper/milling_spring_rigid.toml"));
-  const auto f = machining::stability_poses(flexible.machining, flexible.spec, flexible.model, 0, {});
-  const auto r = machining::stability_poses(rigid.machining, rigid.spec, rigid.model, 0, {});
-  CHECK(f[0].dropped_states > 0);
-  CHECK(f[0].dropped_growth < 0);
-  milling::SdmWorkspace wf(f[0].problem, {40}), wr(r[0].problem, {40});
+  const machining::StabilityPose f = initial_pose("cases/paper/milling_spring_flexible.toml");
+  const machining::StabilityPose r = initial_pose("cases/paper/milling_spring_rigid.toml");
+  CHECK(f.dropped_states > 0);
+  CHECK(f.dropped_growth < 0);
+  milling::SdmWorkspace wf(f.problem, {40}), wr(r.problem, {40});
   for (double rpm : {5000.0, 7000.0}) {
     wf.set_speed(test::rpm(rpm));
     wr.set_speed(test::rpm(rpm));
