@@ -46,6 +46,15 @@ build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:160
   --out "$out/stability"
 "$python" tools/plot_sweep.py "$out/chart/sweep.csv" "$out/chart.png" milling.spindle_speed_rpm milling.axial_depth \
   --lobes "$out/stability/lobes.csv"
+# The lobes against the time domain (README, docs/stability.md): 13 runs from 0.85 to 1.15 x the
+# lobe at eight speeds, at the chart's 30 steps per revolution and at 120 (about 25 s of CPU).
+build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:7500:8 --depth-max 4e-3 --quiet \
+  --out "$out/lobes_vs_time_domain/lobes"
+for steps in 30 120; do
+  "$python" tools/lobes_vs_time_domain.py build/robomill cases/paper/milling_spring_rigid.toml \
+    "$out/lobes_vs_time_domain/lobes/lobes.csv" "$out/lobes_vs_time_domain/steps_$steps" \
+    4000,4500,5000,5500,6000,6500,7000,7500 --steps-per-revolution "$steps"
+done
 # Any robot, in space: the 6-axis arm (models/m20ia_*.toml) mills the Appendix D line and a G-code
 # pocket corner with the tool vertical, numerical inverse kinematics and gravity compensation,
 # rigid and with compliant joints.
@@ -65,6 +74,7 @@ echo "results in $out/: tracking.png (Figs. 11-12), milling.png (Figs. 13-15), m
 echo "each run's timeseries.csv, summary.json and, for the milling runs, surface.csv and surface.png (Figs. 20-21);"
 echo "in each run directory, the PNGs of robomill plot (timeseries, tool_point, tracking, cutting_force, ...);"
 echo "chart.png and chart/sweep.csv: the rigid robot's chatter map over spindle speed and axial depth,"
-echo "with the lobe of its linearized closed loop (stability/lobes.csv, stability/stability.png)"
+echo "with the lobe of its linearized closed loop (stability/lobes.csv, stability/stability.png);"
+echo "lobes_vs_time_domain/steps_{30,120}/comparison.md: those lobes against time-domain runs around them"
 echo "milling_force.png: the spring cases beside force compensation and the force loop; report.md: the paper's claims"
 echo "3-D replays (open in a browser, offline): $out/milling_flexible/replay.html, $out6/contour_rigid/replay.html"
