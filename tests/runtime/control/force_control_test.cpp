@@ -329,27 +329,29 @@ TEST_CASE("force compensation keeps the paper robot within 10 um of its path wit
 
 TEST_CASE("the force loop holds the paper robot's y force at its set point", "[control][force][machining][paper]") {
   // Reference: the set point itself (the loop's integral action drives the mean error to zero),
-  // and the same cut under position control (cases/paper/milling_compensated_rigid.toml), whose
-  // y force is about -0.15 N: over the last second of cases/paper/milling_force_control_rigid.toml
-  // the sensed y force averages within 1 % of the -0.12 N set point.
-  const fs::path dir = test::scratch_dir("force_loop_paper");
-  const std::string file = std::string(ROBOMILL_SOURCE_DIR) + "/cases/paper/milling_force_control_rigid.toml";
-  const CaseSpec spec = read_case_file(file);
-  const machining::MachiningSpec ms = machining::read_machining(spec.file);
-  const Model model = load_case_model(spec);
-  machining::RobotMachining job(ms, spec, model);
-  const fs::path out = dir / "run";
-  REQUIRE(run_simulation(spec, model, out.string(), job.inputs(), &job).status == "complete");
-  const test::CsvTable rows = test::read_csv(out / "timeseries.csv");
-  const double end = rows.number(rows.rows.size() - 1, "t");
-  double sum = 0, error = 0;
-  int count = 0;
-  for (size_t k = 0; k < rows.rows.size(); ++k)
-    if (rows.number(k, "t") >= end - 1) sum += rows.number(k, "force_measured"), error += rows.number(k, "force_error"), ++count;
-  REQUIRE(count > 100);
-  const double setpoint = -0.12, mean = sum / count;
-  INFO("mean y force over the last second " << mean << " N, mean error " << error / count << " N");
-  CHECK(std::abs(mean - setpoint) < 0.01 * std::abs(setpoint));
-  CHECK(std::abs(error / count + (mean - setpoint)) < 1e-9);  // error = setpoint - force, as written
-  fs::remove_all(dir);
+  // and the same cut under position control (cases/paper/milling_compensated_*.toml), whose y
+  // force is about -0.15 N: over the last second of cases/paper/milling_force_control_*.toml the
+  // sensed y force averages within 1 % of the -0.12 N set point, rigid and flexible.
+  for (const std::string links : {"rigid", "flexible"}) {
+    const fs::path dir = test::scratch_dir("force_loop_paper_" + links);
+    const std::string file = std::string(ROBOMILL_SOURCE_DIR) + "/cases/paper/milling_force_control_" + links + ".toml";
+    const CaseSpec spec = read_case_file(file);
+    const machining::MachiningSpec ms = machining::read_machining(spec.file);
+    const Model model = load_case_model(spec);
+    machining::RobotMachining job(ms, spec, model);
+    const fs::path out = dir / "run";
+    REQUIRE(run_simulation(spec, model, out.string(), job.inputs(), &job).status == "complete");
+    const test::CsvTable rows = test::read_csv(out / "timeseries.csv");
+    const double end = rows.number(rows.rows.size() - 1, "t");
+    double sum = 0, error = 0;
+    int count = 0;
+    for (size_t k = 0; k < rows.rows.size(); ++k)
+      if (rows.number(k, "t") >= end - 1) sum += rows.number(k, "force_measured"), error += rows.number(k, "force_error"), ++count;
+    REQUIRE(count > 100);
+    const double setpoint = -0.12, mean = sum / count;
+    INFO(links << ": mean y force over the last second " << mean << " N, mean error " << error / count << " N");
+    CHECK(std::abs(mean - setpoint) < 0.01 * std::abs(setpoint));
+    CHECK(std::abs(error / count + (mean - setpoint)) < 1e-9);  // error = setpoint - force, as written
+    fs::remove_all(dir);
+  }
 }
