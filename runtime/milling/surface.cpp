@@ -339,24 +339,35 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
   };
   // Cyrus-Beck clipping of every nearby edge; a point on the eraser boundary counts as outside,
   // the same test for both edges of a vertex, so entries and exits alternate along each chain.
-  // An edge wholly outside one side is done with there, and its neighbours along the chain are
-  // mostly outside the same one: each edge tries first the side that last separated one (the
-  // order of the sides does not change the result).
+  // Cutting through material, most candidates lie wholly inside the eraser (the nodes it
+  // removes): each start node is first tested alone (one product per side instead of two, and
+  // the first side it is outside of ends the test), and an edge between two inside nodes needs no
+  // clipping. Each test tries first the side that last separated (the results do not depend on
+  // the order of the sides). The other edges are clipped whole.
   ws.sides.resize(size_t(n));
   for (int k = 0; k < n; ++k) ws.sides[size_t(k)] = E[(k + 1) % n] - E[k];
   int first_side = 0;
   for (size_t ci = 0; ci < ws.candidates.size(); ++ci) {
+    const Vector2d& pa = d.point[ws.candidates[ci]];
+    bool inside = true;
+    for (int i = 0, k = first_side; inside && i < n; ++i, k = k + 1 == n ? 0 : k + 1)
+      if (cross(ws.sides[size_t(k)], pa - E[k]) <= 0) inside = false, first_side = k;
+    ws.candidate_inside[ci] = inside;
+  }
+  for (size_t ci = 0; ci < ws.candidates.size(); ++ci) {
     int a = ws.candidates[ci], b = d.next[a];
+    if (ws.candidate_inside[ci] && size_t(b) < ws.slot.size() && ws.slot[b] >= 0 &&
+        ws.candidate_inside[size_t(ws.slot[b])])
+      continue;  // wholly inside
     const Vector2d& pa = d.point[a];
     const Vector2d& pb = d.point[b];
     double t0 = 0, t1 = 1;
     int k0 = -1, k1 = -1;
-    bool empty = false, a_inside = true;
+    bool empty = false;
     for (int i = 0, k = first_side; i < n; ++i, k = k + 1 == n ? 0 : k + 1) {
       const Vector2d& ex = ws.sides[size_t(k)];
       double oa = cross(ex, pa - E[k]), ob = cross(ex, pb - E[k]);
-      if (oa <= 0) a_inside = false;
-      if (oa <= 0 && ob <= 0) {  // wholly outside this side (so a is outside too)
+      if (oa <= 0 && ob <= 0) {  // wholly outside this side
         empty = true;
         first_side = k;
         break;
@@ -369,7 +380,6 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
         if (k1 < 0 || t < t1) t1 = t, k1 = k;
       }
     }
-    ws.candidate_inside[ci] = a_inside;
     if (empty || t0 >= t1) continue;
     if (k0 >= 0) {
       Vector2d p = pa + t0 * (pb - pa);
