@@ -49,9 +49,8 @@ Model make_model(const robomill_model_desc& desc, std::shared_ptr<void> library)
     m.nframes = desc.n_frames;
     m.frame_names = copy_names(desc.frame_names, m.nframes);
     m.frame_parents.assign(desc.frame_parents, desc.frame_parents + m.nframes);
-    m.output_frames.clear();
     for (const auto& o : m.output_names) m.output_frames.push_back(m.frame_index(o));
-    if (std::count(m.output_frames.begin(), m.output_frames.end(), -1) > 0) m.output_frames.clear();
+    if (std::find(m.output_frames.begin(), m.output_frames.end(), -1) != m.output_frames.end()) m.output_frames.clear();
   }
   m.initial_q = Eigen::Map<const Eigen::VectorXd>(desc.initial_q, m.nq);
   m.initial_qd = Eigen::Map<const Eigen::VectorXd>(desc.initial_qd, m.nq);

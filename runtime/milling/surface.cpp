@@ -346,6 +346,10 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
   // the order of the sides). The other edges are clipped whole.
   ws.sides.resize(size_t(n));
   for (int k = 0; k < n; ++k) ws.sides[size_t(k)] = E[(k + 1) % n] - E[k];
+  auto is_inside_candidate = [&](int node) {
+    return size_t(node) < ws.slot.size() && ws.slot[node] >= 0 &&
+           ws.candidate_inside[ws.slot[node]];
+  };
   int first_side = 0;
   for (size_t ci = 0; ci < ws.candidates.size(); ++ci) {
     const Vector2d& pa = d.point[ws.candidates[ci]];
@@ -356,9 +360,7 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
   }
   for (size_t ci = 0; ci < ws.candidates.size(); ++ci) {
     int a = ws.candidates[ci], b = d.next[a];
-    if (ws.candidate_inside[ci] && size_t(b) < ws.slot.size() && ws.slot[b] >= 0 &&
-        ws.candidate_inside[size_t(ws.slot[b])])
-      continue;  // wholly inside
+    if (ws.candidate_inside[ci] && is_inside_candidate(b)) continue;  // wholly inside
     const Vector2d& pa = d.point[a];
     const Vector2d& pb = d.point[b];
     double t0 = 0, t1 = 1;
@@ -390,10 +392,6 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
       ws.crossings.push_back({a, b, t1, boundary_position(k1, p), false, p, -1});
     }
   }
-  auto is_inside_candidate = [&](int node) {
-    return size_t(node) < ws.slot.size() && ws.slot[node] >= 0 &&
-           ws.candidate_inside[ws.slot[node]];
-  };
   auto exit_on_edge = [&](int a) {
     for (const auto& c : ws.crossings)
       if (!c.entry && c.a == a) return &c;

@@ -60,13 +60,13 @@ class CsvWriter {
       for (const auto& c : columns_->column_names()) out_ << "," << c;
     out_ << "\n";
     out_.flush();
-    filling_.reserve(block_rows * 64);
+    width_ = size_t(1 + 2 * model.nq + 3 * model.nout + model.nu) + (columns_ ? columns_->column_names().size() : 0);
+    filling_.reserve(block_rows * width_);
     writer_ = std::thread([this] { write_blocks(); });
   }
   ~CsvWriter() { stop_writer(); }
   void row(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Data& data,
            const Eigen::VectorXd& u) {
-    const size_t start = filling_.size();
     filling_.push_back(t);
     filling_.insert(filling_.end(), q.data(), q.data() + q.size());
     filling_.insert(filling_.end(), qd.data(), qd.data() + qd.size());
@@ -77,7 +77,6 @@ class CsvWriter {
       columns_->column_values(t, extra_);
       filling_.insert(filling_.end(), extra_.begin(), extra_.end());
     }
-    width_ = filling_.size() - start;
     if (++rows_ % block_rows == 0) hand_over();
   }
   long rows() const { return rows_; }
@@ -96,7 +95,6 @@ class CsvWriter {
     std::unique_lock<std::mutex> lock(mutex_);
     taken_.wait(lock, [this] { return !pending_ready_; });
     pending_.swap(filling_);
-    pending_width_ = width_;
     pending_ready_ = true;
     filling_.clear();
     ready_.notify_one();
@@ -114,21 +112,19 @@ class CsvWriter {
     std::vector<double> block;
     std::string text;
     for (;;) {
-      size_t width = 0;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         ready_.wait(lock, [this] { return pending_ready_ || done_; });
         if (!pending_ready_) return;  // done, nothing left
         block.swap(pending_);
-        width = pending_width_;
         pending_ready_ = false;
       }
       taken_.notify_one();
       text.clear();
       for (size_t i = 0; i < block.size(); ++i) {
-        if (i % width) text += ',';
+        if (i % width_) text += ',';
         append_number(text, block[i]);
-        if (i % width == width - 1) text += '\n';
+        if (i % width_ == width_ - 1) text += '\n';
       }
       out_ << text;
       out_.flush();  // what is computed is on disk, should the run fail later
@@ -140,7 +136,7 @@ class CsvWriter {
   std::ofstream out_;
   const OutputColumns* columns_;
   std::vector<double> extra_, filling_, pending_;
-  size_t width_ = 0, pending_width_ = 0;
+  size_t width_ = 0;  // numbers a row, as the header has columns
   long rows_ = 0;
   std::thread writer_;
   std::mutex mutex_;
@@ -311,9 +307,17 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
     }
     Eigen::VectorXd u_now = u0;
     inputs.evaluate(0, q, qd, u_now);
-    compute_output_poses(model, data, 0, q, qd);
-    csv.row(0, q, qd, data, u_now);
-    if (frames) compute_frames(model, data, 0, q), frames->row(0, data);
+    // A row's output columns and, when recorded, every frame (computed once: the output poses
+    // come from the frames when every output is one).
+    auto write_row = [&](double t_row, const Eigen::VectorXd& q_row, const Eigen::VectorXd& qd_row,
+                         const Eigen::VectorXd& u_row) {
+      compute_output_poses(model, data, t_row, q_row, qd_row);
+      csv.row(t_row, q_row, qd_row, data, u_row);
+      if (!frames) return;
+      if (model.output_frames.empty()) compute_frames(model, data, t_row, q_row);
+      frames->row(t_row, data);
+    };
+    write_row(0, q, qd, u_now);
     for (long k = 1; k <= n_rows; ++k) {
       const double t_out = k * spec.output_step;
       if (cvode) {
@@ -326,9 +330,7 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
         while (alpha->time() < t_out - 1e-12 * std::max(1.0, t_out)) alpha->step(t_out);
         t = alpha->time();
       }
-      compute_output_poses(model, data, t, *qs, *qds);
-      csv.row(t, *qs, *qds, data, *us);
-      if (frames) compute_frames(model, data, t, *qs), frames->row(t, data);
+      write_row(t, *qs, *qds, *us);
       if (limits.progress) limits.progress(t);
       watch.check();
     }
