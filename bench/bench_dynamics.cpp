@@ -4,6 +4,7 @@
 // generated with central-difference Jacobians (what models above 100 coordinates get) and
 // compiled on the first run (cached): jacobians_by_differences/NAME, the cost the generator's
 // choice by size weighs against the tangent code's exactness and compile time.
+// dynamics_and_jacobians/NAME: the three at one state through the fused entry point.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -43,6 +44,16 @@ void jacobians(benchmark::State& state, std::string name) {
     benchmark::ClobberMemory();
   }
 }
+// M, f and the Jacobians at one state: the fused entry point (one kinematics pass) where the model
+// has it; against dynamics/NAME + jacobians/NAME, what it saves.
+void dynamics_and_jacobians(benchmark::State& state, std::string name) {
+  Fixture f(name);
+  for (auto _ : state) {
+    compute_dynamics_and_jacobians(f.model, f.data, 0.0, f.q, f.qd, f.qdd, f.u);
+    benchmark::DoNotOptimize(f.data.dforces_dq.data());
+    benchmark::ClobberMemory();
+  }
+}
 void jacobians_by_differences(benchmark::State& state, std::string name) {
   CompileOptions options;
   options.jacobians = gen::JacobianMethod::differences;
@@ -67,6 +78,7 @@ const int registered = [] {
   for (const auto& name : shipped_model_names()) {
     benchmark::RegisterBenchmark(("dynamics/" + name).c_str(), dynamics, name);
     benchmark::RegisterBenchmark(("jacobians/" + name).c_str(), jacobians, name);
+    benchmark::RegisterBenchmark(("dynamics_and_jacobians/" + name).c_str(), dynamics_and_jacobians, name);
     if (load_model(name).nq > gen::tangent_jacobian_threshold)
       benchmark::RegisterBenchmark(("jacobians_by_differences/" + name).c_str(), jacobians_by_differences, name);
     benchmark::RegisterBenchmark(("outputs/" + name).c_str(), outputs, name);

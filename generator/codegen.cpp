@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 
@@ -183,7 +184,8 @@ struct WrittenFunction {
   std::string text;                // the function (and nothing else)
   std::vector<std::string> parts;  // definitions of its parts, in call order
   std::vector<std::string> part_declarations;
-  OperationCount primal_ops;  // split_primal: the operations of the parts a primal_ready call skips
+  OperationCount primal_ops;    // split_primal: the operations of the parts a primal_ready call skips
+  OperationCount optional_ops;  // the operations of the optional targets (see write)
 };
 
 // Above this many temporaries a function is cut into parts of about this size: GCC's register
@@ -203,39 +205,59 @@ class FunctionWriter {
   // split_primal (tangent code): the nodes that do not depend on the direction (dq, dqd) go first,
   // in parts of their own that the function skips when called with primal_ready = true: their
   // values are still in its workspace from the call before (same q, qd, qdd, u, t; same thread).
+  //
+  // `optional`: arrays (pointer arguments of the function) whose targets are computed and stored
+  // only when every one of them is non-null, and with split_primal only by a call that computes the
+  // primal nodes; the nodes only they need are computed under the same condition. For M and f in
+  // the tangent code: one kinematics pass gives them and the Jacobians' primal nodes together.
   WrittenFunction write(const std::string& signature, const std::vector<Target>& targets,
                         const std::vector<std::pair<std::string, int>>& zero_fill, OperationCount& ops,
-                        long& temporaries, bool split_primal = false) {
-    std::vector<char> needed(g_.nodes().size(), 0);
+                        long& temporaries, bool split_primal = false, const std::vector<std::string>& optional = {}) {
+    std::vector<char> needed(g_.nodes().size(), 0), needed_by_required(g_.nodes().size(), 0);
     std::set<int> variables;
     std::vector<int> constants;
     std::vector<ex> stack;
-    for (const auto& t : targets) stack.push_back(t.value);
     std::vector<ex> syms;
-    while (!stack.empty()) {
-      ex e = stack.back();
-      stack.pop_back();
-      syms.clear();
-      g_.symbols_in(e, syms);
-      for (const auto& s : syms) {
-        if (int v = g_.variable_of(s); v >= 0) {
-          variables.insert(v);
-        } else if (int n = g_.node_of(s); n >= 0 && !needed[n]) {
-          needed[n] = 1;
-          if (g_.nodes()[n].constant)
-            constants.push_back(n);
-          else
-            stack.push_back(g_.nodes()[n].definition);
+    auto collect = [&](bool required_only, std::vector<char>& mark) {
+      for (const auto& t : targets)
+        if (!required_only || !is_optional(t.array, optional)) stack.push_back(t.value);
+      while (!stack.empty()) {
+        ex e = stack.back();
+        stack.pop_back();
+        syms.clear();
+        g_.symbols_in(e, syms);
+        for (const auto& s : syms) {
+          if (int v = g_.variable_of(s); v >= 0) {
+            variables.insert(v);
+          } else if (int n = g_.node_of(s); n >= 0 && !mark[n]) {
+            mark[n] = 1;
+            if (g_.nodes()[n].constant) {
+              if (!required_only) constants.push_back(n);
+            } else {
+              stack.push_back(g_.nodes()[n].definition);
+            }
+          }
         }
       }
+    };
+    collect(false, needed);
+    if (!optional.empty()) collect(true, needed_by_required);
+    std::vector<int> order, optional_order;  // optional_order: the nodes only the optional targets need
+    for (size_t n = 0; n < g_.nodes().size(); ++n) {
+      if (!needed[n] || g_.nodes()[n].constant) continue;
+      (optional.empty() || needed_by_required[n] ? order : optional_order).push_back(static_cast<int>(n));
     }
-    std::vector<int> order;
-    for (size_t n = 0; n < g_.nodes().size(); ++n)
-      if (needed[n] && !g_.nodes()[n].constant) order.push_back(static_cast<int>(n));
-    if (order.size() > part_temporaries)
-      return write_in_parts(signature, targets, zero_fill, ops, temporaries, order, split_primal);
+    std::vector<Target> required_targets, optional_targets;
+    for (const auto& t : targets) (is_optional(t.array, optional) ? optional_targets : required_targets).push_back(t);
+    std::vector<std::pair<std::string, int>> required_fill, optional_fill;
+    for (const auto& z : zero_fill) (is_optional(z.first, optional) ? optional_fill : required_fill).push_back(z);
+    if (order.size() + optional_order.size() > part_temporaries)
+      return write_in_parts(signature, targets, zero_fill, ops, temporaries, order, optional_order, split_primal,
+                            optional);
 
+    WrittenFunction result;
     Printer printer(g_, ops);
+    Printer optional_printer(g_, result.optional_ops);
     std::ostringstream out;
     out << signature << " {\n";
     const bool uses_time = write_variable_aliases(out, printer, variables, "");
@@ -258,9 +280,20 @@ class FunctionWriter {
           << printer.print(g_.nodes()[n].definition) << ";\n";
       ++temporaries;
     }
-    write_targets(out, printer, targets, zero_fill);
+    if (!optional_targets.empty()) {
+      out << "  if (" << optional_guard(optional, false) << ") {\n";
+      for (int n : optional_order) {
+        out << "    const double " << printer.name(g_.nodes()[n].symbol) << " = "
+            << optional_printer.print(g_.nodes()[n].definition) << ";\n";
+        ++temporaries;
+      }
+      write_targets(out, optional_printer, optional_targets, optional_fill, "    ");
+      out << "  }\n";
+    }
+    write_targets(out, printer, required_targets, required_fill);
     out << "}\n";
-    return {out.str(), {}, {}};
+    result.text = out.str();
+    return result;
   }
 
  private:
@@ -296,17 +329,28 @@ class FunctionWriter {
   }
 
   void write_targets(std::ostringstream& out, Printer& printer, const std::vector<Target>& targets,
-                     const std::vector<std::pair<std::string, int>>& zero_fill) const {
+                     const std::vector<std::pair<std::string, int>>& zero_fill,
+                     const std::string& indent = "  ") const {
     for (const auto& [array, size] : zero_fill)
-      out << "  for (int i = 0; i < " << size << "; ++i) " << array << "[i] = 0.0;\n";
+      out << indent << "for (int i = 0; i < " << size << "; ++i) " << array << "[i] = 0.0;\n";
     for (const auto& t : targets) {
       if (t.value.is_zero() && !zero_fill.empty()) {
         bool filled = false;
         for (const auto& z : zero_fill) filled = filled || z.first == t.array;
         if (filled) continue;
       }
-      out << "  " << t.array << "[" << t.index << "] = " << printer.print(t.value) << ";\n";
+      out << indent << t.array << "[" << t.index << "] = " << printer.print(t.value) << ";\n";
     }
+  }
+
+  static bool is_optional(const std::string& array, const std::vector<std::string>& optional) {
+    return std::find(optional.begin(), optional.end(), array) != optional.end();
+  }
+  // The condition under which the optional targets are computed and stored.
+  static std::string optional_guard(const std::vector<std::string>& optional, bool split_primal) {
+    std::string s = split_primal ? "!primal_ready" : "";
+    for (const auto& a : optional) s += (s.empty() ? "" : " && ") + a + " != nullptr";
+    return s;
   }
 
   // Symbols an expression reads: variables, constant nodes, and the other nodes.
@@ -334,10 +378,11 @@ class FunctionWriter {
 
   WrittenFunction write_in_parts(const std::string& signature, const std::vector<Target>& targets,
                                  const std::vector<std::pair<std::string, int>>& zero_fill, OperationCount& ops,
-                                 long& temporaries, std::vector<int> order, bool split_primal) {
+                                 long& temporaries, std::vector<int> order, const std::vector<int>& optional_order,
+                                 bool split_primal, const std::vector<std::string>& optional) {
     const std::string fname = signature.substr(5, signature.find('(') - 5);
     std::vector<int> part_of(g_.nodes().size(), -1);
-    size_t count = 0, primal_parts = 0;
+    size_t count = 0, primal_parts = 0, optional_parts = 0;
     auto assign_parts = [&](size_t begin, size_t end) {  // order[begin, end) into parts of about part_temporaries
       if (begin == end) return size_t(0);
       const size_t parts = (end - begin + part_temporaries - 1) / part_temporaries;
@@ -346,30 +391,46 @@ class FunctionWriter {
       count += parts;
       return parts;
     };
+    std::vector<char> directional(g_.nodes().size(), 0);
+    auto mark_directional = [&](int n) {
+      std::set<int> variables, constants, nodes;
+      reads(g_.nodes()[n].definition, variables, constants, nodes);
+      bool d = false;
+      for (int v : variables)
+        d = d || g_.variables()[v].kind == VariableKind::direction || g_.variables()[v].kind == VariableKind::direction_rate;
+      for (int m : nodes) d = d || directional[m];
+      directional[n] = d;
+    };
+    // The optional nodes go after the required ones that the direction does not change: they read
+    // no other node (the required nodes never read them), so the order stays topological.
     if (split_primal) {
       // graph order is topological, and a primal node reads no direction node: primal nodes first
       // keeps every node after what it reads
-      std::vector<char> directional(g_.nodes().size(), 0);
-      for (int n : order) {
-        std::set<int> variables, constants, nodes;
-        reads(g_.nodes()[n].definition, variables, constants, nodes);
-        bool d = false;
-        for (int v : variables)
-          d = d || g_.variables()[v].kind == VariableKind::direction || g_.variables()[v].kind == VariableKind::direction_rate;
-        for (int m : nodes) d = d || directional[m];
-        directional[n] = d;
-      }
+      for (int n : order) mark_directional(n);
       const size_t primal = size_t(
           std::stable_partition(order.begin(), order.end(), [&](int n) { return !directional[n]; }) - order.begin());
+      for (int n : optional_order) {
+        mark_directional(n);
+        if (directional[n]) throw std::logic_error("an optional target of " + fname + " depends on the direction");
+      }
+      order.insert(order.begin() + primal, optional_order.begin(), optional_order.end());
       primal_parts = assign_parts(0, primal);
-      assign_parts(primal, order.size());
+      optional_parts = assign_parts(primal, primal + optional_order.size());
+      assign_parts(primal + optional_order.size(), order.size());
     } else {
-      assign_parts(0, order.size());
+      const size_t required = order.size();
+      order.insert(order.end(), optional_order.begin(), optional_order.end());
+      assign_parts(0, required);
+      optional_parts = assign_parts(required, order.size());
+      primal_parts = 0;
     }
+    // parts [first_optional, first_optional + optional_parts) compute the optional nodes
+    const size_t first_optional = split_primal ? primal_parts : count - optional_parts;
     // A node read outside its part gets a workspace slot.
     std::vector<int> slot(g_.nodes().size(), -1);
     int slots = 0;
     std::vector<std::set<int>> part_variables(count), part_constants(count), part_inputs(count);
+    std::set<int> crosses_final;  // the nodes the stores read
     for (int n : order) {
       std::set<int> nodes;
       const int k = part_of[n];
@@ -378,19 +439,30 @@ class FunctionWriter {
         if (part_of[m] != k) part_inputs[k].insert(m);
     }
     std::set<int> final_variables, final_constants, final_nodes;
-    for (const auto& t : targets) reads(t.value, final_variables, final_constants, final_nodes);
+    std::set<int> optional_variables, optional_constants, optional_nodes;  // what only the optional stores read
+    for (const auto& t : targets)
+      if (!is_optional(t.array, optional)) reads(t.value, final_variables, final_constants, final_nodes);
+    for (const auto& t : targets)
+      if (is_optional(t.array, optional)) reads(t.value, optional_variables, optional_constants, optional_nodes);
+    for (int v : final_variables) optional_variables.erase(v);
+    for (int m : final_constants) optional_constants.erase(m);
+    for (int m : final_nodes) optional_nodes.erase(m);
+    for (int m : optional_nodes) crosses_final.insert(m);
+    for (int m : final_nodes) crosses_final.insert(m);
     std::vector<char> crosses(g_.nodes().size(), 0);
     for (const auto& in : part_inputs)
       for (int m : in) crosses[m] = 1;
-    for (int m : final_nodes) crosses[m] = 1;
+    for (int m : crosses_final) crosses[m] = 1;
     for (int n : order)
       if (crosses[n]) slot[n] = slots++;
 
     WrittenFunction result;
     Printer printer(g_, ops);
     Printer primal_printer(g_, result.primal_ops);
+    Printer optional_printer(g_, result.optional_ops);
     for (size_t k = 0; k < count; ++k) {
-      Printer& part_printer = k < primal_parts ? primal_printer : printer;
+      const bool optional_part = k >= first_optional && k < first_optional + optional_parts;
+      Printer& part_printer = optional_part ? optional_printer : k < primal_parts ? primal_printer : printer;
       const std::string head = "void " + fname + "_part" + std::to_string(k + 1) + "(const Arguments& a, double* w)";
       result.part_declarations.push_back(head + ";");
       std::ostringstream out;
@@ -406,6 +478,10 @@ class FunctionWriter {
       out << "}\n";
       result.parts.push_back(out.str());
     }
+    const std::string guard = optional_guard(optional, split_primal);
+    auto call_parts = [&](std::ostringstream& out, size_t begin, size_t end, const std::string& indent) {
+      for (size_t k = begin; k < end; ++k) out << indent << fname << "_part" << k + 1 << "(a, w);\n";
+    };
     std::ostringstream out;
     out << signature << " {\n"
         << "  // " << order.size() << " temporaries in " << count << " parts; " << slots
@@ -418,58 +494,92 @@ class FunctionWriter {
     out << "};\n";
     if (primal_parts > 0) {
       out << "  if (!primal_ready) {  // parts 1-" << primal_parts << ": the nodes the direction does not change\n";
-      for (size_t k = 0; k < primal_parts; ++k) out << "    " << fname << "_part" << k + 1 << "(a, w);\n";
+      call_parts(out, 0, primal_parts, "    ");
       out << "  }\n";
     } else if (split_primal) {
       out << "  (void)primal_ready;\n";
     }
-    for (size_t k = primal_parts; k < count; ++k) out << "  " << fname << "_part" << k + 1 << "(a, w);\n";
+    if (optional_parts > 0) {
+      out << "  if (" << guard << ") {  // part" << (optional_parts > 1 ? "s " : " ") << first_optional + 1;
+      if (optional_parts > 1) out << "-" << first_optional + optional_parts;
+      out << ": the nodes only the optional results need\n";
+      call_parts(out, first_optional, first_optional + optional_parts, "    ");
+      out << "  }\n";
+    }
+    call_parts(out, primal_parts, first_optional, "  ");
+    call_parts(out, first_optional + optional_parts, count, "  ");
     // The stores of the results: when long, in functions of their own too (GCC is as slow on
     // 30,000 plain loads and stores in one function as on arithmetic: a 147-coordinate M).
-    std::vector<Target> stores;
+    std::vector<Target> stores, optional_stores;
     for (const auto& t : targets) {
       bool filled = false;
       if (t.value.is_zero())
         for (const auto& z : zero_fill) filled = filled || z.first == t.array;
-      if (!filled) stores.push_back(t);
+      if (!filled) (is_optional(t.array, optional) ? optional_stores : stores).push_back(t);
     }
-    if (stores.size() + final_nodes.size() <= store_chunk) {
+    std::vector<std::pair<std::string, int>> required_fill, optional_fill;
+    for (const auto& z : zero_fill) (is_optional(z.first, optional) ? optional_fill : required_fill).push_back(z);
+    if (stores.size() + optional_stores.size() + crosses_final.size() <= store_chunk) {
       write_reads(out, printer, final_variables, final_constants, final_nodes, slot, "c");
-      write_targets(out, printer, targets, zero_fill);
+      if (!optional_stores.empty() || !optional_fill.empty()) {
+        out << "  if (" << guard << ") {\n";
+        std::ostringstream reads_text;
+        write_reads(reads_text, printer, optional_variables, optional_constants, optional_nodes, slot, "c");
+        std::istringstream lines(reads_text.str());
+        for (std::string line; std::getline(lines, line);) out << "  " << line << "\n";
+        write_targets(out, optional_printer, optional_stores, optional_fill, "    ");
+        out << "  }\n";
+      }
+      write_targets(out, printer, stores, required_fill);
       out << "}\n";
       result.text = out.str();
       return result;
     }
-    std::vector<std::string> arrays;  // the result arrays, in order of first store
-    for (const auto& t : stores)
-      if (std::find(arrays.begin(), arrays.end(), t.array) == arrays.end()) arrays.push_back(t.array);
-    write_targets(out, printer, {}, zero_fill);
-    out << "  double* const store_arrays[] = {";
-    for (size_t i = 0; i < arrays.size(); ++i) out << (i ? ", " : "") << arrays[i];
-    out << "};\n";
-    const size_t chunks = (stores.size() + store_chunk - 1) / store_chunk;
-    const size_t per_chunk = (stores.size() + chunks - 1) / chunks;
-    for (size_t k = 0; k < chunks; ++k) {
-      const std::vector<Target> chunk(stores.begin() + k * per_chunk,
-                                      stores.begin() + std::min(stores.size(), (k + 1) * per_chunk));
-      std::set<int> variables, constants, nodes;
-      for (const auto& t : chunk) reads(t.value, variables, constants, nodes);
-      const std::string head = "void " + fname + "_store" + std::to_string(k + 1) +
-                               "(const Arguments& a, const double* w, double* const* store_arrays)";
-      result.part_declarations.push_back(head + ";");
-      std::ostringstream part;
-      part << head << " {\n  (void)a;\n  (void)w;\n";
-      for (size_t i = 0; i < arrays.size(); ++i) {
-        bool used = false;
-        for (const auto& t : chunk) used = used || t.array == arrays[i];
-        if (used) part << "  double* const " << arrays[i] << " = store_arrays[" << i << "];\n";
+    int store_functions = 0;
+    auto write_store_functions = [&](const std::vector<Target>& group, Printer& group_printer, const std::string& indent) {
+      if (group.empty()) return;
+      std::vector<std::string> arrays;  // the result arrays, in order of first store
+      for (const auto& t : group)
+        if (std::find(arrays.begin(), arrays.end(), t.array) == arrays.end()) arrays.push_back(t.array);
+      const bool block = indent != "  ";  // inside the optional targets' condition
+      const std::string inner = block ? indent + "  " : indent;
+      if (block) out << indent << "{\n";
+      out << inner << "double* const store_arrays[] = {";
+      for (size_t i = 0; i < arrays.size(); ++i) out << (i ? ", " : "") << arrays[i];
+      out << "};\n";
+      const size_t chunks = (group.size() + store_chunk - 1) / store_chunk;
+      const size_t per_chunk = (group.size() + chunks - 1) / chunks;
+      for (size_t k = 0; k < chunks; ++k) {
+        const std::vector<Target> chunk(group.begin() + k * per_chunk,
+                                        group.begin() + std::min(group.size(), (k + 1) * per_chunk));
+        std::set<int> variables, constants, nodes;
+        for (const auto& t : chunk) reads(t.value, variables, constants, nodes);
+        const std::string head = "void " + fname + "_store" + std::to_string(++store_functions) +
+                                 "(const Arguments& a, const double* w, double* const* store_arrays)";
+        result.part_declarations.push_back(head + ";");
+        std::ostringstream part;
+        part << head << " {\n  (void)a;\n  (void)w;\n";
+        for (size_t i = 0; i < arrays.size(); ++i) {
+          bool used = false;
+          for (const auto& t : chunk) used = used || t.array == arrays[i];
+          if (used) part << "  double* const " << arrays[i] << " = store_arrays[" << i << "];\n";
+        }
+        write_reads(part, printer, variables, constants, nodes, slot, "a.c");
+        write_targets(part, group_printer, chunk, {});
+        part << "}\n";
+        result.parts.push_back(part.str());
+        out << inner << fname << "_store" << store_functions << "(a, w, store_arrays);\n";
       }
-      write_reads(part, printer, variables, constants, nodes, slot, "a.c");
-      write_targets(part, printer, chunk, {});
-      part << "}\n";
-      result.parts.push_back(part.str());
-      out << "  " << fname << "_store" << k + 1 << "(a, w, store_arrays);\n";
+      if (block) out << indent << "}\n";
+    };
+    if (!optional_stores.empty() || !optional_fill.empty()) {
+      out << "  if (" << guard << ") {\n";
+      write_targets(out, optional_printer, {}, optional_fill, "    ");
+      write_store_functions(optional_stores, optional_printer, "    ");
+      out << "  }\n";
     }
+    write_targets(out, printer, {}, required_fill);
+    write_store_functions(stores, printer, "  ");
     out << "}\n";
     result.text = out.str();
     return result;
@@ -591,6 +701,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
       dyn, {{"M", n * n}}, stats.dynamics, temporaries));
 
   std::string jacobians, fused;
+  bool fused_in_jacobians = false;  // the tangent code's dynamics_and_jacobians, written with it
   if (eq.difference_jacobians) {
     // Central differences of dynamics(): no Jacobian code to generate or compile.
     OperationCount input_ops;
@@ -675,31 +786,43 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
     OperationCount tangent_ops, input_ops;
     std::vector<Target> tan = targets("df", eq.tangent_forces);
     for (auto& t : targets("dMqdd", eq.tangent_Mqdd)) tan.push_back(t);
+    // M and f are optional targets of the first column's call: the fused entry point gets them
+    // from the kinematics pass that the Jacobians need anyway.
+    for (const auto& t : dyn) tan.push_back(t);
     // The nodes the direction does not change (the kinematics and most of the dynamics) are
     // computed by the first column's call only: one primal pass per Newton matrix.
     const WrittenFunction tangent = writer.write(
         "void tangent(const double* c, double t, const double* q, const double* qd, const double* qdd, "
-        "const double* u, const double* dq, const double* dqd, double* df, double* dMqdd, bool primal_ready)",
-        tan, {}, tangent_ops, temporaries, true);
+        "const double* u, const double* dq, const double* dqd, double* df, double* dMqdd, double* M, double* f, "
+        "bool primal_ready)",
+        tan, {{"M", n * n}}, tangent_ops, temporaries, true, {"M", "f"});
     jacobians = "// d f and d(M qdd) along the direction (dq, dqd): forward-mode derivative of dynamics(); with\n"
-                "// primal_ready, the nodes that do not depend on the direction are those of the call before.\n" +
+                "// primal_ready, the nodes that do not depend on the direction are those of the call before.\n"
+                "// M and f, when both are given, as dynamics() gives them (by a call without primal_ready).\n" +
                 keep(tangent) + "\n" +
                 keep(writer.write("void input_jacobian(const double* c, double t, const double* q, const double* qd, "
                              "const double* u, double* dfdu)",
                              targets("dfdu", eq.dforces_du), {{"dfdu", n * nu}}, input_ops, temporaries));
     const std::string N = std::to_string(n);
-    jacobians += "\nvoid jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
-                 "const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu) {\n"
+    jacobians += "\n// The Jacobians, and M and f when M is given, from one kinematics pass (the first column's).\n"
+                 "void dynamics_and_jacobians(const double* c, double t, const double* q, const double* qd, "
+                 "const double* qdd, const double* u, double* M, double* f, double* dfdq, double* dfdqd, "
+                 "double* dMqdd_dq, double* dfdu) {\n"
                  "  double dq[" + N + "] = {}, dqd[" + N + "] = {}, unused[" + N + "];\n"
                  "  for (int k = 0; k < " + N + "; ++k) {\n"
                  "    dq[k] = 1.0;\n"
-                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdq + " + N + " * k, dMqdd_dq + " + N + " * k, k > 0);\n"
+                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdq + " + N + " * k, dMqdd_dq + " + N + " * k, "
+                 "k == 0 ? M : nullptr, k == 0 ? f : nullptr, k > 0);\n"
                  "    dq[k] = 0.0;\n"
                  "    dqd[k] = 1.0;\n"
-                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdqd + " + N + " * k, unused, true);\n"
+                 "    tangent(c, t, q, qd, qdd, u, dq, dqd, dfdqd + " + N + " * k, unused, nullptr, nullptr, true);\n"
                  "    dqd[k] = 0.0;\n"
                  "  }\n"
-                 "  input_jacobian(c, t, q, qd, u, dfdu);\n}\n";
+                 "  input_jacobian(c, t, q, qd, u, dfdu);\n}\n\n"
+                 "void jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
+                 "const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu) {\n"
+                 "  dynamics_and_jacobians(c, t, q, qd, qdd, u, nullptr, nullptr, dfdq, dfdqd, dMqdd_dq, dfdu);\n}\n";
+    fused_in_jacobians = true;
     const OperationCount& primal = tangent.primal_ops;  // once; tangent_ops: each of the 2n columns
     stats.jacobians.additions = primal.additions + 2 * n * tangent_ops.additions + input_ops.additions;
     stats.jacobians.multiplications = primal.multiplications + 2 * n * tangent_ops.multiplications + input_ops.multiplications;
@@ -838,7 +961,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
        << "    " << n << ", " << nu << ", " << np << ", " << n_constants << ", " << nout << ",\n"
        << "    coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,\n"
        << "    output_names, constants, dynamics, jacobians, energy, outputs, "
-       << (fused.empty() ? "nullptr" : "dynamics_and_jacobians") << ",\n"
+       << (fused.empty() && !fused_in_jacobians ? "nullptr" : "dynamics_and_jacobians") << ",\n"
        << "    " << nframes << ", frame_names, frame_parents, frames,\n    "
        << (eq.checks.empty() ? "0, nullptr, nullptr, nullptr, nullptr, nullptr"
                              : std::to_string(eq.checks.size()) +

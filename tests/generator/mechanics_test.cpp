@@ -209,13 +209,15 @@ TEST_CASE("the recursive formulation equals the body-partials one at 100 random 
   std::filesystem::remove_all(cache);
 }
 
-// Reference: the separate entry points. The fused one (one pass, for models with up to 8
-// coordinates) must give the same numbers bit for bit up to operation order.
+// Reference: the separate entry points. The fused one (one pass: the symbolic Jacobians' code up to
+// 8 coordinates, the tangent code's first column up to 100) must give the same numbers bit for bit
+// up to operation order. Central differences (above 100) have none: their 4n evaluations are all
+// at shifted states, so a pass at the state itself has nothing to share.
 TEST_CASE("the fused entry point equals dynamics and jacobians", "[mechanics]") {
-  for (const std::string name : {"planar3r_rigid", "cantilever_beam", "planar3r_flexible"}) {
+  for (const std::string name : {"planar3r_rigid", "cantilever_beam", "planar3r_flexible", "m20ia_joint_compliant"}) {
     INFO(name);
     Model model = load_model(name);
-    CHECK((model.functions.dynamics_and_jacobians != nullptr) == (model.nq <= 8));
+    CHECK((model.functions.dynamics_and_jacobians != nullptr) == (model.nq <= 100));
     Data a(model), b(model);
     std::mt19937 rng(5);
     const Eigen::VectorXd q = model.initial_q + test::random_vector(rng, model.nq, 0.3);
