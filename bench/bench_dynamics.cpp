@@ -28,50 +28,46 @@ struct Fixture {
   Eigen::VectorXd q, qd, qdd, u;
 };
 
-void dynamics(benchmark::State& state, std::string name) {
-  Fixture f(name);
+// Times `evaluate(f)` on the fixture; `result` is what the compiler must not drop.
+template <class Evaluate>
+void time_evaluation(benchmark::State& state, Fixture& f, Evaluate evaluate, const double* result) {
   for (auto _ : state) {
-    compute_dynamics(f.model, f.data, 0.0, f.q, f.qd, f.u);
-    benchmark::DoNotOptimize(f.data.forces.data());
+    evaluate(f);
+    benchmark::DoNotOptimize(result);
     benchmark::ClobberMemory();
   }
 }
+
+void dynamics(benchmark::State& state, std::string name) {
+  Fixture f(name);
+  time_evaluation(state, f, [](Fixture& x) { compute_dynamics(x.model, x.data, 0.0, x.q, x.qd, x.u); },
+                  f.data.forces.data());
+}
 void jacobians(benchmark::State& state, std::string name) {
   Fixture f(name);
-  for (auto _ : state) {
-    compute_jacobians(f.model, f.data, 0.0, f.q, f.qd, f.qdd, f.u);
-    benchmark::DoNotOptimize(f.data.dforces_dq.data());
-    benchmark::ClobberMemory();
-  }
+  time_evaluation(state, f, [](Fixture& x) { compute_jacobians(x.model, x.data, 0.0, x.q, x.qd, x.qdd, x.u); },
+                  f.data.dforces_dq.data());
 }
 // M, f and the Jacobians at one state: the fused entry point (one kinematics pass) where the model
 // has it; against dynamics/NAME + jacobians/NAME, what it saves.
 void dynamics_and_jacobians(benchmark::State& state, std::string name) {
   Fixture f(name);
-  for (auto _ : state) {
-    compute_dynamics_and_jacobians(f.model, f.data, 0.0, f.q, f.qd, f.qdd, f.u);
-    benchmark::DoNotOptimize(f.data.dforces_dq.data());
-    benchmark::ClobberMemory();
-  }
+  time_evaluation(
+      state, f, [](Fixture& x) { compute_dynamics_and_jacobians(x.model, x.data, 0.0, x.q, x.qd, x.qdd, x.u); },
+      f.data.dforces_dq.data());
 }
 void jacobians_by_differences(benchmark::State& state, std::string name) {
   CompileOptions options;
   options.jacobians = gen::JacobianMethod::differences;
   const auto compiled = compile_model_file(std::string(ROBOMILL_SOURCE_DIR) + "/models/" + name + ".toml", false, options);
   Fixture f(load_model_library(compiled.library));
-  for (auto _ : state) {
-    compute_jacobians(f.model, f.data, 0.0, f.q, f.qd, f.qdd, f.u);
-    benchmark::DoNotOptimize(f.data.dforces_dq.data());
-    benchmark::ClobberMemory();
-  }
+  time_evaluation(state, f, [](Fixture& x) { compute_jacobians(x.model, x.data, 0.0, x.q, x.qd, x.qdd, x.u); },
+                  f.data.dforces_dq.data());
 }
 void outputs(benchmark::State& state, std::string name) {
   Fixture f(name);
-  for (auto _ : state) {
-    compute_outputs(f.model, f.data, 0.0, f.q, f.qd);
-    benchmark::DoNotOptimize(f.data.output_position.data());
-    benchmark::ClobberMemory();
-  }
+  time_evaluation(state, f, [](Fixture& x) { compute_outputs(x.model, x.data, 0.0, x.q, x.qd); },
+                  f.data.output_position.data());
 }
 
 const int registered = [] {
