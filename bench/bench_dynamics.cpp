@@ -5,6 +5,7 @@
 // compiled on the first run (cached): jacobians_by_differences/NAME, the cost the generator's
 // choice by size weighs against the tangent code's exactness and compile time.
 // dynamics_and_jacobians/NAME: the three at one state through the fused entry point.
+// mass_times_acceleration/NAME: M qdd and f, the Newton residual's terms (without M where it can).
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -43,6 +44,13 @@ void dynamics(benchmark::State& state, std::string name) {
   time_evaluation(state, f, [](Fixture& x) { compute_dynamics(x.model, x.data, 0.0, x.q, x.qd, x.u); },
                   f.data.forces.data());
 }
+// The Newton residual's terms, M qdd and f, without M where the model has that entry.
+void mass_times_acceleration(benchmark::State& state, std::string name) {
+  Fixture f(name);
+  time_evaluation(
+      state, f, [](Fixture& x) { compute_mass_times_acceleration(x.model, x.data, 0.0, x.q, x.qd, x.qdd, x.u); },
+      f.data.mass_times_acceleration.data());
+}
 void jacobians(benchmark::State& state, std::string name) {
   Fixture f(name);
   time_evaluation(state, f, [](Fixture& x) { compute_jacobians(x.model, x.data, 0.0, x.q, x.qd, x.qdd, x.u); },
@@ -73,6 +81,7 @@ void outputs(benchmark::State& state, std::string name) {
 const int registered = [] {
   for (const auto& name : shipped_model_names()) {
     benchmark::RegisterBenchmark(("dynamics/" + name).c_str(), dynamics, name);
+    benchmark::RegisterBenchmark(("mass_times_acceleration/" + name).c_str(), mass_times_acceleration, name);
     benchmark::RegisterBenchmark(("jacobians/" + name).c_str(), jacobians, name);
     benchmark::RegisterBenchmark(("dynamics_and_jacobians/" + name).c_str(), dynamics_and_jacobians, name);
     if (load_model(name).nq > gen::tangent_jacobian_threshold)

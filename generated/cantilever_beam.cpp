@@ -9,12 +9,13 @@
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
 //   dynamics (M and f)         465  (172 +, 287 *, 0 /, 6 calls)
+//   M qdd and f (no M)         473  (179 +, 288 *, 0 /, 6 calls)
 //   jacobians                 2225  (931 +, 1288 *, 0 /, 6 calls)
 //   energy                     110  (31 +, 73 *, 0 /, 6 calls)
 //   outputs                     73  (23 +, 44 *, 0 /, 6 calls)
 //   frames (replay)             25  (5 +, 14 *, 0 /, 6 calls)
 //   constants (once)           113  (9 +, 88 *, 16 /, 0 calls)
-// named temporaries: 650; constant block: 41 values
+// named temporaries: 780; constant block: 41 values
 
 // Long functions are cut into parts (about 400 temporaries each, so that GCC compiles them at -O2 in
 // seconds), spread over this file and 1 more translation units (cantilever_beam_2.cpp, ...).
@@ -768,6 +769,186 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   f[5] = f_5;
 }
 
+void mass_times_acceleration(const double* c, double t, const double* q, const double* qd, const double* qdd, const double* u, double* Mqdd, double* f) {
+  const double u1 = q[0];
+  const double u1_ddot = qdd[0];
+  const double u2 = q[1];
+  const double u2_dot = qd[1];
+  const double u2_ddot = qdd[1];
+  const double u3 = q[2];
+  const double u3_dot = qd[2];
+  const double u3_ddot = qdd[2];
+  const double u4 = q[3];
+  const double u4_dot = qd[3];
+  const double u4_ddot = qdd[3];
+  const double u5 = q[4];
+  const double u5_dot = qd[4];
+  const double u5_ddot = qdd[4];
+  const double u6 = q[5];
+  const double u6_dot = qd[5];
+  const double u6_ddot = qdd[5];
+  const double Fx = u[0];
+  const double Fy = u[1];
+  const double Fz = u[2];
+  const double Mb_beam_0_0 = c[8];
+  const double Kb_beam_0_0 = c[9];
+  const double Mb_beam_1_1 = c[12];
+  const double Kb_beam_1_1 = c[13];
+  const double Mb_beam_1_5 = c[14];
+  const double Kb_beam_2_2 = c[19];
+  const double Mb_beam_2_4 = c[20];
+  const double Mb_beam_3_3 = c[24];
+  const double Kb_beam_3_3 = c[25];
+  const double Mb_beam_4_4 = c[28];
+  const double Kb_beam_4_4 = c[29];
+  const double Kb_beam_4_8 = c[30];
+  const double Kb_beam_5_5 = c[33];
+  const double Kb_beam_5_7 = c[34];
+  (void)t;
+  const double cos_u4 = std::cos(u4);
+  const double sin_u4 = std::sin(u4);
+  const double cos_u5 = std::cos(u5);
+  const double sin_u5 = std::sin(u5);
+  const double R_tip_3_10 = sin_u4 * sin_u5;
+  const double R_tip_3_12 = -cos_u5 * sin_u4;
+  const double R_tip_3_20 = -cos_u4 * sin_u5;
+  const double R_tip_3_22 = cos_u4 * cos_u5;
+  const double w_tip_3_x = cos_u5 * u4_dot;
+  const double w_tip_3_z = sin_u5 * u4_dot;
+  const double cos_u6 = std::cos(u6);
+  const double sin_u6 = std::sin(u6);
+  const double R_tip_00 = cos_u5 * cos_u6;
+  const double R_tip_01 = -cos_u5 * sin_u6;
+  const double R_tip_10 = R_tip_3_10 * cos_u6 + cos_u4 * sin_u6;
+  const double R_tip_11 = -R_tip_3_10 * sin_u6 + cos_u4 * cos_u6;
+  const double R_tip_20 = R_tip_3_20 * cos_u6 + sin_u4 * sin_u6;
+  const double R_tip_21 = -R_tip_3_20 * sin_u6 + cos_u6 * sin_u4;
+  const double w_tip_x = cos_u6 * w_tip_3_x + sin_u6 * u5_dot;
+  const double w_tip_y = cos_u6 * u5_dot - sin_u6 * w_tip_3_x;
+  const double w_tip_z = u6_dot + w_tip_3_z;
+  const double wb_beam_9 = R_tip_00 * w_tip_x + R_tip_01 * w_tip_y + sin_u5 * w_tip_z;
+  const double wb_beam_10 = R_tip_10 * w_tip_x + R_tip_11 * w_tip_y + R_tip_3_12 * w_tip_z;
+  const double wb_beam_11 = R_tip_20 * w_tip_x + R_tip_21 * w_tip_y + R_tip_3_22 * w_tip_z;
+  const double Mw_beam_9 = Mb_beam_3_3 * wb_beam_9;
+  const double Mw_beam_10 = Mb_beam_1_5 * u3_dot + Mb_beam_4_4 * wb_beam_10;
+  const double Mw_beam_11 = Mb_beam_2_4 * u2_dot + Mb_beam_4_4 * wb_beam_11;
+  const double sin_u5_dot = cos_u5 * u5_dot;
+  const double cos_u5_dot = -sin_u5 * u5_dot;
+  const double cos_u6_dot = -sin_u6 * u6_dot;
+  const double R_tip_00_dot = cos_u5 * cos_u6_dot + cos_u5_dot * cos_u6;
+  const double sin_u6_dot = cos_u6 * u6_dot;
+  const double R_tip_01_dot = -cos_u5 * sin_u6_dot - cos_u5_dot * sin_u6;
+  const double w_tip_3_x_dot = cos_u5_dot * u4_dot;
+  const double w_tip_x_dot = cos_u6 * w_tip_3_x_dot + cos_u6_dot * w_tip_3_x + sin_u6_dot * u5_dot;
+  const double w_tip_y_dot = cos_u6_dot * u5_dot - sin_u6 * w_tip_3_x_dot - sin_u6_dot * w_tip_3_x;
+  const double w_tip_3_z_dot = sin_u5_dot * u4_dot;
+  const double wb_beam_9_dot = R_tip_00 * w_tip_x_dot + R_tip_00_dot * w_tip_x + R_tip_01 * w_tip_y_dot + R_tip_01_dot * w_tip_y + sin_u5 * w_tip_3_z_dot + sin_u5_dot * w_tip_z;
+  const double cos_u4_dot = -sin_u4 * u4_dot;
+  const double R_tip_3_22_dot = cos_u4 * cos_u5_dot + cos_u4_dot * cos_u5;
+  const double sin_u4_dot = cos_u4 * u4_dot;
+  const double R_tip_3_20_dot = -cos_u4 * sin_u5_dot - cos_u4_dot * sin_u5;
+  const double R_tip_20_dot = R_tip_3_20 * cos_u6_dot + R_tip_3_20_dot * cos_u6 + sin_u4 * sin_u6_dot + sin_u4_dot * sin_u6;
+  const double R_tip_21_dot = -R_tip_3_20 * sin_u6_dot - R_tip_3_20_dot * sin_u6 + cos_u6 * sin_u4_dot + cos_u6_dot * sin_u4;
+  const double wb_beam_11_dot = R_tip_20 * w_tip_x_dot + R_tip_20_dot * w_tip_x + R_tip_21 * w_tip_y_dot + R_tip_21_dot * w_tip_y + R_tip_3_22 * w_tip_3_z_dot + R_tip_3_22_dot * w_tip_z;
+  const double Mw_beam_7_dot = Mb_beam_2_4 * wb_beam_11_dot;
+  const double R_tip_3_12_dot = -cos_u5 * sin_u4_dot - cos_u5_dot * sin_u4;
+  const double R_tip_3_10_dot = sin_u4 * sin_u5_dot + sin_u4_dot * sin_u5;
+  const double R_tip_10_dot = R_tip_3_10 * cos_u6_dot + R_tip_3_10_dot * cos_u6 + cos_u4 * sin_u6_dot + cos_u4_dot * sin_u6;
+  const double R_tip_11_dot = -R_tip_3_10 * sin_u6_dot - R_tip_3_10_dot * sin_u6 + cos_u4 * cos_u6_dot + cos_u4_dot * cos_u6;
+  const double wb_beam_10_dot = R_tip_10 * w_tip_x_dot + R_tip_10_dot * w_tip_x + R_tip_11 * w_tip_y_dot + R_tip_11_dot * w_tip_y + R_tip_3_12 * w_tip_3_z_dot + R_tip_3_12_dot * w_tip_z;
+  const double Mw_beam_8_dot = Mb_beam_1_5 * wb_beam_10_dot;
+  const double Mw_beam_9_dot = Mb_beam_3_3 * wb_beam_9_dot;
+  const double Mw_beam_10_dot = Mb_beam_4_4 * wb_beam_10_dot;
+  const double Mw_beam_11_dot = Mb_beam_4_4 * wb_beam_11_dot;
+  const double dwb_beam_9_du4_dot = R_tip_00 * R_tip_00 + R_tip_01 * R_tip_01 + sin_u5 * sin_u5;
+  const double dwb_beam_10_du4_dot = R_tip_00 * R_tip_10 + R_tip_01 * R_tip_11 + R_tip_3_12 * sin_u5;
+  const double dwb_beam_11_du4_dot = R_tip_00 * R_tip_20 + R_tip_01 * R_tip_21 + R_tip_3_22 * sin_u5;
+  const double dwb_beam_9_du5_dot = R_tip_00 * sin_u6 + R_tip_01 * cos_u6;
+  const double dwb_beam_10_du5_dot = R_tip_10 * sin_u6 + R_tip_11 * cos_u6;
+  const double dwb_beam_11_du5_dot = R_tip_20 * sin_u6 + R_tip_21 * cos_u6;
+  const double dR_tip_3_12_du4 = -cos_u4 * cos_u5;
+  const double dR_tip_3_10_du4 = cos_u4 * sin_u5;
+  const double dR_tip_10_du4 = cos_u6 * dR_tip_3_10_du4 - sin_u4 * sin_u6;
+  const double dR_tip_11_du4 = -cos_u6 * sin_u4 - dR_tip_3_10_du4 * sin_u6;
+  const double dwb_beam_10_du4 = dR_tip_10_du4 * w_tip_x + dR_tip_11_du4 * w_tip_y + dR_tip_3_12_du4 * w_tip_z;
+  const double dwb_beam_9_du4_dot_dot = 2.0 * R_tip_00 * R_tip_00_dot + 2.0 * R_tip_01 * R_tip_01_dot + 2.0 * sin_u5 * sin_u5_dot;
+  const double dwb_beam_10_du4_dot_dot = R_tip_00 * R_tip_10_dot + R_tip_00_dot * R_tip_10 + R_tip_01 * R_tip_11_dot + R_tip_01_dot * R_tip_11 + R_tip_3_12 * sin_u5_dot + R_tip_3_12_dot * sin_u5;
+  const double dwb_beam_11_du4_dot_dot = R_tip_00 * R_tip_20_dot + R_tip_00_dot * R_tip_20 + R_tip_01 * R_tip_21_dot + R_tip_01_dot * R_tip_21 + R_tip_3_22 * sin_u5_dot + R_tip_3_22_dot * sin_u5;
+  const double pe_beam_3_dot = Mw_beam_10 * dwb_beam_10_du4_dot_dot + Mw_beam_10_dot * dwb_beam_10_du4_dot + Mw_beam_11 * dwb_beam_11_du4_dot_dot + Mw_beam_11_dot * dwb_beam_11_du4_dot + Mw_beam_9 * dwb_beam_9_du4_dot_dot + Mw_beam_9_dot * dwb_beam_9_du4_dot;
+  const double inertia_beam_u4 = -Mw_beam_10 * dwb_beam_10_du4 - Mw_beam_11 * wb_beam_10 + pe_beam_3_dot;
+  const double dR_tip_00_du5 = -cos_u6 * sin_u5;
+  const double dR_tip_01_du5 = sin_u5 * sin_u6;
+  const double dw_tip_3_x_du5 = -sin_u5 * u4_dot;
+  const double dw_tip_x_du5 = cos_u6 * dw_tip_3_x_du5;
+  const double dw_tip_y_du5 = -dw_tip_3_x_du5 * sin_u6;
+  const double dwb_beam_9_du5 = R_tip_00 * dw_tip_x_du5 + R_tip_01 * dw_tip_y_du5 + cos_u5 * w_tip_z + dR_tip_00_du5 * w_tip_x + dR_tip_01_du5 * w_tip_y + sin_u5 * w_tip_3_x;
+  const double dR_tip_3_10_du5 = cos_u5 * sin_u4;
+  const double dR_tip_10_du5 = cos_u6 * dR_tip_3_10_du5;
+  const double dR_tip_11_du5 = -dR_tip_3_10_du5 * sin_u6;
+  const double dwb_beam_10_du5 = R_tip_10 * dw_tip_x_du5 + R_tip_11 * dw_tip_y_du5 + R_tip_3_10 * w_tip_z + R_tip_3_12 * w_tip_3_x + dR_tip_10_du5 * w_tip_x + dR_tip_11_du5 * w_tip_y;
+  const double dR_tip_20_du5 = cos_u6 * dR_tip_3_12_du4;
+  const double dR_tip_21_du5 = -dR_tip_3_12_du4 * sin_u6;
+  const double dwb_beam_11_du5 = R_tip_20 * dw_tip_x_du5 + R_tip_21 * dw_tip_y_du5 + R_tip_3_20 * w_tip_z + R_tip_3_22 * w_tip_3_x + dR_tip_20_du5 * w_tip_x + dR_tip_21_du5 * w_tip_y;
+  const double dwb_beam_9_du5_dot_dot = R_tip_00 * sin_u6_dot + R_tip_00_dot * sin_u6 + R_tip_01 * cos_u6_dot + R_tip_01_dot * cos_u6;
+  const double dwb_beam_10_du5_dot_dot = R_tip_10 * sin_u6_dot + R_tip_10_dot * sin_u6 + R_tip_11 * cos_u6_dot + R_tip_11_dot * cos_u6;
+  const double dwb_beam_11_du5_dot_dot = R_tip_20 * sin_u6_dot + R_tip_20_dot * sin_u6 + R_tip_21 * cos_u6_dot + R_tip_21_dot * cos_u6;
+  const double pe_beam_4_dot = Mw_beam_10 * dwb_beam_10_du5_dot_dot + Mw_beam_10_dot * dwb_beam_10_du5_dot + Mw_beam_11 * dwb_beam_11_du5_dot_dot + Mw_beam_11_dot * dwb_beam_11_du5_dot + Mw_beam_9 * dwb_beam_9_du5_dot_dot + Mw_beam_9_dot * dwb_beam_9_du5_dot;
+  const double inertia_beam_u5 = -Mw_beam_10 * dwb_beam_10_du5 - Mw_beam_11 * dwb_beam_11_du5 - Mw_beam_9 * dwb_beam_9_du5 + pe_beam_4_dot;
+  const double dR_tip_01_du6 = -cos_u5 * cos_u6;
+  const double dw_tip_y_du6 = -cos_u6 * w_tip_3_x - sin_u6 * u5_dot;
+  const double dwb_beam_9_du6 = R_tip_00 * w_tip_y + R_tip_01 * dw_tip_y_du6 + R_tip_01 * w_tip_x + dR_tip_01_du6 * w_tip_y;
+  const double dR_tip_11_du6 = -R_tip_3_10 * cos_u6 - cos_u4 * sin_u6;
+  const double dwb_beam_10_du6 = R_tip_10 * w_tip_y + R_tip_11 * dw_tip_y_du6 + R_tip_11 * w_tip_x + dR_tip_11_du6 * w_tip_y;
+  const double dR_tip_21_du6 = -R_tip_3_20 * cos_u6 - sin_u4 * sin_u6;
+  const double dwb_beam_11_du6 = R_tip_20 * w_tip_y + R_tip_21 * dw_tip_y_du6 + R_tip_21 * w_tip_x + dR_tip_21_du6 * w_tip_y;
+  const double pe_beam_5_dot = Mw_beam_10 * R_tip_3_12_dot + Mw_beam_10_dot * R_tip_3_12 + Mw_beam_11 * R_tip_3_22_dot + Mw_beam_11_dot * R_tip_3_22 + Mw_beam_9 * sin_u5_dot + Mw_beam_9_dot * sin_u5;
+  const double inertia_beam_u6 = -Mw_beam_10 * dwb_beam_10_du6 - Mw_beam_11 * dwb_beam_11_du6 - Mw_beam_9 * dwb_beam_9_du6 + pe_beam_5_dot;
+  const double elastic_beam_0 = Kb_beam_0_0 * u1;
+  const double elastic_beam_1 = Kb_beam_1_1 * u2 + Kb_beam_5_7 * u6;
+  const double elastic_beam_2 = Kb_beam_2_2 * u3 + Kb_beam_4_8 * u5;
+  const double elastic_beam_3 = Kb_beam_3_3 * u4;
+  const double elastic_beam_4 = Kb_beam_4_4 * u5 + Kb_beam_4_8 * u3;
+  const double elastic_beam_5 = Kb_beam_5_5 * u6 + Kb_beam_5_7 * u2;
+  const double F_effort1_in_tip_x = Fx * R_tip_00 + Fy * R_tip_10 + Fz * R_tip_20;
+  const double F_effort1_in_tip_y = Fx * R_tip_01 + Fy * R_tip_11 + Fz * R_tip_21;
+  const double F_effort1_in_tip_z = Fx * sin_u5 + Fy * R_tip_3_12 + Fz * R_tip_3_22;
+  const double f_0 = F_effort1_in_tip_x * R_tip_00 + F_effort1_in_tip_y * R_tip_01 + F_effort1_in_tip_z * sin_u5 - elastic_beam_0;
+  const double f_1 = F_effort1_in_tip_x * R_tip_10 + F_effort1_in_tip_y * R_tip_11 + F_effort1_in_tip_z * R_tip_3_12 - Mw_beam_7_dot - elastic_beam_1;
+  const double f_2 = F_effort1_in_tip_x * R_tip_20 + F_effort1_in_tip_y * R_tip_21 + F_effort1_in_tip_z * R_tip_3_22 - Mw_beam_8_dot - elastic_beam_2;
+  const double f_3 = -elastic_beam_3 - inertia_beam_u4;
+  const double f_4 = -elastic_beam_4 - inertia_beam_u5;
+  const double f_5 = -elastic_beam_5 - inertia_beam_u6;
+  const double Mw_beam_6_acc = Mb_beam_0_0 * u1_ddot;
+  const double w_tip_3_x_acc = cos_u5 * u4_ddot;
+  const double w_tip_x_acc = cos_u6 * w_tip_3_x_acc + sin_u6 * u5_ddot;
+  const double w_tip_y_acc = cos_u6 * u5_ddot - sin_u6 * w_tip_3_x_acc;
+  const double w_tip_3_z_acc = sin_u5 * u4_ddot;
+  const double w_tip_z_acc = u6_ddot + w_tip_3_z_acc;
+  const double wb_beam_9_acc = R_tip_00 * w_tip_x_acc + R_tip_01 * w_tip_y_acc + sin_u5 * w_tip_z_acc;
+  const double wb_beam_11_acc = R_tip_20 * w_tip_x_acc + R_tip_21 * w_tip_y_acc + R_tip_3_22 * w_tip_z_acc;
+  const double Mw_beam_7_acc = Mb_beam_1_1 * u2_ddot + Mb_beam_2_4 * wb_beam_11_acc;
+  const double wb_beam_10_acc = R_tip_10 * w_tip_x_acc + R_tip_11 * w_tip_y_acc + R_tip_3_12 * w_tip_z_acc;
+  const double Mw_beam_8_acc = Mb_beam_1_1 * u3_ddot + Mb_beam_1_5 * wb_beam_10_acc;
+  const double Mw_beam_9_acc = Mb_beam_3_3 * wb_beam_9_acc;
+  const double Mw_beam_10_acc = Mb_beam_1_5 * u3_ddot + Mb_beam_4_4 * wb_beam_10_acc;
+  const double Mw_beam_11_acc = Mb_beam_2_4 * u2_ddot + Mb_beam_4_4 * wb_beam_11_acc;
+  const double pe_beam_3_acc = Mw_beam_10_acc * dwb_beam_10_du4_dot + Mw_beam_11_acc * dwb_beam_11_du4_dot + Mw_beam_9_acc * dwb_beam_9_du4_dot;
+  const double pe_beam_4_acc = Mw_beam_10_acc * dwb_beam_10_du5_dot + Mw_beam_11_acc * dwb_beam_11_du5_dot + Mw_beam_9_acc * dwb_beam_9_du5_dot;
+  const double pe_beam_5_acc = Mw_beam_10_acc * R_tip_3_12 + Mw_beam_11_acc * R_tip_3_22 + Mw_beam_9_acc * sin_u5;
+  Mqdd[0] = Mw_beam_6_acc;
+  Mqdd[1] = Mw_beam_7_acc;
+  Mqdd[2] = Mw_beam_8_acc;
+  Mqdd[3] = pe_beam_3_acc;
+  Mqdd[4] = pe_beam_4_acc;
+  Mqdd[5] = pe_beam_5_acc;
+  f[0] = f_0;
+  f[1] = f_1;
+  f[2] = f_2;
+  f[3] = f_3;
+  f[4] = f_4;
+  f[5] = f_5;
+}
+
 void dynamics_and_jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, const double* u, double* M, double* f, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu) {
   // 430 temporaries in 2 parts; 221 of them cross a part boundary through the workspace.
   static thread_local std::vector<double> workspace;
@@ -1196,7 +1377,8 @@ const robomill_model_desc description = {
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     2, frame_names, frame_parents, frames,
-    9, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
+    9, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
+    mass_times_acceleration};
 
 }  // namespace
 }  // namespace cantilever_beam_equations

@@ -9,12 +9,13 @@
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
 //   dynamics (M and f)          82  (26 +, 52 *, 0 /, 4 calls)
+//   M qdd and f (no M)          79  (25 +, 50 *, 0 /, 4 calls)
 //   jacobians                  191  (62 +, 125 *, 0 /, 4 calls)
 //   energy                      30  (7 +, 19 *, 0 /, 4 calls)
 //   outputs                     52  (16 +, 32 *, 0 /, 4 calls)
 //   frames (replay)             19  (5 +, 10 *, 0 /, 4 calls)
 //   constants (once)             3  (1 +, 2 *, 0 /, 0 calls)
-// named temporaries: 201; constant block: 8 values
+// named temporaries: 248; constant block: 8 values
 
 #include <cmath>
 
@@ -121,6 +122,74 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   M[1] = M_0_1;
   M[2] = M_0_1;
   M[3] = M_1_1;
+  f[0] = f_0;
+  f[1] = f_1;
+}
+
+void mass_times_acceleration(const double* c, double t, const double* q, const double* qd, const double* qdd, const double* u, double* Mqdd, double* f) {
+  const double theta1 = q[0];
+  const double theta1_dot = qd[0];
+  const double theta1_ddot = qdd[0];
+  const double theta2 = q[1];
+  const double theta2_dot = qd[1];
+  const double theta2_ddot = qdd[1];
+  const double torque1 = u[0];
+  const double torque2 = u[1];
+  const double L1 = c[0];
+  const double L2 = c[1];
+  const double g = c[2];
+  const double m1 = c[3];
+  const double m2 = c[4];
+  (void)t;
+  const double cos_theta1 = std::cos(theta1);
+  const double sin_theta1 = std::sin(theta1);
+  const double cos_theta2 = std::cos(theta2);
+  const double sin_theta2 = std::sin(theta2);
+  const double w_tip_1_z = theta1_dot + theta2_dot;
+  const double v_elbow_x = L1 * theta1_dot;
+  const double v_tip_1_x = cos_theta2 * v_elbow_x;
+  const double v_tip_1_y = -sin_theta2 * v_elbow_x;
+  const double r_tip_x = L2 * sin_theta2;
+  const double r_tip_y = -L2 * cos_theta2;
+  const double v_tip_x = L2 * w_tip_1_z + v_tip_1_x;
+  const double g_elbow_x = -g * sin_theta1;
+  const double g_elbow_y = -cos_theta1 * g;
+  const double F_mass1_x = g_elbow_x * m1;
+  const double p_mass2_x = m2 * v_tip_x;
+  const double p_mass2_y = m2 * v_tip_1_y;
+  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
+  const double v_tip_1_x_dot = cos_theta2_dot * v_elbow_x;
+  const double p_mass2_x_dot = m2 * v_tip_1_x_dot;
+  const double sin_theta2_dot = cos_theta2 * theta2_dot;
+  const double v_tip_1_y_dot = -sin_theta2_dot * v_elbow_x;
+  const double p_mass2_y_dot = m2 * v_tip_1_y_dot;
+  const double g_tip_x = cos_theta2 * g_elbow_x + g_elbow_y * sin_theta2;
+  const double g_tip_y = cos_theta2 * g_elbow_y - g_elbow_x * sin_theta2;
+  const double F_mass2_x = g_tip_x * m2 + p_mass2_y * w_tip_1_z - p_mass2_x_dot;
+  const double F_mass2_y = g_tip_y * m2 - p_mass2_x * w_tip_1_z - p_mass2_y_dot;
+  const double T_mass2_z = p_mass2_x * v_tip_1_y - p_mass2_y * v_tip_x;
+  const double wrench_tip_to_parent_f_x = F_mass2_x * cos_theta2 - F_mass2_y * sin_theta2;
+  const double wrench_tip_to_parent_f_y = F_mass2_x * sin_theta2 + F_mass2_y * cos_theta2;
+  const double wrench_tip_to_parent_m_z = r_tip_x * wrench_tip_to_parent_f_y - r_tip_y * wrench_tip_to_parent_f_x + T_mass2_z;
+  const double wrench_elbow_f_x = F_mass1_x + wrench_tip_to_parent_f_x;
+  const double f_0 = L1 * wrench_elbow_f_x + torque1 + wrench_tip_to_parent_m_z;
+  const double f_1 = F_mass2_x * L2 + T_mass2_z + torque2;
+  const double v_elbow_x_acc = L1 * theta1_ddot;
+  const double p_mass1_x_acc = m1 * v_elbow_x_acc;
+  const double w_tip_1_z_acc = theta1_ddot + theta2_ddot;
+  const double v_tip_1_x_acc = cos_theta2 * v_elbow_x_acc;
+  const double v_tip_x_acc = L2 * w_tip_1_z_acc + v_tip_1_x_acc;
+  const double p_mass2_x_acc = m2 * v_tip_x_acc;
+  const double v_tip_1_y_acc = -sin_theta2 * v_elbow_x_acc;
+  const double p_mass2_y_acc = m2 * v_tip_1_y_acc;
+  const double Mqdd_wrench_tip_to_parent_f_x = cos_theta2 * p_mass2_x_acc - p_mass2_y_acc * sin_theta2;
+  const double Mqdd_wrench_tip_to_parent_f_y = cos_theta2 * p_mass2_y_acc + p_mass2_x_acc * sin_theta2;
+  const double Mqdd_wrench_tip_to_parent_m_z = -Mqdd_wrench_tip_to_parent_f_x * r_tip_y + Mqdd_wrench_tip_to_parent_f_y * r_tip_x;
+  const double Mqdd_wrench_elbow_f_x = Mqdd_wrench_tip_to_parent_f_x + p_mass1_x_acc;
+  const double Mqdd_0 = L1 * Mqdd_wrench_elbow_f_x + Mqdd_wrench_tip_to_parent_m_z;
+  const double Mqdd_1 = L2 * p_mass2_x_acc;
+  Mqdd[0] = Mqdd_0;
+  Mqdd[1] = Mqdd_1;
   f[0] = f_0;
   f[1] = f_1;
 }
@@ -435,7 +504,8 @@ const robomill_model_desc description = {
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     2, frame_names, frame_parents, frames,
-    4, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
+    4, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
+    mass_times_acceleration};
 
 }  // namespace
 }  // namespace double_pendulum_equations

@@ -198,7 +198,8 @@ const robomill_model_desc description = {
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     1, frame_names, frame_parents, frames,
-    2, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
+    2, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
+    nullptr};
 
 }  // namespace
 }  // namespace pendulum_equations

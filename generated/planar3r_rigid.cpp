@@ -1213,7 +1213,8 @@ const robomill_model_desc description = {
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     6, frame_names, frame_parents, frames,
-    24, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values};
+    24, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
+    nullptr};
 
 }  // namespace
 }  // namespace planar3r_rigid_equations

@@ -18,7 +18,7 @@ namespace {
 
 const std::set<std::string>& reserved_names() {
   static const std::set<std::string> names = {
-      "q", "qd", "qdd", "u", "c", "p", "t", "M", "f", "dfdq", "dfdqd", "dMqdd_dq", "dfdu", "energy",
+      "q", "qd", "qdd", "u", "c", "p", "t", "M", "f", "Mqdd", "dfdq", "dfdqd", "dMqdd_dq", "dfdu", "energy",
       "position", "rotation", "velocity", "angular_velocity", "jacobian", "i", "std", "double",
       "int", "const", "auto", "return", "if", "else", "for", "while", "do", "switch", "case",
       "default", "break", "continue", "static", "struct", "class", "namespace", "new", "delete",
@@ -700,6 +700,25 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
       "double* M, double* f)",
       dyn, {{"M", n * n}}, stats.dynamics, temporaries));
 
+  // The Newton residual's two terms without M: an iteration with a kept matrix needs no more.
+  std::vector<Target> residual_targets = targets("Mqdd", eq.mass_times_acceleration);
+  for (auto& t : targets("f", eq.forces)) residual_targets.push_back(t);
+  // Written only where it is cheaper than M + f and the product (2 n^2): on a short chain M is
+  // a handful of entries (planar3r_rigid: 380 operations against 328 + 18).
+  OperationCount residual_ops;
+  long residual_temporaries = 0;
+  WrittenFunction residual_function = writer.write(
+      "void mass_times_acceleration(const double* c, double t, const double* q, const double* qd, const double* qdd, "
+      "const double* u, double* Mqdd, double* f)",
+      residual_targets, {}, residual_ops, residual_temporaries);
+  const bool has_residual = residual_ops.total() < stats.dynamics.total() + 2L * n * n;
+  std::string residual;
+  if (has_residual) {
+    residual = keep(residual_function);
+    stats.residual = residual_ops;
+    temporaries += residual_temporaries;
+  }
+
   std::string jacobians, fused;
   bool fused_in_jacobians = false;  // the tangent code's dynamics_and_jacobians, written with it
   if (eq.difference_jacobians) {
@@ -933,7 +952,9 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
   if (!eq.spec.description.empty()) file << "// description: " << eq.spec.description << "\n";
   file << "// M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).\n"
        << "// operation count per evaluation:\n"
-       << line("dynamics (M and f)", stats.dynamics) << line("jacobians", stats.jacobians)
+       << line("dynamics (M and f)", stats.dynamics)
+       << (has_residual ? line("M qdd and f (no M)", stats.residual) : std::string())
+       << line("jacobians", stats.jacobians)
        << line("energy", stats.energy) << line("outputs", stats.outputs) << line("frames (replay)", stats.frames)
        << line("constants (once)", stats.constants) << "// named temporaries: " << temporaries
        << "; constant block: " << n_constants << " values\n\n"
@@ -945,7 +966,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
        << "#include <cmath>\n" << (parts.empty() && !eq.difference_jacobians ? "" : "#include <vector>\n") << "\n#include \"robomill/model_abi.h\"\n\n"
        << "namespace " << name << "_equations {\n" << (parts.empty() ? "" : arguments + declarations + local_parts)
        << "namespace {\n\n"
-       << body.str() << dynamics << "\n" << (fused.empty() ? "" : fused + "\n") << jacobians << "\n" << energy << "\n" << outputs << "\n" << frames << "\n"
+       << body.str() << dynamics << "\n" << (residual.empty() ? "" : residual + "\n") << (fused.empty() ? "" : fused + "\n") << jacobians << "\n" << energy << "\n" << outputs << "\n" << frames << "\n"
        << "const char* const coordinate_names[] = " << quoted_list(coordinate_names) << ";\n"
        << "const double initial_q[] = " << number_list(q0) << ";\n"
        << "const double initial_qd[] = " << number_list(qd0) << ";\n"
@@ -966,7 +987,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
        << (eq.checks.empty() ? "0, nullptr, nullptr, nullptr, nullptr, nullptr"
                              : std::to_string(eq.checks.size()) +
                                    ", check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values")
-       << "};\n\n"
+       << ",\n    " << (has_residual ? "mass_times_acceleration" : "nullptr") << "};\n\n"
        << "}  // namespace\n}  // namespace " << name << "_equations\n\n"
        << "extern \"C\" const robomill_model_desc* robomill_model_" << name << "() {\n"
        << "  return &" << name << "_equations::description;\n}\n\n"

@@ -16,6 +16,7 @@ struct OperationCount {
 
 struct CodeStatistics {
   OperationCount dynamics, jacobians, energy, outputs, constants, frames;
+  OperationCount residual;  // mass_times_acceleration: M qdd and f, no M
   long temporaries = 0;
 };
 

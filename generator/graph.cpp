@@ -39,8 +39,11 @@ GiNaC::symbol Graph::add_variable(const std::string& name, VariableKind kind, in
   variables_.push_back({s, name, kind, index});
   name_use_[sanitize(name)] = 1;
   parameter_mask_.assign((variables_.size() + 63) / 64, 0);
-  for (size_t i = 0; i < variables_.size(); ++i)
+  rate_mask_.assign((variables_.size() + 63) / 64, 0);
+  for (size_t i = 0; i < variables_.size(); ++i) {
     if (variables_[i].kind == VariableKind::parameter) parameter_mask_[i / 64] |= uint64_t(1) << (i % 64);
+    if (variables_[i].kind == VariableKind::rate) rate_mask_[i / 64] |= uint64_t(1) << (i % 64);
+  }
   return s;
 }
 
@@ -337,7 +340,8 @@ ex Graph::node_derivative(int n, int v) {
 }
 
 // What each variable changes by along a field: the motion (dq/dt = qd, dt/dt = 1, dqd/dt left
-// out: the accelerations are the unknowns) or a tangent direction (dq, dqd).
+// out: the accelerations are the unknowns), the accelerations alone (dqd/dt = qdd) or a tangent
+// direction (dq, dqd).
 const std::vector<ex>& Graph::seeds(Field field) {
   std::vector<ex>& seed = seeds_[static_cast<int>(field)];
   if (seed.size() == variables_.size()) return seed;
@@ -352,6 +356,8 @@ const std::vector<ex>& Graph::seeds(Field field) {
     if (field == Field::motion) {
       if (var.kind == VariableKind::time) seed[v] = 1;
       if (var.kind == VariableKind::coordinate) seed[v] = partner(VariableKind::rate, var.index);
+    } else if (field == Field::acceleration) {
+      if (var.kind == VariableKind::rate) seed[v] = partner(VariableKind::acceleration, var.index);
     } else {
       if (var.kind == VariableKind::coordinate) seed[v] = partner(VariableKind::direction, var.index);
       if (var.kind == VariableKind::rate) seed[v] = partner(VariableKind::direction_rate, var.index);
@@ -370,6 +376,7 @@ ex Graph::along(const ex& e, Field field) {
       const ex seed = seeds(field)[v];
       if (!seed.is_zero()) result += e.diff(variables_[v].symbol) * seed;
     } else if (int n = node_of(s); n >= 0 && !nodes_[n].constant) {
+      if (field == Field::acceleration && !depends_on_rates(n)) continue;  // positions: no part
       ex dn = node_along(n, field);
       if (!dn.is_zero()) result += e.diff(ex_to<GiNaC::symbol>(s)) * dn;
     }
@@ -381,7 +388,9 @@ ex Graph::node_along(int n, Field field) {
   auto& memo = along_memo_[static_cast<int>(field)];
   if (auto it = memo.find(n); it != memo.end()) return it->second;
   const ex definition = nodes_[n].definition;
-  const std::string name = field == Field::motion ? nodes_[n].name + "_dot" : "tan_" + nodes_[n].name;
+  const std::string name = field == Field::motion         ? nodes_[n].name + "_dot"
+                           : field == Field::acceleration ? nodes_[n].name + "_acc"
+                                                          : "tan_" + nodes_[n].name;
   ex d = define(along(definition, field), name);
   memo[n] = d;
   return d;
@@ -389,5 +398,11 @@ ex Graph::node_along(int n, Field field) {
 
 ex Graph::time_derivative(const ex& e) { return along(e, Field::motion); }
 ex Graph::directional_derivative(const ex& e) { return along(e, Field::direction); }
+ex Graph::acceleration_part(const ex& e) { return along(e, Field::acceleration); }
+bool Graph::depends_on_rates(int n) const {
+  for (size_t w = 0; w < rate_mask_.size(); ++w)
+    if (nodes_[n].depends[w] & rate_mask_[w]) return true;
+  return false;
+}
 
 }  // namespace robomill::gen

@@ -50,6 +50,9 @@ class Graph {
   // Directional derivative d e = sum_k de/dq_k dq_k + de/dqd_k dqd_k (the direction variables must
   // exist): one tangent node per node, so the tangent code is about the size of the code it differentiates.
   GiNaC::ex directional_derivative(const GiNaC::ex& e);
+  // The accelerations' part of the time derivative, sum_k de/dqd_k qdd_k: for a momentum (linear in
+  // the rates) what the accelerations add to its rate of change, so M qdd without M.
+  GiNaC::ex acceleration_part(const GiNaC::ex& e);
   bool depends_on(const GiNaC::ex& e, const GiNaC::symbol& x) const;
 
   const std::vector<Node>& nodes() const { return nodes_; }
@@ -77,10 +80,11 @@ class Graph {
   GiNaC::ex hoist_functions(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex map_operands(const GiNaC::ex& e, const std::string& hint);
   GiNaC::ex node_derivative(int node, int variable);
-  enum class Field { motion, direction };
+  enum class Field { motion, direction, acceleration };
   const std::vector<GiNaC::ex>& seeds(Field field);
   GiNaC::ex along(const GiNaC::ex& e, Field field);
   GiNaC::ex node_along(int node, Field field);
+  bool depends_on_rates(int node) const;
   std::string unique_name(const std::string& hint);
 
   std::vector<Variable> variables_;
@@ -88,10 +92,10 @@ class Graph {
   std::map<GiNaC::ex, int, GiNaC::ex_is_less> node_index_, variable_index_;
   std::unordered_map<GiNaC::ex, int, ExHash, GiNaC::ex_is_equal> by_definition_;
   std::map<std::pair<int, int>, GiNaC::ex> derivative_memo_;
-  std::map<int, GiNaC::ex> along_memo_[2];
-  std::vector<GiNaC::ex> seeds_[2];
+  std::map<int, GiNaC::ex> along_memo_[3];
+  std::vector<GiNaC::ex> seeds_[3];
   std::map<std::string, int> name_use_;
-  std::vector<uint64_t> parameter_mask_;
+  std::vector<uint64_t> parameter_mask_, rate_mask_;
 };
 
 // A name made of letters, digits and underscores from any text.

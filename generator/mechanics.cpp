@@ -45,6 +45,7 @@ class Builder {
       efforts();
     }
     finish();
+    mass_times_acceleration();  // last: the nodes of the other functions keep their names
   }
 
  private:
@@ -979,6 +980,7 @@ class Builder {
       P = define3(P, "p_" + b.name);
       const Vec3 Pw = times(Phi, L.w);
       H = define3(add(Pw, cross(c, P)), "h_" + b.name);
+      momenta_.push_back({b.frame, P, H});
       Vec3 Pd, Hd;
       for (int i = 0; i < 3; ++i) {
         Pd[i] = g_.time_derivative(P[i]);
@@ -1049,6 +1051,7 @@ class Builder {
         frame_wrench(Mw, P, H);
         P = define3(P, "p_" + tag);
         H = define3(H, "h_" + tag);
+        momenta_.push_back({root, P, H});
         Vec3 Pd, Hd;
         for (int i = 0; i < 3; ++i) {
           Pd[i] = g_.time_derivative(P[i]);
@@ -1072,6 +1075,7 @@ class Builder {
             dT += Mw[k] * g_.derivative(w[k], eq_.q[idx[i]]);
           }
           const ex pe = g_.define(momentum, "pe_" + tag + "_" + std::to_string(i));
+          coordinate_momenta_.emplace_back(idx[i], pe);
           force_[idx[i]] -= g_.define(g_.time_derivative(pe) - dT, "inertia_" + tag + "_" + spec_.coordinates[idx[i]].name);
         }
         // Mass: the element's 12 x 12 block in (v1, w1, own rates) -- root composite, coupling
@@ -1250,6 +1254,54 @@ class Builder {
     recursive_efforts();
     recursive_pass();
   }
+
+  // M qdd without M (for the Newton residual M qdd - f): what the accelerations add to the rate of
+  // change of every momentum of the recursive pass, carried leaves to root as wrenches and
+  // projected on the partial twists, as f is (Newton-Euler with the accelerations alone: linear in
+  // the frames, where M is coordinates x depth). The body-by-body formulation has no such pass:
+  // there it is the product with M.
+  void mass_times_acceleration() {
+    const int n = eq_.n;
+    std::vector<ex> mqdd(size_t(n), ex(0));
+    if (momenta_.empty() && coordinate_momenta_.empty()) {
+      for (int j = 0; j < n; ++j)
+        for (int l = 0; l < n; ++l) mqdd[j] += eq_.mass_matrix[j + n * l] * eq_.qdd[l];
+    } else {
+      std::map<std::string, std::pair<Vec3, Vec3>> wrench;  // per frame, in its axes, about its origin
+      for (const auto& m : momenta_) {
+        auto& w = wrench.try_emplace(m.frame, Vec3{0, 0, 0}, Vec3{0, 0, 0}).first->second;
+        for (int i = 0; i < 3; ++i) {
+          w.first[i] += g_.acceleration_part(m.linear[i]);
+          w.second[i] += g_.acceleration_part(m.angular[i]);
+        }
+      }
+      for (const auto& [j, pe] : coordinate_momenta_) mqdd[size_t(j)] += g_.acceleration_part(pe);
+      for (auto it = frame_order_.rbegin(); it != frame_order_.rend(); ++it) {
+        const std::string& name = *it;
+        const Link& L = links_.at(name);
+        auto found = wrench.find(name);
+        if (found == wrench.end()) continue;  // no momentum at or below this frame
+        Vec3 f = define3(found->second.first, "Mqdd_wrench_" + name + "_f");
+        Vec3 m = define3(found->second.second, "Mqdd_wrench_" + name + "_m");
+        for (const auto& [j, s] : L.S) mqdd[size_t(j)] += dot6(s, f, m);
+        if (L.parent == "ground") continue;
+        to_parent(L, f, m, "Mqdd_wrench_" + name + "_to_parent");
+        auto& p = wrench.try_emplace(L.parent, Vec3{0, 0, 0}, Vec3{0, 0, 0}).first->second;
+        for (int i = 0; i < 3; ++i) {
+          p.first[i] += f[i];
+          p.second[i] += m[i];
+        }
+      }
+    }
+    eq_.mass_times_acceleration.resize(size_t(n));
+    for (int j = 0; j < n; ++j) eq_.mass_times_acceleration[size_t(j)] = g_.define(mqdd[size_t(j)], "Mqdd_" + std::to_string(j));
+  }
+  struct Momentum {
+    std::string frame;  // whose axes, about whose origin
+    Vec3 linear, angular;
+  };
+  std::vector<Momentum> momenta_;                      // the recursive pass's bodies and beam elements
+  std::vector<std::pair<int, ex>> coordinate_momenta_;  // a beam element's own coordinates
 
   std::map<std::string, Link> links_;
   std::map<std::string, std::string> parent_;

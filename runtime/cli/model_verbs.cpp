@@ -48,6 +48,8 @@ void add_model_verbs(CLI::App& app) {
       std::printf("model %s: %d degrees of freedom\n", r.name.c_str(), r.dof);
       std::printf("operations: M and f %ld, Jacobians %ld, energy %ld, outputs %ld\n", r.stats.dynamics.total(),
                   r.stats.jacobians.total(), r.stats.energy.total(), r.stats.outputs.total());
+      if (r.stats.residual.total() > 0)
+        std::printf("operations: M qdd and f without M (a kept Newton matrix's residual) %ld\n", r.stats.residual.total());
       std::printf("generated %s/%s.cpp in %.3f s\n", out->c_str(), r.name.c_str(), r.seconds);
     });
   }

@@ -137,6 +137,7 @@ void check_parameter_values(const Model& m) {
 Data::Data(const Model& m)
     : mass_matrix(m.nq, m.nq),
       forces(m.nq),
+      mass_times_acceleration(m.nq),
       dforces_dq(m.nq, m.nq),
       dforces_dqd(m.nq, m.nq),
       dMqdd_dq(m.nq, m.nq),
@@ -154,6 +155,19 @@ void compute_dynamics(const Model& m, Data& d, double t, const Eigen::VectorXd& 
                       const Eigen::VectorXd& qd, const Eigen::VectorXd& u) {
   m.functions.dynamics(m.constants.data(), t, q.data(), qd.data(), u.data(), d.mass_matrix.data(),
                        d.forces.data());
+}
+
+bool compute_mass_times_acceleration(const Model& m, Data& d, double t, const Eigen::VectorXd& q,
+                                     const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                                     const Eigen::VectorXd& u) {
+  if (!m.functions.mass_times_acceleration) {
+    compute_dynamics(m, d, t, q, qd, u);
+    d.mass_times_acceleration.noalias() = d.mass_matrix * qdd;
+    return true;
+  }
+  m.functions.mass_times_acceleration(m.constants.data(), t, q.data(), qd.data(), qdd.data(), u.data(),
+                                      d.mass_times_acceleration.data(), d.forces.data());
+  return false;
 }
 
 void compute_jacobians(const Model& m, Data& d, double t, const Eigen::VectorXd& q,

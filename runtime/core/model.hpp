@@ -55,6 +55,7 @@ struct Data {
   explicit Data(const Model& model);
   Eigen::MatrixXd mass_matrix;  // M
   Eigen::VectorXd forces;       // f, so that M qdd = f
+  Eigen::VectorXd mass_times_acceleration;  // M qdd (compute_mass_times_acceleration)
   Eigen::MatrixXd dforces_dq, dforces_dqd, dMqdd_dq, dforces_du;
   double kinetic_energy = 0, potential_energy = 0;
   Eigen::MatrixXd output_position;          // 3 x nout
@@ -69,6 +70,12 @@ struct Data {
 
 void compute_dynamics(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
                       const Eigen::VectorXd& qd, const Eigen::VectorXd& u);
+// M qdd and f at one state: without forming M (a Newton-Euler pass with the accelerations, linear
+// in the frames) when the model has that entry, else from compute_dynamics. Returns whether
+// data.mass_matrix was computed too.
+bool compute_mass_times_acceleration(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
+                                     const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                                     const Eigen::VectorXd& u);
 void compute_jacobians(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
                        const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
                        const Eigen::VectorXd& u);

@@ -97,8 +97,16 @@ void GeneralizedAlpha::step(double t_end) {
       qd_new_ = qd_ + h * ((1 - gamma_) * acc_ + gamma_ * acc_new_);
       u_trial_ = u_;
       if (provider_) provider_->evaluate(t_new, q_new_, qd_new_, u_trial_);
-      compute_dynamics(model_, data_, t_new, q_new_, qd_new_, u_trial_);
-      residual_.noalias() = data_.mass_matrix * qdd_new_;
+      // A kept matrix needs only the residual: M qdd without M when the model can (a pass linear
+      // in the frames); full Newton needs M at every iteration anyway.
+      bool have_mass_matrix = true;
+      if (settings_.jacobian_refresh == 0) {
+        have_mass_matrix = compute_mass_times_acceleration(model_, data_, t_new, q_new_, qd_new_, qdd_new_, u_trial_);
+        residual_ = data_.mass_times_acceleration;
+      } else {
+        compute_dynamics(model_, data_, t_new, q_new_, qd_new_, u_trial_);
+        residual_.noalias() = data_.mass_matrix * qdd_new_;
+      }
       const double size = residual_.lpNorm<Eigen::Infinity>() + data_.forces.lpNorm<Eigen::Infinity>();
       residual_ -= data_.forces;
       if (!residual_.allFinite()) break;
@@ -114,6 +122,7 @@ void GeneralizedAlpha::step(double t_end) {
                     (!fresh && r > settings_.kept_contraction * previous_residual);
       previous_residual = r;
       if (refresh) {
+        if (!have_mass_matrix) compute_dynamics(model_, data_, t_new, q_new_, qd_new_, u_trial_);
         compute_jacobians(model_, data_, t_new, q_new_, qd_new_, qdd_new_, u_trial_);
         iteration_matrix_ = data_.mass_matrix;
         iteration_matrix_.noalias() += dq * (data_.dMqdd_dq - data_.dforces_dq);

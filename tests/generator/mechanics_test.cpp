@@ -234,3 +234,41 @@ TEST_CASE("the fused entry point equals dynamics and jacobians", "[mechanics]") 
     CHECK(relative_error(a.dforces_du, b.dforces_du) < 1e-14);
   }
 }
+
+// Reference: the mass matrix of dynamics() (the composite-body pass) times qdd. The Newton
+// residual's M qdd comes from a pass of its own (Newton-Euler with the accelerations alone), so a
+// term of the inertia left out of either shows here. Every shipped model with the entry and a
+// spatial arm with 3D joints and products of inertia (compiled here); 1e-12 of the largest entry.
+TEST_CASE("M qdd without M equals the mass matrix times qdd at 100 random states", "[mechanics][recursive]") {
+  const auto cache = test::scratch_dir("mass_times_acceleration");
+  ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
+  std::vector<Model> models;
+  for (const auto& name : shipped_model_names()) models.push_back(load_model(name));
+  models.push_back(load_model(std::string(ROBOMILL_SOURCE_DIR) + "/tests/models/spatial6r_rigid.toml"));
+  int with_entry = 0;
+  for (const Model& model : models) {
+    INFO(model.name);
+    // written where it costs less than M + f and the product: every model above a few coordinates
+    if (model.nq >= 12) CHECK(model.functions.mass_times_acceleration != nullptr);
+    if (!model.functions.mass_times_acceleration) continue;
+    ++with_entry;
+    Data a(model), b(model);
+    std::mt19937 rng(17);
+    double worst = 0, worst_f = 0;
+    for (int trial = 0; trial < 100; ++trial) {
+      const Eigen::VectorXd q = model.initial_q + test::random_vector(rng, model.nq, 0.3);
+      const Eigen::VectorXd qd = test::random_vector(rng, model.nq, 1.0), qdd = test::random_vector(rng, model.nq, 2.0);
+      const Eigen::VectorXd u = test::random_vector(rng, model.nu, 5.0);
+      CHECK_FALSE(compute_mass_times_acceleration(model, a, 0.2, q, qd, qdd, u));
+      compute_dynamics(model, b, 0.2, q, qd, u);
+      const Eigen::VectorXd product = b.mass_matrix * qdd;
+      worst = std::max(worst, relative_error(a.mass_times_acceleration, product));
+      worst_f = std::max(worst_f, relative_error(a.forces, b.forces));
+    }
+    CHECK(worst < 1e-12);
+    CHECK(worst_f < 1e-14);
+  }
+  CHECK(with_entry >= 3);
+  ::unsetenv("ROBOMILL_CACHE");
+  std::filesystem::remove_all(cache);
+}

@@ -16,8 +16,9 @@
 #define ROBOMILL_MODEL_ABI_H
 
 /* 2: dynamics_and_jacobians added at the end. 3: every frame's pose (frames) and the parameter
- * checks added at the end. A library of another version is refused. */
-#define ROBOMILL_ABI_VERSION 3
+ * checks added at the end. 4: mass_times_acceleration added at the end. A library of another
+ * version is refused. */
+#define ROBOMILL_ABI_VERSION 4
 
 /* Kinds of parameter checks: what the model's structure asks of a quantity of the parameters. */
 #define ROBOMILL_CHECK_POSITIVE 1    /* a mass, a beam's length, area, E, G, density, I, J: > 0 */
@@ -88,6 +89,10 @@ typedef struct robomill_model_desc {
   const int* check_parameter_offsets;    /* n_checks + 1 */
   const int* check_parameters;
   void (*check_values)(const double* p, double* values);
+  /* Optional (NULL: from dynamics): Mqdd[n] = M qdd and f[n] (as dynamics gives it) without
+   * forming M, for the Newton residual M qdd - f of an iteration that keeps its matrix. */
+  void (*mass_times_acceleration)(const double* c, double t, const double* q, const double* qd,
+                                  const double* qdd, const double* u, double* Mqdd, double* f);
 } robomill_model_desc;
 
 /* A shared library built by `robomill compile` exports this one symbol. */
