@@ -912,15 +912,20 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
   for (const auto& o : eq.outputs) output_names.push_back(o.name);
 
   // Parts: in this file, or spread over the other translation units by size (greedy, in order).
+  // This file starts with what it holds anyway (the functions' own bodies, the constants), so
+  // that the units compile in about the same time.
   std::vector<std::string> parts;
   std::string declarations, local_parts;
+  size_t own_text = body.str().size();
   for (const auto& f : written) {
     parts.insert(parts.end(), f.parts.begin(), f.parts.end());
     for (const auto& d : f.part_declarations) declarations += d + "\n";
+    own_text += f.text.size();
   }
   std::vector<std::string> extra(std::max(translation_units, 1) - 1);
   {
     std::vector<size_t> load(extra.size() + 1, 0);
+    load[0] = own_text;
     for (const auto& part : parts) {
       size_t u = 0;
       for (size_t k = 1; k < load.size(); ++k)
