@@ -13,8 +13,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install-deps.sh
-export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0"
-export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+# intercept_tls_get_addr=0: clang 14's sanitizer runtime (fixed in LLVM 17) takes a dynamic TLS
+# block (a dlopen'ed model's thread_local workspace) for a glibc-2.19 one when its address modulo
+# 4096 happens to equal that header's size, reads two words before it as a range, and the leak
+# checker's tracer dies at exit ("Tracer caught signal 11") after every test has passed.
+export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp:print_suppressions=0:intercept_tls_get_addr=0"
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:intercept_tls_get_addr=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 build=build-sanitize
 mkdir -p "$build"
