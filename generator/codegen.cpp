@@ -249,8 +249,8 @@ class FunctionWriter {
     }
     std::vector<Target> required_targets, optional_targets;
     for (const auto& t : targets) (is_optional(t.array, optional) ? optional_targets : required_targets).push_back(t);
-    std::vector<std::pair<std::string, int>> required_fill, optional_fill;
-    for (const auto& z : zero_fill) (is_optional(z.first, optional) ? optional_fill : required_fill).push_back(z);
+    const auto fills = split_fill(zero_fill, optional);
+    const ZeroFill &required_fill = fills.first, &optional_fill = fills.second;
     if (order.size() + optional_order.size() > part_temporaries)
       return write_in_parts(signature, targets, zero_fill, ops, temporaries, order, optional_order, split_primal,
                             optional);
@@ -313,17 +313,17 @@ class FunctionWriter {
 
   // `prefix` is where the argument arrays are ("" for the function's own, "a." in a part).
   bool write_variable_aliases(std::ostringstream& out, const Printer& printer, const std::set<int>& variables,
-                              const std::string& prefix) const {
+                              const std::string& prefix, const std::string& indent = "  ") const {
     bool uses_time = false;
     for (int v : variables) {
       const auto& var = g_.variables()[v];
       const std::string n = printer.name(var.symbol);
       if (var.kind == VariableKind::time) {  // "t" is the argument's name, so the symbol prints as another
         uses_time = true;
-        if (n != "t" || !prefix.empty()) out << "  const double " << n << " = " << prefix << "t;\n";
+        if (n != "t" || !prefix.empty()) out << indent << "const double " << n << " = " << prefix << "t;\n";
         continue;
       }
-      out << "  const double " << n << " = " << prefix << kind_array(var.kind) << "[" << var.index << "];\n";
+      out << indent << "const double " << n << " = " << prefix << kind_array(var.kind) << "[" << var.index << "];\n";
     }
     return uses_time;
   }
@@ -345,6 +345,13 @@ class FunctionWriter {
 
   static bool is_optional(const std::string& array, const std::vector<std::string>& optional) {
     return std::find(optional.begin(), optional.end(), array) != optional.end();
+  }
+  using ZeroFill = std::vector<std::pair<std::string, int>>;
+  // (required, optional) zero fills
+  static std::pair<ZeroFill, ZeroFill> split_fill(const ZeroFill& zero_fill, const std::vector<std::string>& optional) {
+    std::pair<ZeroFill, ZeroFill> split;
+    for (const auto& z : zero_fill) (is_optional(z.first, optional) ? split.second : split.first).push_back(z);
+    return split;
   }
   // The condition under which the optional targets are computed and stored.
   static std::string optional_guard(const std::vector<std::string>& optional, bool split_primal) {
@@ -369,11 +376,11 @@ class FunctionWriter {
   // constant block from `constants_array` ("a.c" or "c"), the other nodes from the workspace w.
   void write_reads(std::ostringstream& out, const Printer& printer, const std::set<int>& variables,
                    const std::set<int>& constants, const std::set<int>& nodes, const std::vector<int>& slot,
-                   const std::string& constants_array) const {
-    write_variable_aliases(out, printer, variables, "a.");
+                   const std::string& constants_array, const std::string& indent = "  ") const {
+    write_variable_aliases(out, printer, variables, "a.", indent);
     for (int n : constants)
-      out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = " << constants_array << "[" << slot_[n] << "];\n";
-    for (int n : nodes) out << "  const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
+      out << indent << "const double " << printer.name(g_.nodes()[n].symbol) << " = " << constants_array << "[" << slot_[n] << "];\n";
+    for (int n : nodes) out << indent << "const double " << printer.name(g_.nodes()[n].symbol) << " = w[" << slot[n] << "];\n";
   }
 
   WrittenFunction write_in_parts(const std::string& signature, const std::vector<Target>& targets,
@@ -422,7 +429,6 @@ class FunctionWriter {
       order.insert(order.end(), optional_order.begin(), optional_order.end());
       assign_parts(0, required);
       optional_parts = assign_parts(required, order.size());
-      primal_parts = 0;
     }
     // parts [first_optional, first_optional + optional_parts) compute the optional nodes
     const size_t first_optional = split_primal ? primal_parts : count - optional_parts;
@@ -517,16 +523,13 @@ class FunctionWriter {
         for (const auto& z : zero_fill) filled = filled || z.first == t.array;
       if (!filled) (is_optional(t.array, optional) ? optional_stores : stores).push_back(t);
     }
-    std::vector<std::pair<std::string, int>> required_fill, optional_fill;
-    for (const auto& z : zero_fill) (is_optional(z.first, optional) ? optional_fill : required_fill).push_back(z);
+    const auto fills = split_fill(zero_fill, optional);
+    const ZeroFill &required_fill = fills.first, &optional_fill = fills.second;
     if (stores.size() + optional_stores.size() + crosses_final.size() <= store_chunk) {
       write_reads(out, printer, final_variables, final_constants, final_nodes, slot, "c");
       if (!optional_stores.empty() || !optional_fill.empty()) {
         out << "  if (" << guard << ") {\n";
-        std::ostringstream reads_text;
-        write_reads(reads_text, printer, optional_variables, optional_constants, optional_nodes, slot, "c");
-        std::istringstream lines(reads_text.str());
-        for (std::string line; std::getline(lines, line);) out << "  " << line << "\n";
+        write_reads(out, printer, optional_variables, optional_constants, optional_nodes, slot, "c", "    ");
         write_targets(out, optional_printer, optional_stores, optional_fill, "    ");
         out << "  }\n";
       }
@@ -536,14 +539,15 @@ class FunctionWriter {
       return result;
     }
     int store_functions = 0;
-    auto write_store_functions = [&](const std::vector<Target>& group, Printer& group_printer, const std::string& indent) {
+    // `guarded`: inside the optional targets' condition, in a block of its own
+    auto write_store_functions = [&](const std::vector<Target>& group, Printer& group_printer, bool guarded) {
       if (group.empty()) return;
+      const std::string indent = guarded ? "    " : "  ";
       std::vector<std::string> arrays;  // the result arrays, in order of first store
       for (const auto& t : group)
         if (std::find(arrays.begin(), arrays.end(), t.array) == arrays.end()) arrays.push_back(t.array);
-      const bool block = indent != "  ";  // inside the optional targets' condition
-      const std::string inner = block ? indent + "  " : indent;
-      if (block) out << indent << "{\n";
+      const std::string inner = guarded ? indent + "  " : indent;
+      if (guarded) out << indent << "{\n";
       out << inner << "double* const store_arrays[] = {";
       for (size_t i = 0; i < arrays.size(); ++i) out << (i ? ", " : "") << arrays[i];
       out << "};\n";
@@ -570,16 +574,16 @@ class FunctionWriter {
         result.parts.push_back(part.str());
         out << inner << fname << "_store" << store_functions << "(a, w, store_arrays);\n";
       }
-      if (block) out << indent << "}\n";
+      if (guarded) out << indent << "}\n";
     };
     if (!optional_stores.empty() || !optional_fill.empty()) {
       out << "  if (" << guard << ") {\n";
       write_targets(out, optional_printer, {}, optional_fill, "    ");
-      write_store_functions(optional_stores, optional_printer, "    ");
+      write_store_functions(optional_stores, optional_printer, true);
       out << "  }\n";
     }
     write_targets(out, printer, {}, required_fill);
-    write_store_functions(stores, printer, "  ");
+    write_store_functions(stores, printer, false);
     out << "}\n";
     result.text = out.str();
     return result;
@@ -701,6 +705,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
       dyn, {{"M", n * n}}, stats.dynamics, temporaries));
 
   // The Newton residual's two terms without M: an iteration with a kept matrix needs no more.
+  // (The body-by-body formulation has no pass for M qdd: there the runtime multiplies.)
   std::vector<Target> residual_targets = targets("Mqdd", eq.mass_times_acceleration);
   for (auto& t : targets("f", eq.forces)) residual_targets.push_back(t);
   // Written only where it is cheaper than M + f and the product (2 n^2): on a short chain M is
@@ -711,7 +716,8 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
       "void mass_times_acceleration(const double* c, double t, const double* q, const double* qd, const double* qdd, "
       "const double* u, double* Mqdd, double* f)",
       residual_targets, {}, residual_ops, residual_temporaries);
-  const bool has_residual = residual_ops.total() < stats.dynamics.total() + 2L * n * n;
+  const bool has_residual = !eq.mass_times_acceleration.empty() &&
+                            residual_ops.total() < stats.dynamics.total() + 2L * n * n;
   std::string residual;
   if (has_residual) {
     residual = keep(residual_function);
@@ -719,8 +725,9 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
     temporaries += residual_temporaries;
   }
 
-  std::string jacobians, fused;
-  bool fused_in_jacobians = false;  // the tangent code's dynamics_and_jacobians, written with it
+  std::string jacobians, fused;  // fused: the symbolic code's dynamics_and_jacobians (the tangent
+                                 // code's is written with its Jacobians)
+  bool has_fused = false;
   if (eq.difference_jacobians) {
     // Central differences of dynamics(): no Jacobian code to generate or compile.
     OperationCount input_ops;
@@ -785,6 +792,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
     std::vector<Target> all = dyn;
     all.insert(all.end(), jac.begin(), jac.end());
     OperationCount fused_ops;
+    has_fused = true;
     fused = keep(writer.write(
         "void dynamics_and_jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
         "const double* u, double* M, double* f, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu)",
@@ -841,7 +849,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
                  "void jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, "
                  "const double* u, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu) {\n"
                  "  dynamics_and_jacobians(c, t, q, qd, qdd, u, nullptr, nullptr, dfdq, dfdqd, dMqdd_dq, dfdu);\n}\n";
-    fused_in_jacobians = true;
+    has_fused = true;
     const OperationCount& primal = tangent.primal_ops;  // once; tangent_ops: each of the 2n columns
     stats.jacobians.additions = primal.additions + 2 * n * tangent_ops.additions + input_ops.additions;
     stats.jacobians.multiplications = primal.multiplications + 2 * n * tangent_ops.multiplications + input_ops.multiplications;
@@ -987,7 +995,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
        << "    " << n << ", " << nu << ", " << np << ", " << n_constants << ", " << nout << ",\n"
        << "    coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,\n"
        << "    output_names, constants, dynamics, jacobians, energy, outputs, "
-       << (fused.empty() && !fused_in_jacobians ? "nullptr" : "dynamics_and_jacobians") << ",\n"
+       << (has_fused ? "dynamics_and_jacobians" : "nullptr") << ",\n"
        << "    " << nframes << ", frame_names, frame_parents, frames,\n    "
        << (eq.checks.empty() ? "0, nullptr, nullptr, nullptr, nullptr, nullptr"
                              : std::to_string(eq.checks.size()) +

@@ -1259,38 +1259,34 @@ class Builder {
   // change of every momentum of the recursive pass, carried leaves to root as wrenches and
   // projected on the partial twists, as f is (Newton-Euler with the accelerations alone: linear in
   // the frames, where M is coordinates x depth). The body-by-body formulation has no such pass:
-  // there it is the product with M.
+  // left empty there, and the runtime multiplies M by qdd.
   void mass_times_acceleration() {
     const int n = eq_.n;
     std::vector<ex> mqdd(size_t(n), ex(0));
-    if (momenta_.empty() && coordinate_momenta_.empty()) {
-      for (int j = 0; j < n; ++j)
-        for (int l = 0; l < n; ++l) mqdd[j] += eq_.mass_matrix[j + n * l] * eq_.qdd[l];
-    } else {
-      std::map<std::string, std::pair<Vec3, Vec3>> wrench;  // per frame, in its axes, about its origin
-      for (const auto& m : momenta_) {
-        auto& w = wrench.try_emplace(m.frame, Vec3{0, 0, 0}, Vec3{0, 0, 0}).first->second;
-        for (int i = 0; i < 3; ++i) {
-          w.first[i] += g_.acceleration_part(m.linear[i]);
-          w.second[i] += g_.acceleration_part(m.angular[i]);
-        }
+    if (momenta_.empty() && coordinate_momenta_.empty()) return;
+    std::map<std::string, std::pair<Vec3, Vec3>> wrench;  // per frame, in its axes, about its origin
+    for (const auto& m : momenta_) {
+      auto& w = wrench.try_emplace(m.frame, Vec3{0, 0, 0}, Vec3{0, 0, 0}).first->second;
+      for (int i = 0; i < 3; ++i) {
+        w.first[i] += g_.acceleration_part(m.linear[i]);
+        w.second[i] += g_.acceleration_part(m.angular[i]);
       }
-      for (const auto& [j, pe] : coordinate_momenta_) mqdd[size_t(j)] += g_.acceleration_part(pe);
-      for (auto it = frame_order_.rbegin(); it != frame_order_.rend(); ++it) {
-        const std::string& name = *it;
-        const Link& L = links_.at(name);
-        auto found = wrench.find(name);
-        if (found == wrench.end()) continue;  // no momentum at or below this frame
-        Vec3 f = define3(found->second.first, "Mqdd_wrench_" + name + "_f");
-        Vec3 m = define3(found->second.second, "Mqdd_wrench_" + name + "_m");
-        for (const auto& [j, s] : L.S) mqdd[size_t(j)] += dot6(s, f, m);
-        if (L.parent == "ground") continue;
-        to_parent(L, f, m, "Mqdd_wrench_" + name + "_to_parent");
-        auto& p = wrench.try_emplace(L.parent, Vec3{0, 0, 0}, Vec3{0, 0, 0}).first->second;
-        for (int i = 0; i < 3; ++i) {
-          p.first[i] += f[i];
-          p.second[i] += m[i];
-        }
+    }
+    for (const auto& [j, pe] : coordinate_momenta_) mqdd[size_t(j)] += g_.acceleration_part(pe);
+    for (auto it = frame_order_.rbegin(); it != frame_order_.rend(); ++it) {
+      const std::string& name = *it;
+      const Link& L = links_.at(name);
+      auto found = wrench.find(name);
+      if (found == wrench.end()) continue;  // no momentum at or below this frame
+      Vec3 f = define3(found->second.first, "Mqdd_wrench_" + name + "_f");
+      Vec3 m = define3(found->second.second, "Mqdd_wrench_" + name + "_m");
+      for (const auto& [j, s] : L.S) mqdd[size_t(j)] += dot6(s, f, m);
+      if (L.parent == "ground") continue;
+      to_parent(L, f, m, "Mqdd_wrench_" + name + "_to_parent");
+      auto& p = wrench.try_emplace(L.parent, Vec3{0, 0, 0}, Vec3{0, 0, 0}).first->second;
+      for (int i = 0; i < 3; ++i) {
+        p.first[i] += f[i];
+        p.second[i] += m[i];
       }
     }
     eq_.mass_times_acceleration.resize(size_t(n));

@@ -48,7 +48,7 @@ struct Equations {
   GiNaC::symbol t;
   std::vector<GiNaC::ex> mass_matrix;  // n x n, column-major
   std::vector<GiNaC::ex> forces;       // n
-  std::vector<GiNaC::ex> mass_times_acceleration;  // n: M qdd, by a pass of its own (no M)
+  std::vector<GiNaC::ex> mass_times_acceleration;  // n: M qdd by a pass of its own (no M); empty: none
   std::vector<GiNaC::ex> dforces_dq, dforces_dqd, dMqdd_dq, dforces_du;
   // Large models: the Jacobians come from tangent code, d f = df/dq dq + df/dqd dqd and
   // d(M qdd) = d(M qdd)/dq dq, evaluated column by column (exact, forward mode), instead of
