@@ -16,12 +16,31 @@
 
 namespace robomill::test {
 
-// A fresh, empty directory under the system's temporary directory, unique to this process.
+// Removes the directories handed to it when the test process exits, so that a test run leaves
+// nothing in the temporary directory; ROBOMILL_KEEP_TEST_FILES=1 keeps them for a look.
+inline void remove_at_exit(const std::filesystem::path& dir) {
+  struct Sweeper {
+    std::vector<std::filesystem::path> dirs;
+    ~Sweeper() {
+      if (const char* keep = std::getenv("ROBOMILL_KEEP_TEST_FILES"); keep && *keep) return;
+      for (const auto& d : dirs) {
+        std::error_code ignored;  // a directory already gone is not an error at exit
+        std::filesystem::remove_all(d, ignored);
+      }
+    }
+  };
+  static Sweeper sweeper;
+  sweeper.dirs.push_back(dir);
+}
+
+// A fresh, empty directory under the system's temporary directory, unique to this process and
+// removed when it exits.
 inline std::filesystem::path scratch_dir(const std::string& tag) {
   std::filesystem::path d =
       std::filesystem::temp_directory_path() / ("robomill_test_" + tag + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  remove_at_exit(d);
   return d;
 }
 

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "core/registry.hpp"
+#include "test_support.hpp"
 
 using namespace robomill;
 
@@ -67,8 +68,7 @@ TEST_CASE("cantilever_beam: static tip deflection and rotation under a tip load"
 // matrices: 3.51772 for n = 2, 3.51613 for n = 4, 3.5160226 for n = 8). The refined models are model files outside
 // models/, so they also exercise `robomill compile`.
 TEST_CASE("cantilever: the first bending frequency converges monotonically with elements = 1, 2, 4, 8", "[beams]") {
-  const std::string cache =
-      (std::filesystem::temp_directory_path() / ("robomill_beams_test_" + std::to_string(::getpid()))).string();
+  const std::string cache = robomill::test::scratch_dir("beams_cache").string();
   ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
   const double E = 2.1e11, rho = 7800, A = 0.015, I = 2.8125e-5, L = 1.0;
   const double scale = L * L * std::sqrt(rho * A / (E * I));

@@ -38,6 +38,7 @@ TEST_CASE("generated/ is fresh and generating twice gives identical bytes", "[co
     // The generator runs as the build runs it (two translation units), in a process of its own, twice.
     const std::vector<std::string> names = {first.name + ".cpp", first.name + "_2.cpp"};
     const fs::path dir = fs::temp_directory_path() / ("robomill_codegen_test_" + std::to_string(::getpid()));
+    robomill::test::remove_at_exit(dir);  // also when a REQUIRE below ends the test early
     std::vector<std::string> outputs[2];
     for (int k = 0; k < 2; ++k) {
       const auto r = robomill::test::run_command(std::string(ROBOMILL_GEN) + " " + entry.path().string() +

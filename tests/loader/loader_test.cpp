@@ -6,13 +6,14 @@
 #include <unistd.h>
 
 #include "loader.hpp"
+#include "test_support.hpp"
 
 using namespace robomill;
 namespace fs = std::filesystem;
 
 // Reference: the same model compiled into robomill (a second build route of the same equations).
 TEST_CASE("a model file compiled on first use equals the shipped model", "[registry]") {
-  const fs::path cache = fs::temp_directory_path() / ("robomill_registry_test_" + std::to_string(::getpid()));
+  const fs::path cache = robomill::test::scratch_dir("registry_cache");
   ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
   const std::string file = std::string(ROBOMILL_SOURCE_DIR) + "/models/double_pendulum.toml";
   const CompiledModel first = compile_model_file(file);

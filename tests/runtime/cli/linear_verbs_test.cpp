@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include "test_support.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -26,7 +27,8 @@ int run(const std::string& args, const fs::path& stdout_file) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 fs::path scratch(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("robomill_linear_cli_" + std::to_string(::getpid())) / name;
+  static const fs::path runs = robomill::test::scratch_dir("linear_cli");
+  fs::path dir = runs / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "core/registry.hpp"
+#include "test_support.hpp"
 #include "integrators/cvode.hpp"
 #include "integrators/generalized_alpha.hpp"
 
@@ -60,8 +61,7 @@ double gap_to_zero_order_hold(const Model& model, const JointControllerSettings&
 }
 
 Model motor_model() {
-  const std::string cache =
-      (std::filesystem::temp_directory_path() / ("robomill_controller_test_" + std::to_string(::getpid()))).string();
+  static const std::string cache = robomill::test::scratch_dir("controller_cache").string();
   ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
   return load_model(std::string(ROBOMILL_SOURCE_DIR) + "/cases/validation/three_dc_motors.toml");
 }

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "core/registry.hpp"
+#include "test_support.hpp"
 
 #include "integrators/generalized_alpha.hpp"
 #include "milling/modal_tool.hpp"
@@ -133,8 +134,7 @@ struct SpatialSetup {
   CuttingLaw law;
   double speed = 8000 * 2 * M_PI / 60;
   SpatialSetup() {
-    const std::string cache = (std::filesystem::temp_directory_path() /
-                               ("robomill_process_test_" + std::to_string(::getpid()))).string();
+    static const std::string cache = robomill::test::scratch_dir("process_cache").string();
     ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
     model = load_model(std::string(ROBOMILL_SOURCE_DIR) + "/cases/validation/tool_on_gimbal.toml");
     ToolGeometry g;
