@@ -2,12 +2,15 @@
 // Model and a Data workspace; every evaluation checks its arguments' sizes and values first and
 // raises ValueError (never an Eigen assertion or a crash). python/robomill/__init__.py adds the
 // parts written in Python (reading the result files into numpy arrays and dicts).
+#include <pybind11/complex.h>
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <atomic>
 #include <chrono>
+#include <complex>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -19,6 +22,9 @@
 #include "core/error.hpp"
 #include "core/registry.hpp"
 #include "core/stop.hpp"
+#include "linear/frf.hpp"
+#include "linear/linearize.hpp"
+#include "linear/modes.hpp"
 #include "loader.hpp"
 #include "machining/robot_machining.hpp"
 #include "simulate/case_file.hpp"
@@ -87,6 +93,74 @@ class PyModel {
     for (const auto& [name, value] : values) robomill::set_parameter(model_, name, value);
   }
 
+  // The modes of the model linearized at rest, as `robomill modes` computes them.
+  py::dict modes(const std::optional<Eigen::VectorXd>& q, const std::vector<std::string>& clamp,
+                 const std::optional<Eigen::VectorXd>& u, double t) {
+    auto lin = linearized(q, clamp, u, t);
+    robomill::Modes m(*lin);
+    robomill::compute_modes(*lin, m);
+    std::vector<std::string> warnings = residual_warnings(*lin);
+    warnings.insert(warnings.end(), m.warnings.begin(), m.warnings.end());
+    py::dict d;
+    d["frequencies_hz"] = m.frequencies_hz;
+    d["shapes"] = m.shapes;
+    d["retained"] = names_of(lin->retained);
+    d["clamped"] = names_of(lin->clamped);
+    d["residual_force"] = lin->residual;
+    d["stiffness_asymmetry"] = m.stiffness_asymmetry;
+    d["warnings"] = warnings;
+    return d;
+  }
+
+  // The 3 x 3 receptance at an output frame, as `robomill frf` computes it (ground or frame axes,
+  // an optional modal damping ratio on top of the model's own damping).
+  py::dict frf(const std::string& frame, const Eigen::VectorXd& frequencies_hz, const std::optional<Eigen::VectorXd>& q,
+               const std::vector<std::string>& clamp, const std::optional<Eigen::VectorXd>& u, double t,
+               const std::optional<double>& damping_ratio, const std::string& axes) {
+    const int k = model_.output_index(frame);
+    if (k < 0) throw UserError("model " + model_.name + " has no output frame '" + frame + "'" + known(model_.output_names));
+    if (axes != "ground" && axes != "tool") throw UserError("axes '" + axes + "': give ground or tool");
+    if (frequencies_hz.size() < 1 || frequencies_hz.size() > 10000000)
+      throw UserError("frequencies_hz: give 1 to 1e7 frequencies, not " + std::to_string(frequencies_hz.size()));
+    for (Eigen::Index i = 0; i < frequencies_hz.size(); ++i)
+      if (!(std::isfinite(frequencies_hz[i]) && frequencies_hz[i] >= 0))
+        throw UserError("frequencies_hz[" + std::to_string(i) + "] = " + std::to_string(frequencies_hz[i]) +
+                        ": frequencies must be finite and at least 0 Hz");
+    if (damping_ratio && !(*damping_ratio >= 0 && *damping_ratio < 1))
+      throw UserError("damping_ratio must be in [0, 1), not " + std::to_string(*damping_ratio));
+    auto lin = linearized(q, clamp, u, t);
+    if (damping_ratio) {
+      robomill::Modes m(*lin);
+      robomill::compute_modes(*lin, m);
+      robomill::add_modal_damping(*lin, m, *damping_ratio);
+    }
+    Eigen::MatrixXd J(3, lin->size());
+    robomill::frame_jacobian_translation(model_, data_, *lin, k, J);
+    if (axes == "tool") J = data_.output_rotation.block<3, 3>(0, 3 * k).transpose() * J;
+    robomill::FrfWorkspace ws(*lin, 3);
+    const auto n = static_cast<py::ssize_t>(frequencies_hz.size());
+    py::array_t<std::complex<double>> H({n, py::ssize_t(3), py::ssize_t(3)});
+    auto h = H.mutable_unchecked<3>();
+    int singular = 0;
+    for (py::ssize_t i = 0; i < n; ++i) {
+      robomill::receptance(*lin, J, 2 * M_PI * frequencies_hz[i], ws, ws.h);
+      singular += ws.h.allFinite() ? 0 : 1;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) h(i, r, c) = ws.h(r, c);
+    }
+    std::vector<std::string> warnings = residual_warnings(*lin);
+    if (singular > 0)
+      warnings.push_back("K + iwC - w^2 M is singular at " + std::to_string(singular) +
+                         " frequencies (an undamped natural frequency, or a free coordinate at 0 Hz: clamp it); "
+                         "those entries are not finite");
+    py::dict d;
+    d["frequencies_hz"] = frequencies_hz;
+    d["receptance"] = H;
+    d["axes"] = axes;
+    d["warnings"] = warnings;
+    return d;
+  }
+
   std::map<std::string, double> parameter_values() const {
     std::map<std::string, double> d;
     for (size_t i = 0; i < model_.parameter_names.size(); ++i) d[model_.parameter_names[i]] = model_.parameter_values[i];
@@ -112,6 +186,33 @@ class PyModel {
     if (qd) check_vector("qd", *qd, model_.nq, model_.coordinate_names);
     if (u) check_vector("u", *u, model_.nu, model_.input_names);
     if (!std::isfinite(t)) throw UserError("t is not a finite number");
+  }
+
+  // The linear system at (t, q, qd = 0, u): defaults the model's initial q and zero inputs.
+  std::unique_ptr<robomill::LinearSystem> linearized(const std::optional<Eigen::VectorXd>& q,
+                                                     const std::vector<std::string>& clamp,
+                                                     const std::optional<Eigen::VectorXd>& u, double t) {
+    const Eigen::VectorXd q0 = q ? *q : model_.initial_q;
+    const Eigen::VectorXd u0 = u ? *u : Eigen::VectorXd::Zero(model_.nu);
+    check_state(q0, nullptr, &u0, t);
+    robomill::check_parameter_values(model_);
+    auto lin = std::make_unique<robomill::LinearSystem>(model_, clamp);
+    robomill::linearize(model_, data_, *lin, q0, u0, t);
+    return lin;
+  }
+  // A configuration that is not a static equilibrium is linearized as held by its residual force.
+  std::vector<std::string> residual_warnings(const robomill::LinearSystem& lin) const {
+    if (lin.size() == 0) return {};
+    Eigen::Index i;
+    const double r = lin.residual.cwiseAbs().maxCoeff(&i);
+    if (!(r > 1e-9 * std::max(1.0, lin.K.cwiseAbs().maxCoeff()))) return {};
+    return {"the configuration is not a static equilibrium (residual generalized force " + std::to_string(r) +
+            " on " + model_.coordinate_names[lin.retained[i]] + "): the modes are those of the system held there"};
+  }
+  std::vector<std::string> names_of(const std::vector<int>& index) const {
+    std::vector<std::string> n;
+    for (int i : index) n.push_back(model_.coordinate_names[i]);
+    return n;
   }
 
   robomill::Model model_;
@@ -243,6 +344,16 @@ PYBIND11_MODULE(_robomill, m) {
       .def("output", &PyModel::output, py::arg("name"), py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
            "an output frame: position (3), rotation (3x3, frame axes in ground), velocity (3), angular_velocity (3), "
            "jacobian (6 x n: rows vx vy vz wx wy wz)")
+      .def("modes", &PyModel::modes, py::arg("q") = py::none(), py::arg("clamp") = std::vector<std::string>{},
+           py::arg("u") = py::none(), py::arg("t") = 0.0,
+           "undamped modes at rest (qd = 0) about q (default: the initial q), the clamped coordinates held fixed: "
+           "{'frequencies_hz', 'shapes' (retained x modes, mass-normalized), 'retained', 'clamped', "
+           "'residual_force', 'stiffness_asymmetry', 'warnings'}, as `robomill modes`")
+      .def("frf", &PyModel::frf, py::arg("frame"), py::arg("frequencies_hz"), py::arg("q") = py::none(),
+           py::arg("clamp") = std::vector<std::string>{}, py::arg("u") = py::none(), py::arg("t") = 0.0,
+           py::arg("damping_ratio") = py::none(), py::arg("axes") = "ground",
+           "3 x 3 receptance (m/N) at an output frame per frequency (Hz): {'frequencies_hz', 'receptance' "
+           "(n x 3 x 3 complex; [i, r, c]: displacement r per force c, x y z), 'axes', 'warnings'}, as `robomill frf`")
       .def("set_parameters", &PyModel::set_parameters, py::arg("values"), "set parameters from {name: value}")
       .def("__repr__", [](const PyModel& p) {
         return "<robomill.Model " + p.model().name + ": " + std::to_string(p.model().nq) + " coordinates, " +

@@ -135,6 +135,103 @@ def test_bad_input_raises_value_error(tmp_path):
         robomill.simulate(str(tmp_path / "missing.toml"))
 
 
+# ---------------------------------------------------------------- modes and receptance
+
+def one_element_cantilever(m):
+    """The textbook one-element Hermite cantilever (tip deflection and rotation; consistent mass):
+    K = EI/L^3 [[12, -6L], [-6L, 4L^2]], M = rho A L/420 [[156, -22L], [-22L, 4L^2]]; bending
+    frequencies from det(K - w^2 M) = 0; axial sqrt(3 E / rho) / L and torsion
+    sqrt(3 G J / (rho (Iyy + Izz))) / L (one linear element with consistent mass); tip statics
+    L^3 / (3 E I) and L / (E A)."""
+    p = m.parameter_values
+    E, rho, A, I, L = p["E"], p["rho"], p["A"], p["Iyy"], p["L"]
+    G = E / (2 * (1 + p["nu"]))
+    K = E * I / L**3 * np.array([[12, -6 * L], [-6 * L, 4 * L * L]])
+    M = rho * A * L / 420 * np.array([[156, -22 * L], [-22 * L, 4 * L * L]])
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
+    bending = np.sqrt(w2) / (2 * math.pi)
+    axial = math.sqrt(3 * E / rho) / L / (2 * math.pi)
+    torsion = math.sqrt(3 * G * p["J"] / (rho * (p["Iyy"] + p["Izz"]))) / L / (2 * math.pi)
+    return bending, axial, torsion, L**3 / (3 * E * I), L / (E * A)
+
+
+def test_cantilever_modes_equal_the_closed_form():
+    m = robomill.load("cantilever_beam")
+    bending, axial, torsion, _, _ = one_element_cantilever(m)
+    d = m.modes()
+    assert d["retained"] == m.coordinates and d["clamped"] == [] and d["warnings"] == []
+    f = d["frequencies_hz"]
+    # two bending planes (Iyy = Izz) each with the two bending frequencies, torsion between them,
+    # axial last
+    assert f[0] == pytest.approx(bending[0], rel=1e-12) and f[1] == pytest.approx(bending[0], rel=1e-12)
+    assert f[2] == pytest.approx(torsion, rel=1e-12)
+    assert f[3] == pytest.approx(bending[1], rel=1e-12) and f[4] == pytest.approx(bending[1], rel=1e-12)
+    assert f[5] == pytest.approx(axial, rel=1e-12)
+    # mass-normalized shapes: Phi^T M Phi = I with the model's own mass matrix
+    Phi, M = d["shapes"], m.mass_matrix(m.initial_q)
+    assert np.allclose(Phi.T @ M @ Phi, np.eye(6), atol=1e-10)
+
+
+def test_cantilever_receptance_equals_statics_and_the_modal_sum():
+    m = robomill.load("cantilever_beam")
+    _, _, _, bending_flexibility, axial_flexibility = one_element_cantilever(m)
+    r = m.frf("tip", [0.0, 700.0, 2000.0])
+    H = r["receptance"]
+    assert H.shape == (3, 3, 3) and H.dtype == np.complex128 and r["axes"] == "ground"
+    # at 0 Hz: the static tip flexibility of an Euler-Bernoulli cantilever (exact for one element)
+    assert H[0].real == pytest.approx(np.diag([axial_flexibility, bending_flexibility, bending_flexibility]),
+                                      rel=1e-12, abs=1e-24)
+    # an undamped system: H(w) = sum_k (J phi_k)(J phi_k)^T / (w_k^2 - w^2), the modes' route
+    d = m.modes()
+    J = m.output("tip", m.initial_q, np.zeros(6))["jacobian"][:3]
+    w = 2 * math.pi * d["frequencies_hz"]
+    for i, f in enumerate(r["frequencies_hz"]):
+        s = 2 * math.pi * f
+        modal = sum(np.outer(J @ phi, J @ phi) / (wk * wk - s * s) for wk, phi in zip(w, d["shapes"].T))
+        assert np.allclose(H[i].real, modal, rtol=1e-9, atol=1e-9 * abs(modal).max())
+        assert np.all(H[i].imag == 0)
+
+
+def test_modes_and_frf_equal_the_cli(tmp_path):
+    m = robomill.load("planar3r_flexible")
+    d = m.modes(clamp=["q0", "q1", "q2"])
+    j = json.loads(cli("modes", "planar3r_flexible", "--clamp", "q0,q1,q2"))
+    assert d["clamped"] == j["clamped"] == ["q0", "q1", "q2"]
+    assert d["frequencies_hz"] == pytest.approx(j["frequencies_hz"], rel=1e-12)
+    for k, shape in enumerate(j["mode_shapes"]):
+        assert d["retained"] == list(shape)
+        assert d["shapes"][:, k] == pytest.approx(list(shape.values()), rel=1e-9, abs=1e-9 * abs(d["shapes"][:, k]).max())
+    r = m.frf("tcp", np.linspace(10, 200, 5), clamp=["q0", "q1", "q2"], damping_ratio=0.02, axes="tool")
+    cli("frf", "planar3r_flexible", "--frame", "tcp", "--clamp", "q0,q1,q2", "--freq", "10:200:5",
+        "--damping-ratio", "0.02", "--axes", "tool", "--out", str(tmp_path))
+    rows = np.loadtxt(tmp_path / "frf.csv", delimiter=",", skiprows=1)
+    order = [(0, 0), (0, 1), (1, 0), (1, 1), (0, 2), (1, 2), (2, 0), (2, 1), (2, 2)]
+    for i in range(5):
+        for n, (a, b) in enumerate(order):
+            h = r["receptance"][i, a, b]
+            scale = abs(r["receptance"][i]).max()
+            assert h.real == pytest.approx(rows[i, 1 + 2 * n], abs=1e-9 * scale)
+            assert h.imag == pytest.approx(rows[i, 2 + 2 * n], abs=1e-9 * scale)
+
+
+def test_modes_and_frf_refuse_bad_input():
+    m = robomill.load("planar3r_flexible")
+    with pytest.raises(ValueError, match="q9x"):
+        m.modes(clamp=["q9x"])
+    with pytest.raises(ValueError, match="has 2 entries"):
+        m.modes(q=[0.0, 0.1])
+    with pytest.raises(ValueError, match="no output frame 'nose'"):
+        m.frf("nose", [10.0])
+    with pytest.raises(ValueError, match="at least 0 Hz"):
+        m.frf("tcp", [10.0, -1.0])
+    with pytest.raises(ValueError, match="frequencies_hz\\[0\\]"):
+        m.frf("tcp", [float("nan")])
+    with pytest.raises(ValueError, match="damping_ratio"):
+        m.frf("tcp", [10.0], damping_ratio=1.5)
+    with pytest.raises(ValueError, match="axes 'world'"):
+        m.frf("tcp", [10.0], axes="world")
+
+
 # ---------------------------------------------------------------- simulation
 
 def short_case(tmp_path, source, duration):
