@@ -27,6 +27,7 @@
 #include "linear/modes.hpp"
 #include "loader.hpp"
 #include "machining/robot_machining.hpp"
+#include "milling/case_lobes.hpp"
 #include "simulate/case_file.hpp"
 #include "simulate/simulation.hpp"
 
@@ -308,6 +309,43 @@ py::dict sweep_case(const std::string& file, const std::vector<std::string>& var
   return d;
 }
 
+// The lobes of a milling case as `robomill lobes` computes them, without files. Ctrl-C stops between
+// blocks of speeds (status "interrupted", the speeds done kept).
+py::dict lobes_of_case(const std::string& file, const std::vector<double>& rpm, double depth_max,
+                       const std::string& method) {
+  namespace mill = robomill::milling;
+  const mill::LobesPlan plan = mill::plan_lobes(file, rpm, depth_max, method);
+  bool interrupted = false;
+  mill::CaseLobes r;
+  {
+    py::gil_scoped_release release;
+    r = mill::run_lobes(plan, {}, [&interrupted] {
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) {
+        PyErr_Clear();  // raised as KeyboardInterrupt by the Python side from the status
+        interrupted = true;
+      }
+      return interrupted;
+    });
+  }
+  py::dict d;
+  d["status"] = r.interrupted ? "interrupted" : "complete";
+  d["method"] = plan.method_name;
+  d["spindle_speed_rpm"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.spindle_speed_rpm.data(), Eigen::Index(r.spindle_speed_rpm.size())));
+  d["critical_depth_m"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.critical_depth.data(), Eigen::Index(r.critical_depth.size())));
+  d["bifurcation"] = r.bifurcation;
+  if (plan.method == mill::LobesMethod::sdm || plan.method == mill::LobesMethod::fdm) {
+    d["depths_m"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.depths.data(), Eigen::Index(r.depths.size())));
+    d["spectral_radius"] = r.spectral_radius;
+  }
+  if (plan.method == mill::LobesMethod::time_domain) {
+    d["metric"] = r.metric;
+    d["multiplier"] = r.multiplier;
+    d["runs"] = r.runs;
+  }
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_robomill, m) {
@@ -367,6 +405,7 @@ PYBIND11_MODULE(_robomill, m) {
   m.def("_simulate", &simulate_case, py::arg("case"), py::arg("out"));
   m.def("_sweep", &sweep_case, py::arg("case"), py::arg("vary"), py::arg("out"), py::arg("threads"),
         py::arg("summary_only"), py::arg("resume"), py::arg("fresh"), py::arg("run_timeout"));
+  m.def("_lobes", &lobes_of_case, py::arg("case"), py::arg("speeds_rpm"), py::arg("depth_max"), py::arg("method"));
   m.attr("abi_version") = ROBOMILL_ABI_VERSION;
   m.attr("__version__") = ROBOMILL_VERSION;
 }

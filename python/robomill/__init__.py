@@ -20,7 +20,7 @@ import numpy as np
 from ._robomill import Model, __version__, abi_version, load, shipped_models
 from . import _robomill
 
-__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "read_run", "SimulationError",
+__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "lobes", "read_run", "SimulationError",
            "abi_version", "__version__"]
 
 
@@ -127,3 +127,30 @@ def sweep(case, vary, out, threads=2, summary_only=False, resume=False, fresh=Fa
                               % (case, counts["runs"] - counts["complete"], counts["runs"], out),
                               table=table, counts=counts)
     return table, counts
+
+
+def lobes(case, speeds_rpm, depth_max, method="sdm"):
+    """Stability lobes of a milling case file, as `robomill lobes CASE --method METHOD` computes them.
+
+    speeds_rpm: the spindle speeds (rpm); depth_max: the largest axial depth considered (m);
+    method: "sdm" (semi-discretization), "fdm" (full discretization), "zoa" (zero-order) or
+    "time-domain". Returns a dict of numpy arrays: spindle_speed_rpm, critical_depth_m (depth_max
+    where the cut is stable up to it), bifurcation ("none", "hopf", "flip"); with sdm and fdm also
+    depths_m and spectral_radius (speeds x depths); in the time domain metric, multiplier and runs.
+    Ctrl-C stops between blocks of speeds and raises KeyboardInterrupt, whose .lobes holds the
+    speeds done."""
+    speeds = np.atleast_1d(np.asarray(speeds_rpm, dtype=float))
+    if speeds.ndim != 1:
+        raise ValueError("lobes: speeds_rpm must be a list of spindle speeds (rpm)")
+    result = _robomill._lobes(os.fspath(case), speeds.tolist(), float(depth_max), str(method))
+    result["bifurcation"] = np.array(result["bifurcation"], dtype=str)
+    for key in ("metric", "multiplier"):
+        if key in result:
+            result[key] = np.array(result[key], dtype=float)
+    if "runs" in result:
+        result["runs"] = np.array(result["runs"], dtype=int)
+    if result.pop("status") == "interrupted":
+        error = KeyboardInterrupt("lobes interrupted after %d of %d speeds" % (len(result["spindle_speed_rpm"]), len(speeds)))
+        error.lobes = result
+        raise error
+    return result

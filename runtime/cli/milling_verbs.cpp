@@ -7,7 +7,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -17,6 +16,7 @@
 #include "core/stop.hpp"
 #include "core/progress.hpp"
 #include "milling/case_file.hpp"
+#include "milling/case_lobes.hpp"
 #include "milling/lobes.hpp"
 #include "milling/lobes_time_domain.hpp"
 #include "milling/simulation.hpp"
@@ -51,121 +51,50 @@ struct LobesOptions {
   bool quiet = false, no_clobber = false;
 };
 
-// Calls block(first, count) over the speeds [0, n) a block at a time (each speed is independent
-// of the others, and a block still spreads over the threads), with a progress line between.
-// Returns how many speeds were done: fewer than n when SIGINT/SIGTERM asked to stop (the block in
-// hand is finished first).
-template <class Block>
-size_t speeds_in_blocks(size_t n, int threads, bool quiet, const Block& block) {
-  ProgressLine progress("lobes", double(n), "speeds", !quiet);
-  const size_t size = std::max<size_t>(2 * std::max(1, threads), (n + 49) / 50);
-  size_t done = 0;
-  for (size_t first = 0; first < n && !stop_requested(); first += size) {
-    block(first, std::min(size, n - first));
-    done = std::min(n, first + size);
-    progress.update(double(done));
-  }
-  progress.finish();
-  return done;
-}
-
 void run_lobes(const LobesOptions& o) {
-  if (!(o.depth_max > 0)) throw UserError("--depth-max must be positive (m)");
-  MillingCase c = read_milling_case(o.case_file);
   const std::vector<double> rpm = parse_speeds(o.speeds);
-  std::vector<double> speeds;
-  for (double r : rpm) speeds.push_back(r * 2 * M_PI / 60);
-  if (o.method != "zoa" && o.method != "sdm" && o.method != "fdm" && o.method != "time-domain")
-    throw UserError("--method must be time-domain, sdm, fdm or zoa, got '" + o.method + "'");
-  const StabilityProblem p = o.method == "time-domain" ? StabilityProblem{} : stability_problem(c);
-  std::optional<TimeDomainSettings> time_domain;
-  std::optional<StraightCut> straight;
-  if (o.method == "time-domain") {
-    time_domain = time_domain_settings(c), straight = straight_cut(c);
-    if (o.depth_max > 1) throw UserError("--depth-max must be at most 1 m");
-    // each of its simulations is bounded as a `mill` run of the cut is (steps, surface grid); the
-    // slowest speed takes the most steps, the deepest cut the most discs
-    MillingCase slowest = c;
-    slowest.has_path = false;
-    slowest.duration = 0;
-    slowest.spindle_speed = *std::min_element(speeds.begin(), speeds.end());
-    slowest.axial_depth = o.depth_max;
-    mill_scenario(slowest);
-  }
+  const LobesPlan plan = plan_lobes(o.case_file, rpm, o.depth_max, o.method, {"--speeds", "--depth-max", "--method"});
   prepare_run_directory(o.out, o.no_clobber);  // only now that the whole input is checked
   install_stop_handlers();  // Ctrl-C, SIGTERM: the speeds done are written, status "interrupted"
-  size_t done = rpm.size();
+  const auto start = std::chrono::steady_clock::now();
+  CaseLobes lobes;
+  {
+    ProgressLine progress("lobes", double(rpm.size()), "speeds", !o.quiet);
+    lobes = run_lobes(plan, [&](size_t done, size_t) { progress.update(double(done)); },
+                      [] { return stop_requested().load(); });
+    progress.finish();
+  }
+  const size_t done = lobes.spindle_speed_rpm.size();
   std::ostringstream csv;
   csv.precision(10);
-  if (o.method == "zoa") {
-    auto a = zoa_critical_depth(p, speeds);
+  if (plan.method == LobesMethod::zoa) {
     csv << "spindle_speed_rpm,critical_depth_m\n";
-    for (size_t i = 0; i < rpm.size(); ++i) csv << rpm[i] << ',' << std::min(a[i], o.depth_max) << '\n';
-  } else if (o.method == "sdm" || o.method == "fdm") {
-    std::vector<double> depths;
-    for (int j = 0; j <= 100; ++j) depths.push_back(o.depth_max * j / 100);
-    Eigen::MatrixXi flip;
-    const auto method = o.method == "fdm" ? DiscretizationMethod::full : DiscretizationMethod::semi;
-    const auto start = std::chrono::steady_clock::now();
-    Eigen::MatrixXd radius(speeds.size(), depths.size());
-    flip.setZero(speeds.size(), depths.size());
-    done = speeds_in_blocks(speeds.size(), 2, o.quiet, [&](size_t first, size_t count) {
-      const std::vector<double> block(speeds.begin() + first, speeds.begin() + first + count);
-      Eigen::MatrixXi block_flip;
-      radius.middleRows(first, count) = lobes_grid(p, method, c.sdm_intervals, block, depths, 2, &block_flip);
-      flip.middleRows(first, count) = block_flip;
-    });
+    for (size_t i = 0; i < done; ++i) csv << rpm[i] << ',' << lobes.critical_depth[i] << '\n';
+  } else if (plan.method == LobesMethod::sdm || plan.method == LobesMethod::fdm) {
     if (!o.quiet)
-      std::fprintf(stderr, "%s: %zu speeds x %zu depths in %.3f s\n", o.method.c_str(), speeds.size(), depths.size(),
+      std::fprintf(stderr, "%s: %zu speeds x %zu depths in %.3f s\n", o.method.c_str(), rpm.size(), lobes.depths.size(),
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    auto a = critical_depths_from_grid(radius, depths);
     csv << "spindle_speed_rpm,critical_depth_m,bifurcation\n";
-    for (size_t i = 0; i < done; ++i) {
-      std::string kind = "none";
-      for (int j = 0; j < radius.cols(); ++j)
-        if (radius(i, j) >= 1) {
-          kind = flip(i, j) ? "flip" : "hopf";
-          break;
-        }
-      csv << rpm[i] << ',' << a[i] << ',' << kind << '\n';
-    }
+    for (size_t i = 0; i < done; ++i) csv << rpm[i] << ',' << lobes.critical_depth[i] << ',' << lobes.bifurcation[i] << '\n';
     std::ostringstream grid;
     grid.precision(10);
     grid << "spindle_speed_rpm,depth_m,spectral_radius\n";
     for (size_t i = 0; i < done; ++i)
-      for (size_t j = 0; j < depths.size(); ++j)
-        grid << rpm[i] << ',' << depths[j] << ',' << radius(i, j) << '\n';
+      for (size_t j = 0; j < lobes.depths.size(); ++j)
+        grid << rpm[i] << ',' << lobes.depths[j] << ',' << lobes.spectral_radius(i, j) << '\n';
     write_atomically(fs::path(o.out) / "grid.csv", grid.str());
-  } else if (o.method == "time-domain") {
-    std::vector<ChatterVerdict> v;
-    std::vector<int> runs;
-    const TimeDomainSettings& settings = *time_domain;
-    const StraightCut& cut = *straight;
-    std::vector<double> a(speeds.size());
-    v.resize(speeds.size());
-    runs.resize(speeds.size());
-    done = speeds_in_blocks(speeds.size(), settings.threads, o.quiet, [&](size_t first, size_t count) {
-      const std::vector<double> block(speeds.begin() + first, speeds.begin() + first + count);
-      std::vector<ChatterVerdict> block_verdicts;
-      std::vector<int> block_runs;
-      const auto depths = time_domain_lobes(cut, block, o.depth_max, settings, &block_verdicts, &block_runs);
-      std::copy(depths.begin(), depths.end(), a.begin() + first);
-      std::copy(block_verdicts.begin(), block_verdicts.end(), v.begin() + first);
-      std::copy(block_runs.begin(), block_runs.end(), runs.begin() + first);
-    });
+  } else {
     csv << "spindle_speed_rpm,critical_depth_m,metric,bifurcation,multiplier,runs\n";
     for (size_t i = 0; i < done; ++i)
-      csv << rpm[i] << ',' << a[i] << ',' << v[i].metric << ','
-          << (a[i] >= o.depth_max ? "none" : v[i].kind) << ',' << v[i].multiplier << ','
-          << runs[i] << '\n';
+      csv << rpm[i] << ',' << lobes.critical_depth[i] << ',' << lobes.metric[i] << ',' << lobes.bifurcation[i] << ','
+          << lobes.multiplier[i] << ',' << lobes.runs[i] << '\n';
   }
   const fs::path csv_path = fs::path(o.out) / "lobes.csv";
   write_atomically(csv_path, csv.str());
-  const bool interrupted = done < rpm.size();
   nlohmann::json j = {{"case", o.case_file}, {"method", o.method}, {"speeds", rpm.size()}, {"speeds_done", done},
-                      {"status", interrupted ? "interrupted" : "complete"}};
+                      {"status", lobes.interrupted ? "interrupted" : "complete"}};
   write_atomically(fs::path(o.out) / "summary.json", j.dump(2) + "\n");
-  if (interrupted)
+  if (lobes.interrupted)
     throw UserError("interrupted after " + std::to_string(done) + " of " + std::to_string(rpm.size()) + " speeds; " +
                         o.out + "/lobes.csv holds them, summary.json says \"status\": \"interrupted\"",
                     130);

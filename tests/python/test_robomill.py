@@ -232,6 +232,56 @@ def test_modes_and_frf_refuse_bad_input():
         m.frf("tcp", [10.0], axes="world")
 
 
+# ---------------------------------------------------------------- lobes
+
+SLOT = os.path.join(SOURCE, "cases", "benchmark", "sdm_1dof_slot.toml")
+
+
+def test_zoa_lobe_bottoms_sit_on_the_closed_form_flat_limit():
+    # Reference: closed form for one mode in the feed direction in slotting: mean directional
+    # factor N Kn / 4 and min Re G = -1 / (4 k zeta (1 + zeta)), so a_lim = 8 k zeta (1 + zeta) / (N Kn)
+    # (the case: 922 Hz, zeta 0.011, 0.03993 kg, 2 teeth, Kn 2e8 N/m^2)
+    k = 0.03993 * (2 * math.pi * 922) ** 2
+    flat = 8 * k * 0.011 * 1.011 / (2 * 2e8)
+    r = robomill.lobes(SLOT, np.arange(5000, 25001, 5.0), depth_max=2e-3, method="zoa")
+    a = r["critical_depth_m"]
+    assert len(a) == 4001 and np.all(r["bifurcation"] == "none")
+    bottoms = [a[i] for i in range(1, len(a) - 1) if a[i] <= a[i - 1] and a[i] <= a[i + 1] and a[i] < 2 * flat]
+    assert len(bottoms) >= 4
+    assert bottoms == pytest.approx([flat] * len(bottoms), rel=2e-3)
+    assert a.min() >= flat * (1 - 1e-6)
+
+
+def test_sdm_lobe_bottom_where_insperger_and_stepan_have_it(tmp_path):
+    # Reference: the published SDM lobes of this benchmark (Insperger & Stepan 2004; Ding et al.
+    # 2010, Fig. 2): the lowest bottom about 0.322 mm near 10100 rpm, above the ZOA flat limit 0.298 mm
+    speeds = np.linspace(9600, 10600, 21)
+    r = robomill.lobes(SLOT, speeds, depth_max=1e-3)
+    i = int(np.argmin(r["critical_depth_m"]))
+    assert abs(r["spindle_speed_rpm"][i] - 10100) <= 0.02 * 10100
+    assert r["critical_depth_m"][i] == pytest.approx(0.322e-3, rel=0.03) and r["critical_depth_m"][i] > 0.298e-3
+    assert r["bifurcation"][i] == "hopf"
+    assert r["spectral_radius"].shape == (21, 101) and r["depths_m"][-1] == pytest.approx(1e-3)
+    # the same numbers as the CLI's lobes.csv (10 digits)
+    cli("lobes", SLOT, "--speeds", "9600:10600:21", "--depth-max", "1e-3", "--quiet", "--out", str(tmp_path))
+    rows = np.genfromtxt(tmp_path / "lobes.csv", delimiter=",", names=True, dtype=None, encoding=None)
+    assert r["critical_depth_m"] == pytest.approx(rows["critical_depth_m"], rel=1e-9)
+    assert list(r["bifurcation"]) == list(rows["bifurcation"])
+
+
+def test_lobes_refuse_bad_input():
+    with pytest.raises(ValueError, match="method must be time-domain, sdm, fdm or zoa, got 'dde'"):
+        robomill.lobes(SLOT, [10000.0], 1e-3, method="dde")
+    with pytest.raises(ValueError, match="depth_max must be positive"):
+        robomill.lobes(SLOT, [10000.0], -1e-3)
+    with pytest.raises(ValueError, match="give at least one spindle speed"):
+        robomill.lobes(SLOT, [], 1e-3)
+    with pytest.raises(ValueError, match="not in \\(0, 1e6\\]"):
+        robomill.lobes(SLOT, [10000.0, float("nan")], 1e-3)
+    with pytest.raises(ValueError, match="depth_max must be at most 1 m"):
+        robomill.lobes(SLOT, [10000.0], 2.0, method="time-domain")
+
+
 # ---------------------------------------------------------------- simulation
 
 def short_case(tmp_path, source, duration):
