@@ -28,6 +28,7 @@
 #include "loader.hpp"
 #include "machining/robot_machining.hpp"
 #include "milling/case_lobes.hpp"
+#include "milling/mill_run.hpp"
 #include "simulate/case_file.hpp"
 #include "simulate/simulation.hpp"
 
@@ -346,6 +347,39 @@ py::dict lobes_of_case(const std::string& file, const std::vector<double>& rpm, 
   return d;
 }
 
+// A milling case run as `robomill mill CASE --out DIR` runs it, without the picture. The run goes on
+// a thread of its own while this one, holding the GIL between naps, watches for Ctrl-C, which ends
+// the run after its current step.
+py::dict mill_case(const std::string& file, const std::string& out_dir) {
+  std::atomic<bool> stop{false}, done{false};
+  robomill::milling::MillRunStatus s;
+  std::exception_ptr error;
+  std::thread worker([&] {
+    try {
+      s = robomill::milling::mill_case_file(file, out_dir, false, &stop);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    done = true;
+  });
+  while (!done) {
+    {
+      py::gil_scoped_release release;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!stop && PyErr_CheckSignals() != 0) {
+      PyErr_Clear();  // raised as KeyboardInterrupt by the Python side from the status
+      stop = true;
+    }
+  }
+  worker.join();
+  if (error) std::rethrow_exception(error);
+  py::dict d;
+  d["status"] = s.status;
+  d["message"] = s.message;
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_robomill, m) {
@@ -405,6 +439,7 @@ PYBIND11_MODULE(_robomill, m) {
   m.def("_simulate", &simulate_case, py::arg("case"), py::arg("out"));
   m.def("_sweep", &sweep_case, py::arg("case"), py::arg("vary"), py::arg("out"), py::arg("threads"),
         py::arg("summary_only"), py::arg("resume"), py::arg("fresh"), py::arg("run_timeout"));
+  m.def("_mill", &mill_case, py::arg("case"), py::arg("out"));
   m.def("_lobes", &lobes_of_case, py::arg("case"), py::arg("speeds_rpm"), py::arg("depth_max"), py::arg("method"));
   m.attr("abi_version") = ROBOMILL_ABI_VERSION;
   m.attr("__version__") = ROBOMILL_VERSION;

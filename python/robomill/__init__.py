@@ -1,4 +1,5 @@
-"""robomill from Python: a model's equations of motion, simulation cases and sweeps.
+"""robomill from Python: a model's equations of motion and modes, simulation cases, sweeps,
+milling runs and stability lobes.
 
     import robomill
     m = robomill.load("planar3r_rigid")          # or a model file: robomill.load("arm.toml")
@@ -20,7 +21,7 @@ import numpy as np
 from ._robomill import Model, __version__, abi_version, load, shipped_models
 from . import _robomill
 
-__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "lobes", "read_run", "SimulationError",
+__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "mill", "lobes", "read_run", "SimulationError",
            "abi_version", "__version__"]
 
 
@@ -85,6 +86,34 @@ def _simulate_into(case, out):
         raise KeyboardInterrupt("simulation interrupted at t = %g s" % summary.get("end_time", math.nan))
     if state["status"] != "complete":
         raise SimulationError("%s: simulation stopped early (%s): %s" % (case, state["status"], state["message"]),
+                              series=series, summary=summary)
+    return series, summary
+
+
+def mill(case, out=None):
+    """Runs a milling case file on its modal tool as `robomill mill CASE --out OUT` does (the same
+    files in OUT; no PNG).
+
+    Returns (series, summary): timeseries.csv as {column: numpy array} (t_s, tool_x_m, tool_y_m,
+    deflection_x_m, deflection_y_m, Fx_N, Fy_N, Fz_N) and summary.json as a dict (the chatter
+    verdict: 'verdict', 'kind', 'metric', 'multiplier', ...; 'surface', the columns of
+    surface.csv). out=None: a temporary directory, removed afterwards. A run that stops early
+    raises SimulationError (with .series and .summary); Ctrl-C ends the run after its current step
+    and raises KeyboardInterrupt."""
+    case = os.fspath(case)
+    if out is None:
+        with tempfile.TemporaryDirectory(prefix="robomill-") as tmp:
+            return _mill_into(case, tmp)
+    return _mill_into(case, os.fspath(out))
+
+
+def _mill_into(case, out):
+    state = _robomill._mill(case, out)
+    series, summary = read_run(out)
+    if state["status"] == "interrupted":
+        raise KeyboardInterrupt("milling run interrupted at t = %g s" % (series["t_s"][-1] if len(series["t_s"]) else 0.0))
+    if state["status"] != "complete":
+        raise SimulationError("%s: milling run stopped early (%s): %s" % (case, state["status"], state["message"]),
                               series=series, summary=summary)
     return series, summary
 

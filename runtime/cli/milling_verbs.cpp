@@ -17,6 +17,7 @@
 #include "core/progress.hpp"
 #include "milling/case_file.hpp"
 #include "milling/case_lobes.hpp"
+#include "milling/mill_run.hpp"
 #include "milling/lobes.hpp"
 #include "milling/lobes_time_domain.hpp"
 #include "milling/simulation.hpp"
@@ -110,57 +111,18 @@ struct MillOptions {
 // The same contract as simulate: every row kept; an integration failure is "status":
 // "incomplete" and exit 3, a SIGINT/SIGTERM "interrupted" and exit 130, after all is written.
 void run_mill(const MillOptions& o) {
-  MillingCase c = read_milling_case(o.case_file);
-  MillingScenario sc = mill_scenario(c);
-  prepare_run_directory(o.out, o.no_clobber);  // only now that the whole input is checked
   install_stop_handlers();
-  MillingResult r;
-  try {
-    r = run_milling(sc, true, {}, &stop_requested());
-  } catch (const UserError&) {
-    std::error_code ec;
-    if (fs::is_empty(o.out, ec)) fs::remove(o.out, ec);  // refused before a row: nothing left behind
-    throw;
-  }
-  const std::string status = r.interrupted ? "interrupted" : r.integration_failure.empty() ? "complete" : "incomplete";
-  std::ostringstream ts;
-  ts.precision(10);
-  ts << "t_s,tool_x_m,tool_y_m,deflection_x_m,deflection_y_m,Fx_N,Fy_N,Fz_N\n";
-  for (size_t i = 0; i < r.t.size(); ++i)
-    ts << r.t[i] << ',' << r.centre[i].x() << ',' << r.centre[i].y() << ',' << r.deflection[i].x()
-       << ',' << r.deflection[i].y() << ',' << r.force[i].x() << ',' << r.force[i].y() << ','
-       << r.force[i].z() << '\n';
-  write_atomically(fs::path(o.out) / "timeseries.csv", ts.str());
-  nlohmann::json j;
-  j["case"] = o.case_file;
-  j["verdict"] = r.verdict.chatter ? "chatter" : "stable";
-  j["kind"] = r.verdict.kind;
-  j["metric"] = r.verdict.metric;
-  j["growth"] = r.verdict.growth;
-  j["multiplier"] = r.verdict.multiplier;  // NaN (written null): samples on the noise floor
-  j["spread_m"] = r.verdict.spread;
-  j["period_two_ratio"] = r.verdict.period_two;
-  j["nonharmonic_fraction"] = r.verdict.nonharmonic;
-  j["step_s"] = r.step;
-  j["steps_per_tooth_period"] = r.steps_per_tooth_period;
-  j["steps"] = r.t.empty() ? 0 : r.t.size() - 1;
-  j["failed_surface_updates"] = r.failed_erasures;
-  if (!r.integration_failure.empty()) j["integration_failure"] = r.integration_failure;
-  j["status"] = status;
-  const fs::path surface_csv = fs::path(o.out) / "surface.csv";
-  write_surface_csv(*r.surface, surface_csv.string());
-  write_atomically(fs::path(o.out) / "summary.json", j.dump(2) + "\n");  // last: the run is whole
-  if (r.interrupted)
-    throw UserError("interrupted at t = " + std::to_string(r.t.empty() ? 0.0 : r.t.back()) + " s; " + o.out +
+  const MillRunStatus r = mill_case_file(o.case_file, o.out, o.no_clobber, &stop_requested());
+  if (r.status == "interrupted")
+    throw UserError("interrupted at t = " + std::to_string(r.end_time) + " s; " + o.out +
                         "/summary.json says \"status\": \"interrupted\"",
                     130);
-  if (!r.integration_failure.empty())
-    throw UserError("milling run stopped early: " + r.integration_failure + "; " + o.out +
+  if (r.status == "incomplete")
+    throw UserError("milling run stopped early: " + r.message + "; " + o.out +
                         " holds the rows up to there (\"status\": \"incomplete\")",
                     3);
-  plot("plot_surface.py", surface_csv.string(), (fs::path(o.out) / "surface.png").string());
-  std::cout << "verdict: " << j["verdict"].get<std::string>() << " (" << r.verdict.kind
-            << ", metric " << r.verdict.metric << "), wrote " << o.out << "\n";
+  plot("plot_surface.py", (fs::path(o.out) / "surface.csv").string(), (fs::path(o.out) / "surface.png").string());
+  std::cout << "verdict: " << r.verdict << " (" << r.kind << ", metric " << r.metric << "), wrote " << o.out << "\n";
 }
 
 }  // namespace

@@ -282,6 +282,43 @@ def test_lobes_refuse_bad_input():
         robomill.lobes(SLOT, [10000.0], 2.0, method="time-domain")
 
 
+# ---------------------------------------------------------------- milling runs
+
+def slot_at_depth(tmp_path, depth):
+    text = open(SLOT).read()
+    text, n = re.subn(r"(?m)^axial_depth\s*=.*$", "axial_depth = %r" % depth, text)
+    assert n == 1
+    return write(tmp_path / ("slot_%g.toml" % depth), text)
+
+
+def test_mill_stable_cut_has_the_mean_slotting_forces_and_chatter_above_the_sdm_limit(tmp_path):
+    # References: SDM's critical depth at the case's 10100 rpm (a second method) for the verdicts;
+    # Altintas' mean slotting forces for a cut that repeats each tooth period (the regenerative
+    # chip is then zero): |Fx| = N a c Kn / 4 and |Fy| = N a c Kt / 4, within 1.5 % (the
+    # trochoidal chip of the surface model against c sin(phi))
+    limit = robomill.lobes(SLOT, [10100.0], depth_max=1e-3)["critical_depth_m"][0]
+    depth = 0.75 * limit
+    series, summary = robomill.mill(slot_at_depth(tmp_path, depth))
+    assert summary["status"] == "complete" and summary["verdict"] == "stable"
+    last = 20 * summary["steps_per_tooth_period"]
+    N, c, Kt, Kn = 2, 1e-4, 6e8, 2e8
+    assert abs(series["Fx_N"][-last:].mean()) == pytest.approx(N * depth * c * Kn / 4, rel=0.015)
+    assert abs(series["Fy_N"][-last:].mean()) == pytest.approx(N * depth * c * Kt / 4, rel=0.015)
+    assert len(summary["surface"]["x_m"]) > 0
+    out = tmp_path / "deep"
+    series, summary = robomill.mill(slot_at_depth(tmp_path, 1.5 * limit), out=out)
+    assert summary["verdict"] == "chatter" and summary["kind"] == "hopf"
+    # the files robomill mill writes, and the same verdict from the CLI
+    assert (out / "timeseries.csv").exists() and (out / "surface.csv").exists()
+    assert "verdict: chatter" in cli("mill", slot_at_depth(tmp_path, 1.5 * limit), "--out", str(tmp_path / "cli"))
+
+
+def test_mill_refuses_bad_input(tmp_path):
+    with pytest.raises(ValueError, match=r"slot_-0.001.toml:\d+"):
+        robomill.mill(slot_at_depth(tmp_path, -1e-3), out=tmp_path / "never")
+    assert not (tmp_path / "never").exists()
+
+
 # ---------------------------------------------------------------- simulation
 
 def short_case(tmp_path, source, duration):
