@@ -221,6 +221,38 @@ class PyModel {
   robomill::Data data_;
 };
 
+// Runs `work` on a thread of its own while this one, holding the GIL between naps, watches for
+// Ctrl-C: the first one calls `on_interrupt` (which asks the work to stop at its next step) and is
+// raised as KeyboardInterrupt by the Python side. Rethrows what `work` threw; true if interrupted.
+template <class Work, class OnInterrupt>
+bool run_watching_for_ctrl_c(const Work& work, const OnInterrupt& on_interrupt) {
+  std::exception_ptr error;
+  std::atomic<bool> done{false};
+  bool interrupted = false;
+  std::thread worker([&] {
+    try {
+      work();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    done = true;
+  });
+  while (!done) {
+    {
+      py::gil_scoped_release release;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!interrupted && PyErr_CheckSignals() != 0) {
+      PyErr_Clear();
+      interrupted = true;
+      on_interrupt();
+    }
+  }
+  worker.join();
+  if (error) std::rethrow_exception(error);
+  return interrupted;
+}
+
 // A case file run as `robomill simulate CASE --out DIR` runs it, without the progress line and the
 // surface picture. Ctrl-C stops the run after its current step, as in the CLI.
 py::dict simulate_case(const std::string& file, const std::string& out_dir) {
@@ -268,35 +300,12 @@ py::dict sweep_case(const std::string& file, const std::vector<std::string>& var
   s.fresh = fresh;
   s.run_timeout = run_timeout;
   s.quiet = true;
-  // The sweep runs on a thread of its own while this one, holding the GIL between naps, watches for
-  // Ctrl-C: then the sweep is asked to stop as the CLI's signal handler would (the runs in flight
-  // end at their current step as "interrupted", sweep.csv and summary.json are written).
+  // Ctrl-C asks the sweep to stop as the CLI's signal handler would (the runs in flight end at their
+  // current step as "interrupted", sweep.csv and summary.json are written).
   robomill::batch::SweepResult r;
-  std::exception_ptr error;
-  std::atomic<bool> done{false};
-  bool interrupted = false;
-  std::thread worker([&] {
-    try {
-      r = robomill::batch::run_sweep(file, axes, out_dir, s);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    done = true;
-  });
-  while (!done) {
-    {
-      py::gil_scoped_release release;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    if (!interrupted && PyErr_CheckSignals() != 0) {
-      PyErr_Clear();  // raised as KeyboardInterrupt by the Python side
-      interrupted = true;
-      robomill::request_stop();
-    }
-  }
-  worker.join();
+  const bool interrupted = run_watching_for_ctrl_c([&] { r = robomill::batch::run_sweep(file, axes, out_dir, s); },
+                                                   [] { robomill::request_stop(); });
   robomill::clear_stop_request();  // the next sweep of this process starts afresh
-  if (error) std::rethrow_exception(error);
   py::dict d;
   d["interrupted"] = interrupted || r.interrupted;
   d["runs"] = r.runs;
@@ -347,33 +356,13 @@ py::dict lobes_of_case(const std::string& file, const std::vector<double>& rpm, 
   return d;
 }
 
-// A milling case run as `robomill mill CASE --out DIR` runs it, without the picture. The run goes on
-// a thread of its own while this one, holding the GIL between naps, watches for Ctrl-C, which ends
-// the run after its current step.
+// A milling case run as `robomill mill CASE --out DIR` runs it, without the picture; Ctrl-C ends the
+// run after its current step.
 py::dict mill_case(const std::string& file, const std::string& out_dir) {
-  std::atomic<bool> stop{false}, done{false};
+  std::atomic<bool> stop{false};
   robomill::milling::MillRunStatus s;
-  std::exception_ptr error;
-  std::thread worker([&] {
-    try {
-      s = robomill::milling::mill_case_file(file, out_dir, false, &stop);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    done = true;
-  });
-  while (!done) {
-    {
-      py::gil_scoped_release release;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    if (!stop && PyErr_CheckSignals() != 0) {
-      PyErr_Clear();  // raised as KeyboardInterrupt by the Python side from the status
-      stop = true;
-    }
-  }
-  worker.join();
-  if (error) std::rethrow_exception(error);
+  run_watching_for_ctrl_c([&] { s = robomill::milling::mill_case_file(file, out_dir, false, &stop); },
+                          [&stop] { stop = true; });
   py::dict d;
   d["status"] = s.status;
   d["message"] = s.message;

@@ -72,20 +72,24 @@ def simulate(case, out=None):
     dict. out=None: the files go to a temporary directory, removed afterwards. A run that stops
     early raises SimulationError (with .series and .summary); Ctrl-C stops the run after its
     current step and raises KeyboardInterrupt."""
+    return _run_case(_robomill._simulate, "simulation", case, out)
+
+
+def _run_case(runner, what, case, out):
+    """runner(case, dir) writes a run directory and returns its status; (series, summary) read back."""
     case = os.fspath(case)
     if out is None:
         with tempfile.TemporaryDirectory(prefix="robomill-") as tmp:
-            return _simulate_into(case, tmp)
-    return _simulate_into(case, os.fspath(out))
-
-
-def _simulate_into(case, out):
-    state = _robomill._simulate(case, out)
+            return _run_case(runner, what, case, tmp)
+    out = os.fspath(out)
+    state = runner(case, out)
     series, summary = read_run(out)
     if state["status"] == "interrupted":
-        raise KeyboardInterrupt("simulation interrupted at t = %g s" % summary.get("end_time", math.nan))
+        time = series.get("t_s", series.get("t", []))
+        end = summary.get("end_time", time[-1] if len(time) else math.nan)
+        raise KeyboardInterrupt("%s interrupted at t = %g s" % (what, end))
     if state["status"] != "complete":
-        raise SimulationError("%s: simulation stopped early (%s): %s" % (case, state["status"], state["message"]),
+        raise SimulationError("%s: %s stopped early (%s): %s" % (case, what, state["status"], state["message"]),
                               series=series, summary=summary)
     return series, summary
 
@@ -100,22 +104,7 @@ def mill(case, out=None):
     surface.csv). out=None: a temporary directory, removed afterwards. A run that stops early
     raises SimulationError (with .series and .summary); Ctrl-C ends the run after its current step
     and raises KeyboardInterrupt."""
-    case = os.fspath(case)
-    if out is None:
-        with tempfile.TemporaryDirectory(prefix="robomill-") as tmp:
-            return _mill_into(case, tmp)
-    return _mill_into(case, os.fspath(out))
-
-
-def _mill_into(case, out):
-    state = _robomill._mill(case, out)
-    series, summary = read_run(out)
-    if state["status"] == "interrupted":
-        raise KeyboardInterrupt("milling run interrupted at t = %g s" % (series["t_s"][-1] if len(series["t_s"]) else 0.0))
-    if state["status"] != "complete":
-        raise SimulationError("%s: milling run stopped early (%s): %s" % (case, state["status"], state["message"]),
-                              series=series, summary=summary)
-    return series, summary
+    return _run_case(_robomill._mill, "milling run", case, out)
 
 
 def _axis_text(key, values):
