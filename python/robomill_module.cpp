@@ -26,6 +26,7 @@
 #include "linear/linearize.hpp"
 #include "linear/modes.hpp"
 #include "loader.hpp"
+#include "machining/robot_lobes.hpp"
 #include "machining/robot_machining.hpp"
 #include "milling/case_lobes.hpp"
 #include "milling/mill_run.hpp"
@@ -369,6 +370,52 @@ py::dict mill_case(const std::string& file, const std::string& out_dir) {
   return d;
 }
 
+// Pose-dependent lobes of a robot milling case, as `robomill stability` computes them, without files.
+py::dict robot_stability(const std::string& file, const std::vector<double>& rpm, double depth_max, int along_path,
+                         const std::string& method, const std::string& controller, double at_rpm, int intervals,
+                         int depth_steps, int threads) {
+  namespace mach = robomill::machining;
+  mach::RobotLobesSettings s;
+  s.spindle_speed_rpm = rpm, s.depth_max = depth_max, s.method = method, s.along_path = along_path;
+  s.at_rpm = at_rpm, s.intervals = intervals, s.depth_steps = depth_steps, s.threads = threads;
+  mach::check_robot_lobes_settings(s);
+  s.loop.controller = mach::parse_controller_model(controller);
+  mach::RobotLobes r;
+  {
+    py::gil_scoped_release release;
+    r = mach::robot_lobes(file, s);
+  }
+  py::list poses;
+  for (size_t k = 0; k < r.poses.size(); ++k) {
+    const mach::StabilityPose& p = r.poses[k];
+    py::dict d;
+    d["time_s"] = p.time;
+    d["setpoint_m"] = Eigen::Vector3d(p.setpoint);
+    d["feed"] = Eigen::Vector2d(p.feed);
+    d["cutting"] = p.cutting;
+    d["phi_start_deg"] = p.phi_start * 180 / M_PI;
+    d["phi_exit_deg"] = p.phi_exit * 180 / M_PI;
+    d["states"] = p.problem.system.states();
+    Eigen::VectorXd depth = Eigen::VectorXd::Constant(Eigen::Index(rpm.size()), std::nan(""));
+    std::vector<std::string> kind(rpm.size(), "no_cut");
+    for (size_t i = 0; i < r.lobes[k].size(); ++i) depth[Eigen::Index(i)] = r.lobes[k][i].depth, kind[i] = r.lobes[k][i].kind;
+    d["critical_depth_m"] = depth;
+    d["bifurcation"] = kind;
+    d["critical_depth_at_rpm_m"] = r.at_speed[k].depth;
+    d["bifurcation_at_rpm"] = r.at_speed[k].kind;
+    // the closed loop's own modes without cutting
+    d["loop_eigenvalues"] = Eigen::VectorXcd(Eigen::EigenSolver<Eigen::MatrixXd>(p.loop.A, false).eigenvalues());
+    poses.append(d);
+  }
+  py::dict d;
+  d["spindle_speed_rpm"] = Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(rpm.data(), Eigen::Index(rpm.size())));
+  d["at_rpm"] = r.chosen_rpm;
+  d["poses"] = poses;
+  d["dropped_states"] = r.dropped_states;
+  d["dropped_growth_per_s"] = r.dropped_growth;
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_robomill, m) {
@@ -428,6 +475,9 @@ PYBIND11_MODULE(_robomill, m) {
   m.def("_simulate", &simulate_case, py::arg("case"), py::arg("out"));
   m.def("_sweep", &sweep_case, py::arg("case"), py::arg("vary"), py::arg("out"), py::arg("threads"),
         py::arg("summary_only"), py::arg("resume"), py::arg("fresh"), py::arg("run_timeout"));
+  m.def("_stability", &robot_stability, py::arg("case"), py::arg("speeds_rpm"), py::arg("depth_max"),
+        py::arg("along_path"), py::arg("method"), py::arg("controller"), py::arg("at_rpm"), py::arg("intervals"),
+        py::arg("depth_steps"), py::arg("threads"));
   m.def("_mill", &mill_case, py::arg("case"), py::arg("out"));
   m.def("_lobes", &lobes_of_case, py::arg("case"), py::arg("speeds_rpm"), py::arg("depth_max"), py::arg("method"));
   m.attr("abi_version") = ROBOMILL_ABI_VERSION;

@@ -21,7 +21,7 @@ import numpy as np
 from ._robomill import Model, __version__, abi_version, load, shipped_models
 from . import _robomill
 
-__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "mill", "lobes", "read_run", "SimulationError",
+__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "mill", "lobes", "stability", "read_run", "SimulationError",
            "abi_version", "__version__"]
 
 
@@ -171,4 +171,27 @@ def lobes(case, speeds_rpm, depth_max, method="sdm"):
         error = KeyboardInterrupt("lobes interrupted after %d of %d speeds" % (len(result["spindle_speed_rpm"]), len(speeds)))
         error.lobes = result
         raise error
+    return result
+
+
+def stability(case, speeds_rpm, depth_max, along_path=0, method="sdm", controller="continuous", at_rpm=0.0,
+              intervals=40, depth_steps=25, threads=2):
+    """Pose-dependent stability lobes of a robot milling case, as `robomill stability` computes them
+    (docs/stability.md): the closed loop (robot, motors, PID) linearized at the case's initial pose
+    (along_path=0) or at `along_path` set points along its path, and at each pose the critical
+    axial depth per spindle speed by semi- ("sdm") or full ("fdm") discretization.
+
+    Returns a dict: spindle_speed_rpm, at_rpm (the one speed of critical_depth_at_rpm_m: the
+    case's unless given), dropped_states, and poses, a list with per pose time_s, setpoint_m,
+    feed, cutting, phi_start_deg, phi_exit_deg, states, critical_depth_m (per speed; NaN where the
+    pose does not cut), bifurcation ("hopf", "flip", "none", "no_cut"), critical_depth_at_rpm_m,
+    bifurcation_at_rpm and loop_eigenvalues (the closed loop without cutting, 1/s). The
+    computation is not interrupted by Ctrl-C until it ends."""
+    speeds = np.atleast_1d(np.asarray(speeds_rpm, dtype=float))
+    if speeds.ndim != 1:
+        raise ValueError("stability: speeds_rpm must be a list of spindle speeds (rpm)")
+    result = _robomill._stability(os.fspath(case), speeds.tolist(), float(depth_max), int(along_path), str(method),
+                                  str(controller), float(at_rpm), int(intervals), int(depth_steps), int(threads))
+    for pose in result["poses"]:
+        pose["bifurcation"] = np.array(pose["bifurcation"], dtype=str)
     return result

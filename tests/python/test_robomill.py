@@ -282,6 +282,56 @@ def test_lobes_refuse_bad_input():
         robomill.lobes(SLOT, [10000.0], 2.0, method="time-domain")
 
 
+# ---------------------------------------------------------------- robot stability
+
+def test_robot_stability_of_the_feed_carriage_equals_the_modal_sdm_and_its_mode():
+    # References: the same tool mode as a modal SDM problem (cases/benchmark/sdm_1dof_slot.toml:
+    # 922 Hz, zeta 0.011, 0.03993 kg, slotting, 2 teeth) through robomill.lobes, against the
+    # generated carriage model's closed loop; the loop's eigenvalues are that mode's,
+    # -zeta w +- i w sqrt(1 - zeta^2)
+    speeds = np.linspace(9600, 10600, 5)
+    r = robomill.stability(os.path.join(SOURCE, "cases", "validation", "feed_carriage_slot.toml"), speeds, 1e-3)
+    assert len(r["poses"]) == 1 and r["at_rpm"] == 10000.0
+    pose = r["poses"][0]
+    assert pose["cutting"] and pose["states"] == 2 and pose["phi_exit_deg"] == pytest.approx(180)
+    modal = robomill.lobes(SLOT, speeds, depth_max=1e-3)
+    assert pose["critical_depth_m"] == pytest.approx(modal["critical_depth_m"], abs=2e-7)
+    assert list(pose["bifurcation"]) == list(modal["bifurcation"]) == ["hopf"] * 5
+    w, zeta = 2 * math.pi * 922, 0.011
+    lam = sorted(pose["loop_eigenvalues"], key=lambda z: z.imag)
+    assert lam[1].real == pytest.approx(-zeta * w, rel=1e-9)
+    assert lam[1].imag == pytest.approx(w * math.sqrt(1 - zeta * zeta), rel=1e-9)
+    assert lam[0] == pytest.approx(lam[1].conjugate(), rel=1e-12)
+
+
+def test_robot_stability_along_the_path_equals_the_cli(tmp_path):
+    case = os.path.join(SOURCE, "cases", "paper", "milling_spring_rigid.toml")
+    r = robomill.stability(case, [5000.0, 6000.0, 7000.0], 4e-3, along_path=3)
+    cli("stability", case, "--speeds", "5000:7000:3", "--depth-max", "4e-3", "--along-path", "3", "--quiet",
+        "--out", str(tmp_path))
+    rows = np.genfromtxt(tmp_path / "lobes.csv", delimiter=",", names=True, dtype=None, encoding=None)
+    assert len(r["poses"]) == 3 and len(rows) == 9
+    for k, pose in enumerate(r["poses"]):
+        mine = rows[rows["pose"] == k]
+        assert pose["time_s"] == pytest.approx(mine["time_s"][0], rel=1e-9)
+        assert pose["critical_depth_m"] == pytest.approx(mine["critical_depth_m"], rel=1e-9)
+        assert list(pose["bifurcation"]) == list(mine["bifurcation"])
+
+
+def test_robot_stability_refuses_bad_input():
+    case = os.path.join(SOURCE, "cases", "paper", "milling_spring_rigid.toml")
+    with pytest.raises(ValueError, match="method must be sdm or fdm, got 'zoa'"):
+        robomill.stability(case, [6000.0], 4e-3, method="zoa")
+    with pytest.raises(ValueError, match="depth_max must be a positive depth"):
+        robomill.stability(case, [6000.0], 0.0)
+    with pytest.raises(ValueError, match="along_path must be between"):
+        robomill.stability(case, [6000.0], 4e-3, along_path=-2)
+    with pytest.raises(ValueError, match="speeds_rpm: give 1 to 100000"):
+        robomill.stability(case, [], 4e-3)
+    with pytest.raises(ValueError, match="pd"):
+        robomill.stability(case, [6000.0], 4e-3, controller="pd")
+
+
 # ---------------------------------------------------------------- milling runs
 
 def slot_at_depth(tmp_path, depth):
