@@ -14,8 +14,11 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/error.hpp"
+#include "core/files.hpp"
+#include "generate.hpp"
 
 namespace robomill::gen {
 namespace {
@@ -262,6 +265,21 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
       << "force = [\"Fx\", \"Fy\", \"Fz\"]\n";
   result.toml = out.str();
   return result;
+}
+
+UrdfImport import_urdf_checked(const std::string& path, const UrdfImportOptions& options) {
+  UrdfImport r = import_urdf(path, options);
+  const std::filesystem::path check =
+      std::filesystem::temp_directory_path() / ("robomill_urdf_" + std::to_string(::getpid()) + ".toml");
+  write_file_atomically(check.string(), r.toml);
+  try {
+    generate_model(check.string());
+  } catch (const UserError& e) {
+    std::filesystem::remove(check);
+    throw std::runtime_error(std::string("the imported model does not generate (please report): ") + e.what());
+  }
+  std::filesystem::remove(check);
+  return r;
 }
 
 }  // namespace robomill::gen

@@ -24,4 +24,8 @@ struct UrdfImport {
 // floating, planar and mimic joints, a missing tool link, a non-positive-definite inertia.
 UrdfImport import_urdf(const std::string& urdf_path, const UrdfImportOptions& options);
 
+// import_urdf, then the text through the generator, so that what a caller writes is a model file
+// that generates; std::runtime_error if it does not (robomill's own mistake, not the user's).
+UrdfImport import_urdf_checked(const std::string& urdf_path, const UrdfImportOptions& options);
+
 }  // namespace robomill::gen

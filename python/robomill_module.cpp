@@ -26,6 +26,7 @@
 #include "linear/linearize.hpp"
 #include "linear/modes.hpp"
 #include "loader.hpp"
+#include "urdf_import.hpp"
 #include "machining/robot_lobes.hpp"
 #include "machining/robot_machining.hpp"
 #include "milling/case_lobes.hpp"
@@ -478,6 +479,19 @@ PYBIND11_MODULE(_robomill, m) {
   m.def("_stability", &robot_stability, py::arg("case"), py::arg("speeds_rpm"), py::arg("depth_max"),
         py::arg("along_path"), py::arg("method"), py::arg("controller"), py::arg("at_rpm"), py::arg("intervals"),
         py::arg("depth_steps"), py::arg("threads"));
+  m.def(
+      "_import_urdf",
+      [](const std::string& file, const std::string& tool, const std::string& name) {
+        const robomill::gen::UrdfImport r = robomill::gen::import_urdf_checked(file, {tool, name});
+        py::dict d;
+        d["name"] = r.name;
+        d["toml"] = r.toml;
+        d["coordinates"] = r.coordinates;
+        d["bodies"] = r.bodies;
+        d["warnings"] = r.warnings;
+        return d;
+      },
+      py::arg("urdf"), py::arg("tool"), py::arg("name"));
   m.def("_mill", &mill_case, py::arg("case"), py::arg("out"));
   m.def("_lobes", &lobes_of_case, py::arg("case"), py::arg("speeds_rpm"), py::arg("depth_max"), py::arg("method"));
   m.attr("abi_version") = ROBOMILL_ABI_VERSION;

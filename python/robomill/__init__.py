@@ -15,13 +15,14 @@ import json
 import math
 import os
 import tempfile
+import warnings
 
 import numpy as np
 
 from ._robomill import Model, __version__, abi_version, load, shipped_models
 from . import _robomill
 
-__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "mill", "lobes", "stability", "read_run", "SimulationError",
+__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "mill", "lobes", "stability", "import_urdf", "read_run", "SimulationError",
            "abi_version", "__version__"]
 
 
@@ -194,4 +195,21 @@ def stability(case, speeds_rpm, depth_max, along_path=0, method="sdm", controlle
                                   str(controller), float(at_rpm), int(intervals), int(depth_steps), int(threads))
     for pose in result["poses"]:
         pose["bifurcation"] = np.array(pose["bifurcation"], dtype=str)
+    return result
+
+
+def import_urdf(urdf, tool, out=None, name=None):
+    """A model file (Eq.-6 transform chains) from a URDF robot, as `robomill import-urdf URDF --tool
+    TOOL [--out OUT]` writes it: the text has been through the generator. Returns a dict: name,
+    toml (the model file's text), coordinates, bodies, warnings (what the URDF holds that the model
+    does not). With `out` the file is written there (load it with robomill.load(out))."""
+    result = _robomill._import_urdf(os.fspath(urdf), str(tool), "" if name is None else str(name))
+    for warning in result["warnings"]:
+        warnings.warn("%s: %s" % (os.fspath(urdf), warning))
+    if out is not None:
+        out = os.fspath(out)
+        tmp = out + ".tmp-%d" % os.getpid()
+        with open(tmp, "w") as f:
+            f.write(result["toml"])
+        os.replace(tmp, out)
     return result

@@ -121,19 +121,7 @@ void add_model_verbs(CLI::App& app) {
     cmd->add_option("--name", opt->name, "the model's name (default: the URDF robot's name)");
     cmd->add_option("--out", *out, "model file to write (default: standard output)");
     cmd->callback([file, opt, out] {
-      const gen::UrdfImport r = gen::import_urdf(*file, *opt);
-      // The text goes through the generator before it is written, so what lands is a model file
-      // that generates; a failure here is robomill's own mistake, not the user's.
-      const std::filesystem::path check =
-          std::filesystem::temp_directory_path() / ("robomill_urdf_" + std::to_string(::getpid()) + ".toml");
-      write_file_atomically(check.string(), r.toml);
-      try {
-        gen::generate_model(check.string());
-      } catch (const UserError& e) {
-        std::filesystem::remove(check);
-        throw std::runtime_error(std::string("the imported model does not generate (please report): ") + e.what());
-      }
-      std::filesystem::remove(check);
+      const gen::UrdfImport r = gen::import_urdf_checked(*file, *opt);
       for (const auto& w : r.warnings) std::fprintf(stderr, "%s: warning: %s\n", file->c_str(), w.c_str());
       if (out->empty()) {
         std::cout << r.toml;

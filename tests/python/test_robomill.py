@@ -135,6 +135,38 @@ def test_bad_input_raises_value_error(tmp_path):
         robomill.simulate(str(tmp_path / "missing.toml"))
 
 
+# ---------------------------------------------------------------- URDF
+
+def test_imported_cart_pendulum_has_its_closed_form_dynamics(tmp_path):
+    # Reference: the cart-pendulum's closed form (tests/data/urdf/cart_pendulum.urdf: cart 3 kg on
+    # a rail along x, pendulum 2 kg with its centre 0.4 m below the pivot, Iyy 0.02 kg m^2, gravity -z):
+    # M = [[m1 + m2, -m2 l cos th], [-m2 l cos th, m2 l^2 + Iyy]], f at rest = [0, -m2 g l sin th]
+    urdf = os.path.join(SOURCE, "tests", "data", "urdf", "cart_pendulum.urdf")
+    r = robomill.import_urdf(urdf, "bob", out=tmp_path / "cart.toml")
+    assert r["coordinates"] == 2 and r["bodies"] == 2 and r["name"] == "cart_pendulum"
+    assert (tmp_path / "cart.toml").read_text() == r["toml"]
+    m = robomill.load(str(tmp_path / "cart.toml"))
+    m1, m2, l, Iyy, g = 3.0, 2.0, 0.4, 0.02, 9.81
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        q = rng.uniform(-2, 2, 2)
+        c, s = math.cos(q[1]), math.sin(q[1])
+        assert m.mass_matrix(q) == pytest.approx(np.array([[m1 + m2, -m2 * l * c], [-m2 * l * c, m2 * l * l + Iyy]]),
+                                                 rel=1e-13, abs=1e-13)
+        assert m.forces(q, [0.0, 0.0]) == pytest.approx([0.0, -m2 * g * l * s], abs=1e-12)
+
+
+def test_import_urdf_refuses_what_it_cannot_import(tmp_path):
+    urdf = os.path.join(SOURCE, "tests", "data", "urdf", "arm6.urdf")
+    with pytest.raises(ValueError, match="the tool link 'spindle' is not a link of the robot"):
+        robomill.import_urdf(urdf, "spindle", out=tmp_path / "never.toml")
+    assert not (tmp_path / "never.toml").exists()
+    text = open(urdf).read().replace('type="continuous"', 'type="floating"  ', 1)
+    bad = write(tmp_path / "floating.urdf", text)
+    with pytest.raises(ValueError, match=r"floating.urdf:\d+"):
+        robomill.import_urdf(bad, "tool0")
+
+
 # ---------------------------------------------------------------- modes and receptance
 
 def one_element_cantilever(m):
