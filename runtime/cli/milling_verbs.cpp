@@ -1,6 +1,7 @@
 // robomill lobes / robomill mill: stability lobes and time-domain milling runs of a case file.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -37,9 +38,9 @@ std::vector<double> parse_speeds(const std::string& spec) {
   char c1, c2;
   std::istringstream in(spec);
   if (!(in >> a >> c1 >> b >> c2 >> n) || c1 != ':' || c2 != ':' || !(in >> std::ws).eof() ||
-      !(a > 0) || !(b >= a) || n < 1)
-    throw UserError("--speeds must be FIRST:LAST:COUNT in rpm with 0 < FIRST <= LAST, got '" +
-                    spec + "'");
+      !(a > 0) || !(b >= a) || !std::isfinite(b) || n < 1 || n > max_lobe_speeds)
+    throw UserError("--speeds must be FIRST:LAST:COUNT in rpm with 0 < FIRST <= LAST and COUNT at most " +
+                    std::to_string(max_lobe_speeds) + ", got '" + spec + "'");
   std::vector<double> out;
   for (int i = 0; i < n; ++i) out.push_back(n == 1 ? a : a + (b - a) * i / (n - 1));
   return out;

@@ -23,6 +23,9 @@ LobesPlan plan_lobes(const std::string& case_file, const std::vector<double>& rp
   plan.method_name = method;
   if (!(depth_max > 0 && std::isfinite(depth_max))) throw UserError(names.depth_max + " must be positive (m)");
   if (rpm.empty()) throw UserError(names.speeds + ": give at least one spindle speed");
+  if (rpm.size() > size_t(max_lobe_speeds))
+    throw UserError(names.speeds + ": " + std::to_string(rpm.size()) + " spindle speeds, at most " +
+                    std::to_string(max_lobe_speeds));
   for (double n : rpm)
     if (!(n > 0 && std::isfinite(n) && n <= 1e6))
       throw UserError(names.speeds + ": " + std::to_string(n) + " rpm is not in (0, 1e6] rpm");

@@ -28,13 +28,17 @@ struct LobesPlan {
   std::optional<TimeDomainSettings> time_domain;      // time domain
 };
 
+// The most spindle speeds one run takes (each is an eigenvalue search or time-domain runs).
+constexpr int max_lobe_speeds = 100000;
+
 // How the caller calls the three arguments, for the messages (the CLI's flags, Python's names).
 struct LobesArgumentNames {
   std::string speeds = "speeds_rpm", depth_max = "depth_max", method = "method";
 };
 
 // UserError (exit 2) for a method other than time-domain, sdm, fdm or zoa, a depth_max that is not
-// positive (or above 1 m in the time domain), no speed, a speed outside (0, 1e6] rpm, and anything
+// positive (or above 1 m in the time domain), no speed or more than max_lobe_speeds, a speed outside
+// (0, 1e6] rpm, and anything
 // the case file or a time-domain run of it at the slowest speed and deepest cut refuses.
 LobesPlan plan_lobes(const std::string& case_file, const std::vector<double>& spindle_speed_rpm,
                      double depth_max, const std::string& method, const LobesArgumentNames& names = {});

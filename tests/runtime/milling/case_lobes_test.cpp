@@ -50,5 +50,6 @@ TEST_CASE("lobes refuse a bad method, depth or speed, named as the caller names 
   CHECK(message({1e4}, 2, "time-domain") == "--depth-max must be at most 1 m");
   CHECK(message({}, 1e-3, "sdm") == "--speeds: give at least one spindle speed");
   CHECK(message({1e4, 2e6}, 1e-3, "zoa").find("--speeds: 2000000") == 0);
+  CHECK(message(std::vector<double>(100001, 1e4), 1e-3, "zoa") == "--speeds: 100001 spindle speeds, at most 100000");
   CHECK(message({1e4}, 1e-3, "zoa") == "accepted");
 }
