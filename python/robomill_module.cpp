@@ -103,7 +103,7 @@ class PyModel {
     auto lin = linearized(q, clamp, u, t);
     robomill::Modes m(*lin);
     robomill::compute_modes(*lin, m);
-    std::vector<std::string> warnings = residual_warnings(*lin);
+    std::vector<std::string> warnings = robomill::equilibrium_warnings(model_, *lin);
     warnings.insert(warnings.end(), m.warnings.begin(), m.warnings.end());
     py::dict d;
     d["frequencies_hz"] = m.frequencies_hz;
@@ -152,7 +152,7 @@ class PyModel {
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) h(i, r, c) = ws.h(r, c);
     }
-    std::vector<std::string> warnings = residual_warnings(*lin);
+    std::vector<std::string> warnings = robomill::equilibrium_warnings(model_, *lin);
     if (singular > 0)
       warnings.push_back("K + iwC - w^2 M is singular at " + std::to_string(singular) +
                          " frequencies (an undamped natural frequency, or a free coordinate at 0 Hz: clamp it); "
@@ -203,15 +203,6 @@ class PyModel {
     auto lin = std::make_unique<robomill::LinearSystem>(model_, clamp);
     robomill::linearize(model_, data_, *lin, q0, u0, t);
     return lin;
-  }
-  // A configuration that is not a static equilibrium is linearized as held by its residual force.
-  std::vector<std::string> residual_warnings(const robomill::LinearSystem& lin) const {
-    if (lin.size() == 0) return {};
-    Eigen::Index i;
-    const double r = lin.residual.cwiseAbs().maxCoeff(&i);
-    if (!(r > 1e-9 * std::max(1.0, lin.K.cwiseAbs().maxCoeff()))) return {};
-    return {"the configuration is not a static equilibrium (residual generalized force " + std::to_string(r) +
-            " on " + model_.coordinate_names[lin.retained[i]] + "): the modes are those of the system held there"};
   }
   std::vector<std::string> names_of(const std::vector<int>& index) const {
     std::vector<std::string> n;

@@ -57,23 +57,6 @@ Linearized linearize_from_options(const LinearOptions& o) {
   return r;
 }
 
-// A configuration that is not a static equilibrium is linearized as if held by its residual
-// force; say so, naming the coordinate with the largest residual.
-std::vector<std::string> residual_warnings(const Model& model, const LinearSystem& lin) {
-  std::vector<std::string> w;
-  Eigen::Index i;
-  const double r = lin.residual.cwiseAbs().maxCoeff(&i);
-  const double scale = std::max(1.0, lin.K.cwiseAbs().maxCoeff());
-  if (r > 1e-9 * scale) {
-    std::ostringstream s;
-    s << "the configuration is not a static equilibrium (residual generalized force " << r << " on "
-      << model.coordinate_names[lin.retained[i]]
-      << "): the modes are those of the system held there by that force";
-    w.push_back(s.str());
-  }
-  return w;
-}
-
 json named(const Model& model, const std::vector<int>& index, const Eigen::VectorXd& v) {
   json j = json::object();
   for (size_t k = 0; k < index.size(); ++k) j[model.coordinate_names[index[k]]] = v(k);
@@ -150,7 +133,7 @@ void add_modes_verb(CLI::App& app) {
     compute_modes(lin, modes);
     const int k_frame = frame->empty() ? -1 : frame_index(model, *frame);
     const Eigen::Vector3d tool_axis = axis_vector(*axis, "--tool-axis");
-    std::vector<std::string> warnings = residual_warnings(model, lin);
+    std::vector<std::string> warnings = equilibrium_warnings(model, lin);
     warnings.insert(warnings.end(), modes.warnings.begin(), modes.warnings.end());
 
     json j;
@@ -214,7 +197,7 @@ void add_frf_verb(CLI::App& app) {
     const Model& model = r.model;
     LinearSystem& lin = *r.lin;
     const int k = frame_index(model, *frame);
-    for (const auto& w : residual_warnings(model, lin)) std::cerr << "warning: " << w << "\n";
+    for (const auto& w : equilibrium_warnings(model, lin)) std::cerr << "warning: " << w << "\n";
     if (!std::isnan(*zeta)) {  // the model's own damping plus zeta on every mode
       if (!(*zeta >= 0 && *zeta < 1)) throw UserError("--damping-ratio must be in [0, 1)");
       Modes modes(lin);

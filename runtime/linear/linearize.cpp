@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -78,6 +79,22 @@ void frame_jacobian_xy(const Model& model, Data& data, const LinearSystem& lin, 
   if (jxy.rows() != 2 || jxy.cols() != lin.size())
     throw std::invalid_argument("frame_jacobian_xy: jxy must be 2 x lin.size()");
   frame_jacobian_translation(model, data, lin, frame, jxy);
+}
+
+std::vector<std::string> equilibrium_warnings(const Model& model, const LinearSystem& lin) {
+  std::vector<std::string> w;
+  if (lin.size() == 0) return w;
+  Eigen::Index i;
+  const double r = lin.residual.cwiseAbs().maxCoeff(&i);
+  const double scale = std::max(1.0, lin.K.cwiseAbs().maxCoeff());
+  if (r > 1e-9 * scale) {
+    std::ostringstream s;
+    s << "the configuration is not a static equilibrium (residual generalized force " << r << " on "
+      << model.coordinate_names[lin.retained[i]]
+      << "): the modes are those of the system held there by that force";
+    w.push_back(s.str());
+  }
+  return w;
 }
 
 }  // namespace robomill

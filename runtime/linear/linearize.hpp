@@ -35,6 +35,11 @@ struct LinearSystem {
 void linearize(const Model& model, Data& data, LinearSystem& lin, const Eigen::VectorXd& q,
                const Eigen::VectorXd& u, double t = 0.0);
 
+// A configuration that is not a static equilibrium is linearized as if held by its residual force:
+// the warning that says so, naming the coordinate with the largest residual (none when the
+// residual is within 1e-9 of the stiffness scale).
+std::vector<std::string> equilibrium_warnings(const Model& model, const LinearSystem& lin);
+
 // The translational x and y rows of output frame `frame`'s Jacobian at (lin.t, lin.q, qd = 0), restricted
 // to the retained coordinates: a force F at the frame point does generalized work J^T F.
 // jxy must be 2 x lin.size().
