@@ -18,7 +18,7 @@ void add_batch_verbs(CLI::App& app) {
   struct Options {
     std::string file, out = "results/sweep", shard, collect;
     std::vector<std::string> vary;
-    int threads = 0;
+    int threads = 0;  // 0: not given (the machine's cores)
     double run_timeout = 0;
     bool summary_only = false, resume = false, fresh = false, quiet = false;
   };
@@ -39,7 +39,7 @@ void add_batch_verbs(CLI::App& app) {
                   "I/N: run only the runs r with r % N == I (a job array); then `sweep --collect DIR` writes sweep.csv");
   cmd->add_option("--collect", o->collect, "write DIR/sweep.csv from DIR's runs (after the shards), run nothing");
   cmd->add_flag("--quiet", o->quiet, "no progress line on stderr");
-  cmd->callback([o] {
+  cmd->callback([o, cmd] {
     if (!o->collect.empty()) {
       if (!o->file.empty() || !o->vary.empty() || !o->shard.empty())
         throw UserError("--collect DIR takes no case, --vary or --shard: it reads DIR/sweep.json");
@@ -50,6 +50,9 @@ void add_batch_verbs(CLI::App& app) {
       return;
     }
     if (o->file.empty()) throw UserError("sweep: give a case file (or --collect DIR)");
+    if (cmd->count("--threads") && (o->threads < 1 || o->threads > 1024))
+      throw UserError("--threads must be between 1 and 1024 parallel runs");
+    if (o->out.empty()) throw UserError("--out: the output directory's name is empty");
     if (o->vary.empty()) throw UserError("sweep: give at least one --vary KEY=FIRST:LAST:COUNT");
     std::vector<batch::Axis> axes;
     for (const auto& v : o->vary) axes.push_back(batch::parse_axis(v));

@@ -190,8 +190,9 @@ void add_frf_verb(CLI::App& app) {
   cmd->add_option("--axes", *axes, "axes of the 3 x 3 receptance: ground (default) or tool (the frame's)");
   cmd->add_option("--damping-ratio", *zeta, "modal damping ratio added to every mode (for models without damping)");
   cmd->add_option("--out", *out, "output directory (default: results)");
-  cmd->callback([opt, frame, grid, out, axes, zeta] {
+  cmd->callback([cmd, opt, frame, grid, out, axes, zeta] {
     const FrequencyGrid g = parse_grid(*grid);
+    if (cmd->count("--damping-ratio") && !(*zeta >= 0 && *zeta < 1)) throw UserError("--damping-ratio must be in [0, 1)");
     if (*axes != "ground" && *axes != "tool") throw UserError("--axes '" + *axes + "': give ground or tool");
     Linearized r = linearize_from_options(*opt);
     const Model& model = r.model;

@@ -60,6 +60,14 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // An option before any verb (CLI11 would only say that a command is required).
+  if (argc >= 2 && argv[1][0] == '-') {
+    const std::string word = argv[1];
+    if (word != "-h" && word != "--help" && word != "--version") {
+      std::cerr << "robomill: unknown option '" << word << "' before the command (robomill --help lists the commands)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -56,6 +56,7 @@ State resolve_state(Model& model, const StateOptions& o) {
     set_parameter(model, name, value, "--set " + p);
   }
   check_parameter_values(model);
+  if (!std::isfinite(o.t)) throw UserError("--t must be a finite time (s)");
   State s;
   s.t = o.t;
   s.q = model.initial_q;

@@ -28,7 +28,7 @@ struct StabilityOptions {
   std::string case_file, speeds = "4000:16000:101", method = "sdm", controller = "continuous", out = "results/stability";
   double depth_max = 0, at_rpm = 0;
   int along_path = 0, intervals = 40, depth_steps = 25, threads = 2;
-  bool quiet = false;
+  bool quiet = false, along_path_given = false;
 };
 
 std::vector<double> parse_rpm(const std::string& spec) {
@@ -53,6 +53,8 @@ void run_stability(const StabilityOptions& o) {
   settings.threads = o.threads;
   machining::RobotLobesNames flags{"--depth-max", "--method", "--along-path", "--intervals",
                                    "--depth-steps", "--at-rpm", "--speeds", "--threads"};
+  // 0 is the default (the initial pose only), not a count a user may give
+  if (o.along_path_given && o.along_path < 1) throw UserError("--along-path must be between 1 and 10000 poses");
   settings.spindle_speed_rpm = {1.0};  // the flags' own checks first, then the speeds'
   check_robot_lobes_settings(settings, flags);
   const std::vector<double> rpm = parse_rpm(o.speeds);
@@ -143,7 +145,10 @@ void add_stability_verbs(CLI::App& app) {
   s->add_option("--threads", o->threads, "threads over the speeds");
   s->add_option("--out", o->out, "output directory (lobes.csv, along_path.csv, modes.csv, stability.png)");
   s->add_flag("--quiet", o->quiet, "no timing on stderr");
-  s->callback([o] { run_stability(*o); });
+  s->callback([o, s] {
+    o->along_path_given = s->count("--along-path") > 0;
+    run_stability(*o);
+  });
 }
 
 }  // namespace robomill::cli

@@ -54,6 +54,7 @@ inline const std::vector<std::string>& run_file_names() {
 inline void prepare_run_directory(const std::string& dir, bool no_clobber) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (dir.empty()) throw UserError("--out: the output directory's name is empty");
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw UserError(dir + ": the output directory is a file");
   fs::create_directories(dir, ec);
