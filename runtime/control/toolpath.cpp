@@ -148,6 +148,8 @@ Toolpath Toolpath::read(const std::string& path, const Eigen::Vector3d& start, c
     here = s.to;
     if (s.length == 0) continue;
     const double acc = limits.acceleration;
+    s.motion = motion;
+    s.feed = speed;
     s.peak_speed = std::min(speed, std::sqrt(s.length * acc));  // a triangle when too short
     s.duration = 2 * s.peak_speed / acc + (s.length - s.peak_speed * s.peak_speed / acc) / s.peak_speed;
     s.start_time = t;

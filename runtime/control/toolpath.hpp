@@ -29,11 +29,14 @@ struct ToolpathSegment {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // m, arcs
   double radius = 0, angle0 = 0, sweep = 0;          // m, rad (sweep > 0: counter-clockwise)
   double length = 0;       // m
-  double peak_speed = 0;   // m/s reached
+  int motion = 1;          // G0, G1, G2 or G3
+  double feed = 0;         // m/s programmed (G0: the rapid speed)
+  double peak_speed = 0;   // m/s reached: the feed, or sqrt(a L) on a move too short for it
   double start_time = 0;   // s after the motion starts
   double duration = 0;     // s
   int line = 0;            // in the program
   Eigen::Vector3d point(double s) const;  // at arc length s from `from`
+  bool reaches_feed() const { return peak_speed >= feed * (1 - 1e-12); }
 };
 
 class Toolpath {

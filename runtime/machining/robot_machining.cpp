@@ -111,6 +111,35 @@ void read_force_control(const Reader& r, const toml::table& ctl, ControllerSpec&
   }
 }
 
+// The feed per tooth of every feed move (G1-G3) at the spindle speed: more than the tool's radius
+// (the teeth's paths no longer overlap: a chip longer than the tooth) or below 0.1 um (a hundredth
+// of a sharp edge's radius: no chip is formed, the 2.5-D surface's resolution is coarser) is not
+// milling and is refused at its line; below 1 um it is told (F is mm/min: F15 meant as mm/s is
+// 60 times slower).
+void check_feeds_per_tooth(const MachiningSpec& spec) {
+  const ControllerSpec& c = *spec.controller;
+  const MillingSpec& m = *spec.milling;
+  const control::Toolpath tp = control::Toolpath::read(c.toolpath, Eigen::Vector3d::Zero(), c.toolpath_limits);
+  const double tooth_frequency = m.tool.teeth * m.spindle_speed / (2 * M_PI);
+  double warned = -1;
+  for (const control::ToolpathSegment& g : tp.segments()) {
+    if (g.motion == 0) continue;
+    const double fz = g.feed / tooth_frequency;
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "%s:%d: F%.6g mm/min is %.4g um per tooth at %.6g rpm with %d teeth", c.toolpath.c_str(), g.line,
+                  g.feed * 60000, fz * 1e6, m.spindle_speed * 30 / M_PI, m.tool.teeth);
+    if (fz > 0.5 * m.tool.diameter)
+      throw UserError(std::string(text) + ": more than the tool's radius, which is not milling (F is mm/min)");
+    if (fz < min_feed_per_tooth)
+      throw UserError(std::string(text) + ": below 0.1 um, which forms no chip (F is mm/min)");
+    if (fz < min_warned_feed_per_tooth && g.feed != warned) {
+      std::fprintf(stderr, "warning: %s: below 1 um the edge rubs rather than cuts (F is mm/min, not mm/s)\n", text);
+      warned = g.feed;
+    }
+  }
+}
+
 }  // namespace
 
 std::string MachiningSpec::where(const std::string& key) const {
@@ -276,11 +305,12 @@ MachiningSpec read_machining(const std::string& path) {
     check_known_keys(*m, {"tool_frame", "forces", "spindle_speed_rpm", "axial_depth",
                           "max_disc_thickness", "surface_angle_step", "workpiece",
                           "workpiece_origin", "workpiece_pose", "tool_axis", "max_depth", "max_tilt_deg",
-                          "plunge_tolerance", "tool", "cutting", "steps_per_revolution"},
+                          "plunge_tolerance", "depth_tolerance", "tool", "cutting", "steps_per_revolution"},
                      "[milling]", path);
     MillingSpec s;
     remember(*m, "milling", {"tool_frame", "forces", "spindle_speed_rpm", "axial_depth", "steps_per_revolution",
-                             "workpiece", "workpiece_pose", "tool_axis"});
+                             "workpiece", "workpiece_pose", "tool_axis", "max_depth", "max_disc_thickness",
+                             "depth_tolerance", "max_tilt_deg"});
     if (const toml::node* n = m->get("tool_frame")) {
       if (!n->is_string()) r.fail(n, "'tool_frame' must be the name of an output frame");
       s.tool_frame = *n->value<std::string>();
@@ -313,7 +343,15 @@ MachiningSpec read_machining(const std::string& path) {
       s.max_tilt = *v * M_PI / 180;
     }
     s.axial_depth = r.positive(*m, "axial_depth", "[milling]");
-    s.max_disc_thickness = m->get("max_disc_thickness") ? r.positive(*m, "max_disc_thickness", "[milling]") : s.axial_depth;
+    if (m->get("max_disc_thickness")) s.max_disc_thickness = r.positive(*m, "max_disc_thickness", "[milling]");
+    // tip wander within it is not a plunge, and the default layers keep their boundaries this far
+    // below the programmed depth; beyond half the depth the cut's floor is not the model's
+    s.depth_tolerance = 0.2 * s.axial_depth;
+    if (m->get("depth_tolerance")) {
+      s.depth_tolerance = r.positive(*m, "depth_tolerance", "[milling]");
+      if (s.depth_tolerance > 0.5 * s.axial_depth)
+        r.fail(m->get("depth_tolerance"), "'depth_tolerance' must be at most half of 'axial_depth' (m)");
+    }
     if (m->get("surface_angle_step")) {
       s.surface_angle_step = r.positive(*m, "surface_angle_step", "[milling]");
       if (s.surface_angle_step < milling::min_surface_angle_step)
@@ -331,6 +369,18 @@ MachiningSpec read_machining(const std::string& path) {
     if (!cutting) r.fail(m, "[milling] needs a [milling.cutting] table");
     s.tool = milling::read_tool_table(path, *tool);
     s.law = milling::read_cutting_table(path, *cutting);
+    // the tilt the 2.5-D surface represents (milling/process.hpp): max_tilt_deg at most that
+    const double tilt_bound = milling::max_representable_tilt(0.5 * s.tool.diameter, s.axial_depth, s.depth_tolerance);
+    if (s.max_tilt > tilt_bound) {
+      char text[400];
+      std::snprintf(text, sizeof text,
+                    "'max_tilt_deg' = %.4g is more than the %.4g deg the 2.5-D surface represents for this tool and "
+                    "depth (the end face's rim R sin(tilt) and the flank's shift axial_depth tan(tilt) within "
+                    "depth_tolerance = %.3g um); a larger tilt needs a 3-D stock, which is not modelled",
+                    s.max_tilt * 180 / M_PI, tilt_bound * 180 / M_PI, s.depth_tolerance * 1e6);
+      r.fail(m->get("max_tilt_deg"), text);
+    }
+    if (!m->get("max_tilt_deg")) s.max_tilt = tilt_bound;
     const toml::table* wp = r.table(*m, "workpiece");
     if (!wp) r.fail(m, "[milling] needs 'workpiece = { size = [lx, ly, lz] }' or '{ width, height }' (m)");
     if (wp->get("size")) {
@@ -357,6 +407,8 @@ MachiningSpec read_machining(const std::string& path) {
         s.max_depth = *v;
       }
       if (m->get("plunge_tolerance")) s.plunge_tolerance = r.positive(*m, "plunge_tolerance", "[milling]");
+      // layers of the depth and the tolerance: the programmed depth is a tolerance above a boundary
+      if (!m->get("max_disc_thickness")) s.max_disc_thickness = s.axial_depth + s.depth_tolerance;
     } else {
       check_known_keys(*wp, {"width", "height"}, "[milling.workpiece]", path);
       s.workpiece = milling::Surface::rectangle(r.positive(*wp, "width", "[milling.workpiece]"),
@@ -365,13 +417,73 @@ MachiningSpec read_machining(const std::string& path) {
       for (const char* k : {"workpiece_pose", "max_depth", "plunge_tolerance"})
         if (m->get(k)) r.fail(m->get(k), std::string("'") + k + "' belongs to a box workpiece (workpiece = { size = [lx, ly, lz] })");
       s.workpiece_origin = r.point(*m, "workpiece_origin", "m");
+      if (!m->get("max_disc_thickness")) s.max_disc_thickness = s.axial_depth;
     }
     spec.milling = s;
   }
+  if (spec.milling && spec.controller && !spec.controller->toolpath.empty()) check_feeds_per_tooth(spec);
   return spec;
 }
 
+double motion_start_time(const ControllerSpec& c) { return c.motion_start ? *c.motion_start : c.start_time; }
+
+Eigen::Vector3d program_start(const MachiningSpec& spec, const CaseSpec& cs, const Model& model) {
+  const ControllerSpec& c = *spec.controller;
+  const std::string frame_name = !c.tool_frame.empty() ? c.tool_frame : spec.milling ? spec.milling->tool_frame : "tcp";
+  const int frame = model.output_index(frame_name);
+  if (frame < 0)
+    throw UserError(spec.where(c.tool_frame.empty() ? "controller" : "controller.tool_frame") + ": [controller] model " +
+                    model.name + " has no output frame '" + frame_name + "' to put the set point on");
+  Eigen::VectorXd q0, qd0;
+  initial_state(model, cs, q0, qd0);
+  Data data(model);
+  compute_outputs(model, data, 0, q0, Eigen::VectorXd::Zero(model.nq));
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  if (spec.milling && spec.milling->box) {
+    origin = spec.milling->pose_origin;
+    rotation = spec.milling->pose_rotation;
+  } else if (spec.milling) {
+    origin = Eigen::Vector3d(spec.milling->workpiece_origin.x(), spec.milling->workpiece_origin.y(), 0);
+  }
+  return rotation.transpose() * (data.output_position.col(frame) - origin);
+}
+
+namespace {
+// A G-code case runs its whole program: a `duration` ending before it is refused at its line, an
+// omitted one is the program's end plus the settling time (then its rows and steps are bounded).
+void fit_duration_to_program(const MachiningSpec& spec, CaseSpec& cs) {
+  const ControllerSpec& c = *spec.controller;
+  const Model model = load_case_model(cs);  // where the tool starts sets the first move
+  const control::Toolpath tp = control::Toolpath::read(c.toolpath, program_start(spec, cs, model), c.toolpath_limits);
+  const double start = motion_start_time(c), end = start + tp.duration();
+  char text[500];
+  if (cs.lines.count("duration")) {
+    if (cs.duration < end * (1 - 1e-12)) {
+      std::snprintf(text, sizeof text,
+                    "'duration' = %.6g s ends before the toolpath: %s takes %.6g s from the motion's start at %.6g s, "
+                    "to t = %.6g s (give at least that, or omit 'duration': the program's end plus %g s)",
+                    cs.duration, std::filesystem::path(c.toolpath).filename().string().c_str(), tp.duration(), start,
+                    end, toolpath_settling_time);
+      throw UserError(cs.where("duration") + ": " + text);
+    }
+    return;
+  }
+  cs.duration = end + toolpath_settling_time;
+  std::snprintf(text, sizeof text, "the program's duration, %.6g s (the toolpath to t = %.6g s and %g s settling), ",
+                cs.duration, end, toolpath_settling_time);
+  if (cs.output_step > cs.duration)
+    throw UserError(cs.file + ": 'output_step' is longer than " + text + "which 'duration' is when omitted");
+  if (cs.duration / cs.output_step > 1e8)
+    throw UserError(cs.file + ": " + text + "over 'output_step' is more than 1e8 output rows");
+  if (cs.integrator.method != "cvode" && cs.integrator.step > cs.duration)
+    throw UserError(cs.where("integrator.step") + ": 'step' is longer than " + text + "which 'duration' is when omitted");
+  check_step_count(cs, cs.integrator.step, "integrator.step", "'step'");
+}
+}  // namespace
+
 void apply_to_case(const MachiningSpec& spec, CaseSpec& cs) {
+  if (spec.controller && !spec.controller->toolpath.empty()) fit_duration_to_program(spec, cs);
   if (spec.milling && spec.milling->steps_per_revolution > 0) {
     cs.integrator.step = 2 * M_PI / spec.milling->spindle_speed / spec.milling->steps_per_revolution;
     // told at the spindle speed, which made the step
@@ -443,7 +555,7 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     trajectory_.start = data.output_position.col(frame);
     trajectory_.rotation = data.output_rotation.block<3, 3>(0, 3 * frame);
     trajectory_.velocity = c.velocity;
-    trajectory_.start_time = c.motion_start ? *c.motion_start : c.start_time;
+    trajectory_.start_time = motion_start_time(c);
     trajectory_.duration = c.motion_duration;
     // The program frame of a toolpath: the workpiece's (a box's pose; a planar workpiece's origin
     // at z = 0), else the base frame.
@@ -461,6 +573,7 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       } catch (const UserError& e) {
         fail("trajectory.toolpath", e.what());
       }
+      warn_short_moves(*trajectory_.toolpath, c.toolpath_limits.acceleration);
     } else if (spec.milling && spec.milling->box) {
       // a line cut: its tip `axial_depth` below the top face from the start
       Eigen::Vector3d start = start_in_frame;
@@ -544,7 +657,11 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     for (int i = 0; i < 3; ++i) forces[i] = input(m.forces[i], "milling.forces");
     milling::Tool tool;
     // in space the discs are layers of the box down to the modelled depth
-    const double depth_limit = !m.box ? m.axial_depth : m.max_depth > 0 ? m.max_depth : std::min(2 * m.axial_depth, m.box->z());
+    // (by default two layers of axial_depth + depth_tolerance: no boundary within the tolerance
+    // below the programmed depth, where the tip wanders)
+    const double depth_limit = !m.box ? m.axial_depth
+                               : m.max_depth > 0 ? m.max_depth
+                                                 : std::min(2 * (m.axial_depth + m.depth_tolerance), m.box->z());
     try {
       tool = milling::make_tool(m.tool, depth_limit, m.max_disc_thickness);
     } catch (const UserError& e) {
@@ -593,6 +710,7 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       placement.depth_limit = depth_limit;
       placement.max_tilt = m.max_tilt;
       placement.plunge_tolerance = m.plunge_tolerance > 0 ? m.plunge_tolerance : 0.1 * tool.disc_thickness;
+      placement.depth_tolerance = m.depth_tolerance;
       process_->place(placement);
     } else {
       process_->check_axis(m.tool_axis, m.max_tilt);
@@ -605,9 +723,9 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
                     process_->tilt() * 180 / M_PI, m.max_tilt * 180 / M_PI);
       fail(m.box ? "milling.workpiece_pose" : "milling.tool_axis", text);
     }
-    if (m.box && -c0.z() > 0) {
+    if (m.box && -c0.z() > m.depth_tolerance) {  // (within the tolerance of the top face: on it)
       const double db = depth_limit / tool.discs;
-      const int tip_disc = std::clamp(int(std::floor((depth_limit + c0.z()) / db)), 0, tool.discs - 1);
+      const int tip_disc = std::clamp(int(std::floor((depth_limit + c0.z() + m.depth_tolerance) / db)), 0, tool.discs - 1);
       if (-c0.z() > depth_limit || process_->footprint_in_material(tip_disc, c0.head<2>())) {
         std::snprintf(text, sizeof text,
                       "[milling] the tool starts inside the material (its tip %.4g mm below the top face, over the "
@@ -667,6 +785,32 @@ void RobotMachining::column_values(double t, std::vector<double>& v) const {
   }
 }
 
+void RobotMachining::warn_short_moves(const control::Toolpath& tp, double acceleration) {
+  // a feed move shorter than v^2/a peaks at sqrt(a L) (a triangle): it never cuts at its feed
+  int told = 0;
+  for (const control::ToolpathSegment& g : tp.segments()) {
+    if (g.motion == 0 || g.reaches_feed()) continue;
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "%s:%d: the G%d move of %.4g mm never reaches its feed F%.6g (%.4g mm/s): at %g m/s^2 it peaks at "
+                  "sqrt(a L) = %.4g mm/s (the feed needs a move of v^2/a = %.4g mm)",
+                  tp.file.c_str(), g.line, g.motion, g.length * 1e3, g.feed * 60000, g.feed * 1e3, acceleration,
+                  g.peak_speed * 1e3, g.feed * g.feed / acceleration * 1e3);
+    warnings_.push_back(text);
+    if (++told <= 10) std::fprintf(stderr, "warning: %s\n", text);
+  }
+  if (told > 10) std::fprintf(stderr, "warning: %d more moves never reach their feed (summary.json lists them)\n", told - 10);
+}
+
+double RobotMachining::removed_volume() const {
+  double removed = 0;
+  // in space a layer the tip only reached into counts by the mean fraction of it reached
+  for (int k = 0; k < surface_->discs(); ++k)
+    removed += (initial_area_[k] - surface_->area(k)) * disc_thickness_ *
+               (process_->spatial() ? process_->mean_engagement(k) : 1.0);
+  return removed;
+}
+
 std::vector<std::pair<std::string, double>> RobotMachining::summary_values() const {
   std::vector<std::pair<std::string, double>> out;
   if (controller_) {
@@ -674,12 +818,7 @@ std::vector<std::pair<std::string, double>> RobotMachining::summary_values() con
     if (controller_->settings().force_loop) out.emplace_back("force_setpoint_N", controller_->settings().force_loop->setpoint);
   }
   if (surface_) {
-    double removed = 0;
-    // in space a layer the tip only reached into counts by the mean fraction of it reached
-    for (int k = 0; k < surface_->discs(); ++k)
-      removed += (initial_area_[k] - surface_->area(k)) * disc_thickness_ *
-                 (process_->spatial() ? process_->mean_engagement(k) : 1.0);
-    out.emplace_back("removed_volume_m3", removed);
+    out.emplace_back("removed_volume_m3", removed_volume());
     out.emplace_back("peak_cutting_force_N", recorder_->peak_force);
     // Chatter verdict (milling/chatter.hpp) on the tool point's advance per tooth period,
     // Y_k = X_k - X_k-1: the feed and any slow drift of the robot's servo loop cancel in the
@@ -698,8 +837,50 @@ std::vector<std::pair<std::string, double>> RobotMachining::summary_values() con
       out.emplace_back("chatter_multiplier", v.multiplier);
       out.emplace_back("chatter_metric", v.metric);
       out.emplace_back("chatter_samples", double(X.size()));
+    } else {  // no verdict (summary_texts: chatter_reason): the keys are there, null
+      for (const char* k : {"chatter", "chatter_flip", "chatter_multiplier", "chatter_metric"})
+        out.emplace_back(k, std::nan(""));
+      out.emplace_back("chatter_samples", double(X.size()));
     }
     out.emplace_back("failed_surface_updates", double(surface_->failed_erasures()));
+  }
+  if (trajectory_.toolpath) {  // per move kind: the largest feed programmed and reached, m/s
+    const auto& segments = trajectory_.toolpath->segments();
+    out.emplace_back("program_time_s", trajectory_.toolpath->duration());
+    for (int kind = 0; kind <= 3; ++kind) {
+      double commanded = 0, reached = 0;
+      int moves = 0, short_moves = 0;
+      for (const control::ToolpathSegment& g : segments)
+        if (g.motion == kind) {
+          ++moves;
+          commanded = std::max(commanded, g.feed), reached = std::max(reached, g.peak_speed);
+          if (!g.reaches_feed()) ++short_moves;
+        }
+      if (moves == 0) continue;
+      const std::string key = "feed_G" + std::to_string(kind);
+      out.emplace_back(key + "_moves", double(moves));
+      out.emplace_back(key + "_commanded_m_s", commanded);
+      out.emplace_back(key + "_reached_m_s", reached);
+      out.emplace_back(key + "_moves_below_feed", double(short_moves));
+    }
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> RobotMachining::summary_texts() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (surface_) {
+    if (recorder_->tool_point.size() < 24)
+      out.emplace_back("chatter_reason", "no verdict: the tool cut during " + std::to_string(recorder_->tool_point.size()) +
+                                             " tooth periods, fewer than the 24 the verdict needs");
+    if (!(removed_volume() > 0))
+      out.emplace_back("cut_warning", "the run removed no material: the tool did not meet the workpiece before the run ended (check the "
+                                      "workpiece's pose, the program's frame and its feeds, F in mm/min)");
+  }
+  if (!warnings_.empty()) {
+    std::string all;
+    for (const std::string& w : warnings_) all += (all.empty() ? "" : "; ") + w;
+    out.emplace_back("toolpath_warnings", all);
   }
   return out;
 }
@@ -723,6 +904,9 @@ void RobotMachining::Recorder::accept(double t, const Eigen::VectorXd& q, const 
 
 void RobotMachining::write_outputs(const std::string& out_dir) const {
   if (!surface_) return;
+  if (!(removed_volume() > 0))
+    std::fprintf(stderr, "warning: the run removed no material: the tool did not meet the workpiece before the run ended (check the "
+                         "workpiece's pose, the program's frame and its feeds, F in mm/min)\n");
   milling::write_surface_csv(*surface_, (std::filesystem::path(out_dir) / "surface.csv").string());
 }
 

@@ -54,8 +54,9 @@ struct MillingSpec {
   Eigen::Vector3d pose_origin = Eigen::Vector3d::Zero();
   Eigen::Matrix3d pose_rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();  // tool frame axis, spindle to tip
-  double max_depth = 0;          // m, 0: twice the axial depth (at most lz)
-  double max_tilt = M_PI / 180;  // rad
+  double max_depth = 0;          // m, 0: twice (axial depth + depth tolerance), at most lz
+  double depth_tolerance = 0;    // m, how far the end may reach into uncut material (set when read)
+  double max_tilt = 0;           // rad (set when read: at most the 2.5-D surface's bound)
   double plunge_tolerance = 0;   // m per accepted step, 0: a tenth of a disc
   double surface_angle_step = M_PI / 180;
   int steps_per_revolution = 0;  // > 0: the integrator step follows the spindle speed
@@ -86,14 +87,27 @@ struct MachiningScene {
 // Reads the [controller], [trajectory] and [milling] tables of a case file (FILE:LINE errors).
 MachiningSpec read_machining(const std::string& path);
 
+// An omitted `duration` of a G-code case is the program's end plus this settling time (s).
+constexpr double toolpath_settling_time = 0.2;
+// A milling G-code move whose feed per tooth is outside this (m) is refused; below
+// min_warned_feed_per_tooth it is warned (docs/case-file.md says why).
+constexpr double min_feed_per_tooth = 1e-7, min_warned_feed_per_tooth = 1e-6;
+
 // The highest controller sample rate a case may ask for (Hz; robot_machining.cpp says why).
 constexpr double max_sample_rate = 1e6;
 
 // What the machining tables change in the rest of the case: with [milling] steps_per_revolution
 // the integrator step is one revolution divided by it (so a sweep over spindle speeds keeps the
-// same resolution per revolution). Then the run's steps and controller samples are bounded
-// (max_integration_steps), once every value is final; throws UserError(FILE:LINE).
+// same resolution per revolution). With a G-code toolpath (the model is loaded to know where the
+// tool starts) a `duration` that ends before the program is refused, an omitted one is the
+// program's end plus toolpath_settling_time. Then the run's rows, steps and controller samples
+// are bounded (max_integration_steps), once every value is final; throws UserError(FILE:LINE).
 void apply_to_case(const MachiningSpec& spec, CaseSpec& case_spec);
+
+// The set point's start (the tool frame at the initial state) in the program frame (m), and the
+// time the program's motion starts (s).
+Eigen::Vector3d program_start(const MachiningSpec& spec, const CaseSpec& case_spec, const Model& model);
+double motion_start_time(const ControllerSpec& c);
 
 // The providers and output columns of one run. Checks every name against the model and the
 // integrator against the 30-steps-per-revolution rule before anything runs.
@@ -105,6 +119,10 @@ class RobotMachining : public OutputColumns {
   std::vector<std::string> column_names() const override;
   void column_values(double t, std::vector<double>& values) const override;
   std::vector<std::pair<std::string, double>> summary_values() const override;
+  std::vector<std::pair<std::string, std::string>> summary_texts() const override;
+  // The program's warnings (feeds the profile never reaches, feeds per tooth below a micrometre),
+  // told on stderr when the job is made.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   // surface.csv (workpiece coordinates) when milling; nothing otherwise. Call after the run,
   // also after a failed one: it holds what was cut.
@@ -124,6 +142,9 @@ class RobotMachining : public OutputColumns {
   std::unique_ptr<milling::MillingProcess> process_;
   std::vector<double> initial_area_;
   double disc_thickness_ = 0;
+  std::vector<std::string> warnings_;
+  double removed_volume() const;
+  void warn_short_moves(const control::Toolpath& toolpath, double acceleration);
   // After each accepted step: the largest cutting force (rows may miss the peaks) and, once per
   // tooth period from the first contact on, the tool point for the chatter verdict.
   class Recorder : public InputProvider {

@@ -149,13 +149,27 @@ bool MillingProcess::over_material(int disc, const Eigen::Vector2d& centre) cons
   return false;
 }
 
+bool MillingProcess::end_in_material(int disc, const Eigen::Vector2d& centre) const {
+  // Side cutting leaves uncut material under the end face only within a feed per tooth of its
+  // rim (the teeth sweep the whole circle once a tooth period); material further in is under the
+  // end face, which the 2.5-D cut cannot cut: the centre and rings at 0.4 R and 0.8 R.
+  if (surface_.contains(disc, centre)) return true;
+  for (double r : {0.4, 0.8})
+    for (int i = 0; i < 16; ++i) {
+      const double a = 2 * M_PI * (i + 0.5 * (r > 0.5)) / 16;
+      if (surface_.contains(disc, centre + r * tool_.radius * Eigen::Vector2d(std::cos(a), std::sin(a)))) return true;
+    }
+  return false;
+}
+
 void MillingProcess::check_spatial(double t, const Eigen::Vector3d& c) const {
-  char text[300];
+  char text[400];
   const double depth = -c.z();
-  if (tilt_ > placement_.max_tilt) {
+  // (the tilt matters where the tool cuts: a robot settling before contact may tilt more)
+  if (tilt_ > placement_.max_tilt && ws_.chip_thickness.maxCoeff() > 0) {
     std::snprintf(text, sizeof text,
-                  "at t = %.9g s the tool axis is %.3g deg from the workpiece normal (limit %.3g deg): the "
-                  "2.5-D cut does not apply",
+                  "at t = %.9g s the tool cuts with its axis %.3g deg from the workpiece normal (limit %.3g deg): the "
+                  "2.5-D cut does not apply (a tilted tool needs a 3-D stock, not modelled)",
                   t, tilt_ * 180 / M_PI, placement_.max_tilt * 180 / M_PI);
     throw IntegrationFailure(text, t);
   }
@@ -166,17 +180,25 @@ void MillingProcess::check_spatial(double t, const Eigen::Vector3d& c) const {
                   t, depth * 1e3, placement_.depth_limit * 1e3);
     throw IntegrationFailure(text, t);
   }
-  // plunging: the tool's end in uncut material (it went down into it), or the tip going down
-  // faster than the tolerance while its footprint meets material
+  // plunging: the tool's end more than depth_tolerance deep in a layer it has not cut (it went
+  // down into it), or the tip going down faster than plunge_tolerance while its footprint meets
+  // material. Within the tolerance the end wanders about a layer boundary: the layer below is
+  // engaged by the fraction reached, as any layer.
   const double db = placement_.depth_limit / tool_.discs;
-  const int tip_disc = std::clamp(int(std::floor((placement_.depth_limit - depth) / db)), 0, tool_.discs - 1);
-  if (surface_.contains(tip_disc, c.head<2>())) {
-    std::snprintf(text, sizeof text,
-                  "at t = %.9g s the tool plunges: its end is %.4g mm deep in uncut material (the 2.5-D cut has no "
-                  "end-cutting edges: enter the material from the side)",
-                  t, depth * 1e3);
-    throw IntegrationFailure(text, t);
+  const double probe = depth - placement_.depth_tolerance;
+  if (probe > 0) {
+    const int probe_disc = std::clamp(int(std::floor((placement_.depth_limit - probe) / db)), 0, tool_.discs - 1);
+    if (end_in_material(probe_disc, c.head<2>())) {
+      std::snprintf(text, sizeof text,
+                    "at t = %.9g s the tool plunges: its end is %.4g mm deep in uncut material, more than "
+                    "depth_tolerance = %.3g um into the layer from %.4g mm down under its end face (the 2.5-D cut has no "
+                    "end-cutting edges: enter the material from the side) at x = %.4g mm, y = %.4g mm",
+                    t, depth * 1e3, placement_.depth_tolerance * 1e6,
+                    (placement_.depth_limit - (probe_disc + 1) * db) * 1e3, c.x() * 1e3, c.y() * 1e3);
+      throw IntegrationFailure(text, t);
+    }
   }
+  const int tip_disc = std::clamp(int(std::floor((placement_.depth_limit - depth) / db)), 0, tool_.discs - 1);
   const double descent = depth - (-accepted_centre_.z());
   if (descent > placement_.plunge_tolerance) {
     if (over_material(tip_disc, c.head<2>())) {

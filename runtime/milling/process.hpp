@@ -3,7 +3,9 @@
 // output frame (plus the nominal path when the model only carries the deflection, as the modal
 // tool does); the cutting force goes to three force inputs; the surface is updated after every
 // accepted step with what the teeth swept since the previous one.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <functional>
 
 #include "core/model.hpp"
@@ -31,7 +33,9 @@ struct ProcessSettings {
 // (its z component, axial, is along the tool axis). The discs are layers of the workpiece, from the
 // deepest (disc 0, at depth_limit) up to the top face; the tool tip's depth below the top face
 // engages them, so a sagging robot cuts deeper. The surface is 2.5-D: a tilt beyond max_tilt, a tip
-// deeper than depth_limit, or a tool moving down into material (plunging) stops the run.
+// deeper than depth_limit, or a tool moving down into material (plunging) stops the run. The
+// tool's end may sit up to depth_tolerance inside a layer it has not cut (tip wander about a
+// layer boundary); deeper in uncut material it plunges.
 struct SpatialPlacement {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // workpiece axes in ground
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();        // workpiece origin in ground, m
@@ -39,7 +43,17 @@ struct SpatialPlacement {
   double depth_limit = 0;       // m, the discs span [0, depth_limit] below the top face
   double max_tilt = 0;          // rad
   double plunge_tolerance = 0;  // m, descent over material allowed per accepted step
+  double depth_tolerance = 0;   // m, how far the tool's end may reach into uncut material
 };
+
+// The largest tilt of the tool axis from the workpiece normal that the 2.5-D surface represents
+// within `depth_tolerance` (rad): a flat end tilted by a has its rim R sin(a) lower on one side
+// than its centre (the tip the layers are engaged by), and its flank at the top of the cut
+// depth tan(a) sideways of the tip; both must stay within the tolerance the depth logic grants.
+// Beyond it the floor and the walls need a 3-D stock.
+inline double max_representable_tilt(double radius, double depth, double depth_tolerance) {
+  return std::min(std::asin(std::min(1.0, depth_tolerance / radius)), std::atan(depth_tolerance / depth));
+}
 
 class MillingProcess : public InputProvider {
  public:
@@ -107,6 +121,8 @@ class MillingProcess : public InputProvider {
   // Spatial: the engagement of each disc for the tip at depth d (m below the top face).
   void engage(double depth);
   bool over_material(int disc, const Eigen::Vector2d& centre) const;
+  // Whether material of a disc lies under the end face away from its rim (plunging).
+  bool end_in_material(int disc, const Eigen::Vector2d& centre) const;
   void check_spatial(double t, const Eigen::Vector3d& centre) const;
   Eigen::Vector3d force_at(double t, const Eigen::Vector3d& centre);  // ground axes
   Eigen::Vector3d accepted_centre_ = Eigen::Vector3d::Zero(), accepted_force_ = Eigen::Vector3d::Zero();

@@ -375,6 +375,8 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
   if (!summary.message.empty()) j["message"] = summary.message;
   if (columns)
     for (const auto& [key, value] : columns->summary_values()) j[key] = value;
+  if (columns)
+    for (const auto& [key, text] : columns->summary_texts()) j[key] = text;
   write_file_atomically((fs::path(out_dir) / "summary.json").string(), j.dump(2) + "\n");
   return summary;
 }

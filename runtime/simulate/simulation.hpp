@@ -30,6 +30,7 @@ class OutputColumns {
   virtual std::vector<std::string> column_names() const = 0;
   virtual void column_values(double t, std::vector<double>& values) const = 0;
   virtual std::vector<std::pair<std::string, double>> summary_values() const { return {}; }
+  virtual std::vector<std::pair<std::string, std::string>> summary_texts() const { return {}; }  // reasons, warnings
 };
 
 // When a run stops before its duration, checked after every accepted step (fixed-step methods)
