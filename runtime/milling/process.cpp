@@ -71,10 +71,16 @@ Eigen::Vector3d MillingProcess::tool_centre(double t, const Eigen::VectorXd& q,
 }
 
 void MillingProcess::engage(double depth) {
-  // disc k spans depths [depth_limit - (k+1) db, depth_limit - k db] below the top face
+  // disc k spans depths [depth_limit - (k+1) db, depth_limit - k db] below the top face. A layer
+  // below the top one engages from depth_tolerance into it on (continuously, reaching 1 at its
+  // bottom): tip wander that deep below a boundary cuts nothing there (the floor within the
+  // tolerance), and a layer is only entered where the plunge check sees it.
   const double db = placement_.depth_limit / tool_.discs;
-  for (int k = 0; k < tool_.discs; ++k)
-    ws_.engagement[size_t(k)] = std::clamp((depth - (placement_.depth_limit - (k + 1) * db)) / db, 0.0, 1.0);
+  const double tol = std::min(placement_.depth_tolerance, 0.5 * db);
+  for (int k = 0; k < tool_.discs; ++k) {
+    const double skip = k == tool_.discs - 1 ? 0.0 : tol;
+    ws_.engagement[size_t(k)] = std::clamp((depth - (placement_.depth_limit - (k + 1) * db) - skip) / (db - skip), 0.0, 1.0);
+  }
 }
 
 Eigen::Vector3d MillingProcess::force_at(double t, const Eigen::Vector3d& c) {
@@ -180,25 +186,24 @@ void MillingProcess::check_spatial(double t, const Eigen::Vector3d& c) const {
                   t, depth * 1e3, placement_.depth_limit * 1e3);
     throw IntegrationFailure(text, t);
   }
-  // plunging: the tool's end more than depth_tolerance deep in a layer it has not cut (it went
-  // down into it), or the tip going down faster than plunge_tolerance while its footprint meets
-  // material. Within the tolerance the end wanders about a layer boundary: the layer below is
-  // engaged by the fraction reached, as any layer.
+  // plunging: the tool's end in a layer it has not cut under its end face (it went down into it),
+  // or the tip going down faster than plunge_tolerance while its footprint meets material. Below
+  // a boundary the end may wander depth_tolerance before the layer there counts (engage): then
+  // the layer above it must be cut. The top face has no tolerance (nothing wanders about it).
   const double db = placement_.depth_limit / tool_.discs;
-  const double probe = depth - placement_.depth_tolerance;
-  if (probe > 0) {
-    const int probe_disc = std::clamp(int(std::floor((placement_.depth_limit - probe) / db)), 0, tool_.discs - 1);
-    if (end_in_material(probe_disc, c.head<2>())) {
-      std::snprintf(text, sizeof text,
-                    "at t = %.9g s the tool plunges: its end is %.4g mm deep in uncut material, more than "
-                    "depth_tolerance = %.3g um into the layer from %.4g mm down under its end face (the 2.5-D cut has no "
-                    "end-cutting edges: enter the material from the side) at x = %.4g mm, y = %.4g mm",
-                    t, depth * 1e3, placement_.depth_tolerance * 1e6,
-                    (placement_.depth_limit - (probe_disc + 1) * db) * 1e3, c.x() * 1e3, c.y() * 1e3);
-      throw IntegrationFailure(text, t);
-    }
-  }
   const int tip_disc = std::clamp(int(std::floor((placement_.depth_limit - depth) / db)), 0, tool_.discs - 1);
+  const double into = depth - (placement_.depth_limit - (tip_disc + 1) * db);
+  const bool top = tip_disc == tool_.discs - 1;
+  const int probe_disc = !top && into <= std::min(placement_.depth_tolerance, 0.5 * db) ? tip_disc + 1 : tip_disc;
+  if (end_in_material(probe_disc, c.head<2>())) {
+    std::snprintf(text, sizeof text,
+                  "at t = %.9g s the tool plunges: its end is %.4g mm deep in uncut material under its end face, "
+                  "%.4g um into the layer from %.4g mm down (depth_tolerance = %.3g um; the 2.5-D cut has no "
+                  "end-cutting edges: enter the material from the side) at x = %.4g mm, y = %.4g mm",
+                  t, depth * 1e3, into * 1e6, (placement_.depth_limit - (tip_disc + 1) * db) * 1e3,
+                  placement_.depth_tolerance * 1e6, c.x() * 1e3, c.y() * 1e3);
+    throw IntegrationFailure(text, t);
+  }
   const double descent = depth - (-accepted_centre_.z());
   if (descent > placement_.plunge_tolerance) {
     if (over_material(tip_disc, c.head<2>())) {

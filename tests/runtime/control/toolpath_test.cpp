@@ -79,3 +79,37 @@ TEST_CASE("bad G-code names the file and line", "[control][toolpath]") {
   CHECK(error_of("G1 F100\nX1\nG2 X2 Y0 R0.1\n").find("path.nc:3: R is smaller than half the chord") != std::string::npos);
   CHECK(error_of("S100\nS200\n").find("path.nc:2: the spindle speed changes") != std::string::npos);
 }
+
+TEST_CASE("every move's time and top speed are the trapezoid's or the triangle's", "[control][toolpath]") {
+  // Reference: rest-to-rest kinematics at a = 0.5 m/s^2. A move of length L at feed v takes
+  // L/v + v/a when it reaches v (L >= v^2/a), else it peaks at sqrt(a L) and takes 2 sqrt(L/a).
+  // F900 = 15 mm/s needs 0.45 mm: the 20 mm line and the R5 quarter arc (7.85 mm) reach it, the
+  // 0.2 mm line does not (peak 10 mm/s); G0 at the rapid speed 50 mm/s needs 5 mm, its 2 mm peak
+  // sqrt(a L) = 31.6 mm/s.
+  const Toolpath tp = program("G1 X20 F900\nG1 X20.2\nG3 X25.2 Y5 R5\nG0 Z2\n");
+  REQUIRE(tp.segments().size() == 4);
+  const double a = 0.5, v = 0.015;
+  const auto& s = tp.segments();
+  CHECK(s[0].motion == 1);
+  CHECK(s[0].feed == Approx(v).epsilon(1e-15));
+  CHECK(s[0].reaches_feed());
+  CHECK(s[0].peak_speed == Approx(v).epsilon(1e-15));
+  CHECK(s[0].duration == Approx(0.02 / v + v / a).epsilon(1e-12));
+  CHECK_FALSE(s[1].reaches_feed());
+  CHECK(s[1].peak_speed == Approx(std::sqrt(a * 2e-4)).epsilon(1e-9));
+  CHECK(s[1].duration == Approx(2 * std::sqrt(2e-4 / a)).epsilon(1e-9));
+  CHECK(s[2].motion == 3);
+  CHECK(s[2].reaches_feed());
+  CHECK(s[2].duration == Approx(M_PI / 2 * 0.005 / v + v / a).epsilon(1e-12));
+  CHECK(s[3].motion == 0);
+  CHECK(s[3].feed == Approx(0.05).epsilon(1e-15));
+  CHECK_FALSE(s[3].reaches_feed());
+  CHECK(s[3].peak_speed == Approx(std::sqrt(a * 2e-3)).epsilon(1e-9));
+  double total = 0;
+  for (const auto& g : s) {
+    CHECK(g.start_time == Approx(total).margin(1e-15));
+    total += g.duration;
+  }
+  CHECK(tp.duration() == Approx(0.02 / v + v / a + 2 * std::sqrt(2e-4 / a) + M_PI / 2 * 0.005 / v + v / a +
+                                2 * std::sqrt(2e-3 / a)).epsilon(1e-12));
+}

@@ -520,3 +520,93 @@ TEST_CASE("the 6-axis arm follows a G-code contour: set points on the programmed
         }) != values.end());
   fs::remove_all(dir);
 }
+
+TEST_CASE("a G-code case runs its whole program: durations, feeds reached and runs that cut nothing",
+          "[machining][robot6]") {
+  // Reference: the program's closed-form times at a = 0.5 m/s^2. The tool starts at X-10 Y0
+  // Z-0.05 of line_rigid.toml's box, 10 mm before its edge. Two G1 moves of 0.1 mm at F600
+  // (10 mm/s needs v^2/a = 0.2 mm) are triangles: each peaks at sqrt(a L) = 7.07 mm/s and takes
+  // 2 sqrt(L/a) = 28.28 ms, so the program ends at 56.57 ms (the motion starts at t = 0). An
+  // omitted duration is that plus 0.2 s; a shorter one is refused at its line; the run cuts
+  // nothing (10 mm from the box), which summary.json and stderr say, with the chatter keys null.
+  const fs::path dir = scratch("robot6_gcode");
+  std::string body = file_text(robot6_case("line_rigid.toml"));
+  body.replace(body.find("velocity = [0.005, 0.0, 0.0]"), 28, "toolpath = \"short.nc\"");
+  std::ofstream(dir / "short.nc") << "G21 G90\nG1 X-9.9 F600\nG1 X-9.8\n";
+  auto run = [&](const std::string& text) {
+    std::ofstream(dir / "case.toml") << text;
+    fs::remove_all(dir / "out");
+    return test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() + " --out " +
+                             (dir / "out").string());
+  };
+  const double a = 0.5, L = 1e-4, end = 2 * 2 * std::sqrt(L / a);
+  {
+    std::string text = body;
+    text.replace(text.find("duration = 5.25"), 15, "duration = 0.05");
+    const auto r = run(text);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("case.toml:7: 'duration' = 0.05 s ends before the toolpath: short.nc takes 0.0565685 s") !=
+          std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "out"));
+  }
+  std::string text = body;
+  text.erase(text.find("duration = 5.25"), text.find('\n', text.find("duration = 5.25")) - text.find("duration = 5.25"));
+  const auto r = run(text);
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("short.nc:2: the G1 move of 0.1 mm never reaches its feed F600 (10 mm/s)") != std::string::npos);
+  CHECK(r.output.find("warning: the run removed no material") != std::string::npos);
+  const std::string summary = file_text((dir / "out" / "summary.json").string());
+  const auto number = [&](const std::string& key) {
+    const size_t at = summary.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(summary.substr(at + key.size() + 4));
+  };
+  CHECK(number("duration") == Approx(end + 0.2).epsilon(1e-9));
+  CHECK(number("program_time_s") == Approx(end).epsilon(1e-9));
+  CHECK(number("feed_G1_commanded_m_s") == Approx(0.01).epsilon(1e-12));
+  CHECK(number("feed_G1_reached_m_s") == Approx(std::sqrt(a * L)).epsilon(1e-6));
+  CHECK(number("feed_G1_moves_below_feed") == 2);
+  CHECK(number("removed_volume_m3") == 0);
+  CHECK(summary.find("\"chatter\": null") != std::string::npos);
+  CHECK(summary.find("\"chatter_reason\": \"no verdict") != std::string::npos);
+  CHECK(summary.find("\"cut_warning\": \"the run removed no material") != std::string::npos);
+  CHECK(summary.find("\"toolpath_warnings\": \"") != std::string::npos);
+  // F900000 (15 m/s) at 8000 rpm with one tooth is 112 mm per tooth: not milling, refused at its line
+  std::ofstream(dir / "short.nc") << "G21 G90\nG1 X-9.9 F900000\n";
+  const auto fast = run(text);
+  CHECK(fast.exit_code == 2);
+  CHECK(fast.output.find("short.nc:2: F900000 mm/min is 1.125e+05 um per tooth at 8000 rpm with 1 teeth: more than "
+                         "the tool's radius") != std::string::npos);
+  // F6 (0.1 mm/s) is 0.75 um per tooth: told
+  std::ofstream(dir / "short.nc") << "G21 G90\nG1 X-9.9 F6\n";
+  const auto slow = run(text);
+  CHECK(slow.exit_code == 0);
+  CHECK(slow.output.find("short.nc:2: F6 mm/min is 0.75 um per tooth") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a max_tilt_deg beyond what the 2.5-D surface represents is refused at its line", "[machining][robot6]") {
+  // Reference: the bound of milling/process.hpp for line_rigid.toml's 10 mm tool 0.05 mm deep with
+  // the default tolerance of a fifth of the depth (10 um): asin(10 um / 5 mm) = 0.1146 deg, below
+  // which the tilt is allowed; 20 deg (the issue's) is refused, naming the bound and the 3-D stock.
+  const fs::path dir = scratch("robot6_tilt");
+  std::string body = file_text(robot6_case("line_rigid.toml"));
+  const size_t at = body.find("tool_axis = \"z\"");
+  const std::string line = std::to_string(std::count(body.begin(), body.begin() + at, '\n') + 1);
+  for (const char* tilt : {"20", "0.12"}) {
+    std::string text = body;
+    text.replace(at, 15, std::string("max_tilt_deg = ") + tilt + "\ntool_axis = \"z\"");
+    std::ofstream(dir / "case.toml") << text;
+    const auto r = test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                     " --out " + (dir / "out").string());
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("case.toml:" + line + ": 'max_tilt_deg' = " + tilt + " is more than the 0.1146 deg the 2.5-D "
+                        "surface represents") != std::string::npos);
+    CHECK(r.output.find("a larger tilt needs a 3-D stock") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "out"));
+  }
+  fs::remove_all(dir);
+}

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <filesystem>
 #include <memory>
 #include <unistd.h>
@@ -229,7 +230,8 @@ TEST_CASE("in space a tilted or plunging tool stops the run", "[milling][process
     p->accept(1.1e-3, q, qd);
     FAIL("no stop");
   } catch (const IntegrationFailure& e) {
-    CHECK(std::string(e.what()).find("the tool axis is 5 deg from the workpiece normal (limit 1 deg)") != std::string::npos);
+    CHECK(std::string(e.what()).find("the tool cuts with its axis 5 deg from the workpiece normal (limit 1 deg)") != std::string::npos);
+    CHECK(std::string(e.what()).find("3-D stock") != std::string::npos);
   }
   const Eigen::Matrix3d down = rot(Eigen::Vector3d::UnitX(), M_PI);
   s.force(Eigen::Matrix3d::Identity(), o, o + Eigen::Vector3d(0.02, -0.01, -0.5e-3), down, Eigen::Vector3d::UnitZ(), 1e-3, &p);
@@ -240,4 +242,73 @@ TEST_CASE("in space a tilted or plunging tool stops the run", "[milling][process
   } catch (const IntegrationFailure& e) {
     CHECK(std::string(e.what()).find("the tool plunges: its end is 0.7 mm deep in uncut material") != std::string::npos);
   }
+}
+
+namespace {
+// A slot along y = -10 mm through the SpatialSetup box (layers of 1 mm down to 2 mm, so a boundary
+// at 1 mm), from x = -6 mm (clear of the box) at 50 um per tooth, the tip at depth(t); accepted
+// step by step as an integrator would. Returns the failure's text, empty if the slot was cut.
+std::string cut_slot(SpatialSetup& s, double depth_tolerance, const std::function<double(double)>& depth,
+                     double length = 0.02) {
+  Surface surface(Surface::rectangle(0.04, 0.02), s.tool.discs, 0.00125);
+  MillingProcess p(s.model, 0, {0, 1, 2}, s.tool, s.law, surface, s.speed, ToolPath());
+  SpatialPlacement pl;
+  pl.depth_limit = 2e-3, pl.max_tilt = M_PI / 180, pl.plunge_tolerance = 1e-4, pl.depth_tolerance = depth_tolerance;
+  p.place(pl);
+  const double h = 2 * M_PI / s.speed / 30, v = 5e-5 * s.tool.teeth * s.speed / (2 * M_PI);
+  const Eigen::Matrix3d down = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  Eigen::VectorXd q(6), qd = Eigen::VectorXd::Zero(6);
+  auto at = [&](double t) { q << -0.006 + v * t, -0.01, -depth(t), down.eulerAngles(2, 1, 0); };
+  at(0);
+  p.start(0, q, qd);
+  try {
+    for (double t = h; v * t < length; t += h) at(t), p.accept(t, q, qd);
+  } catch (const IntegrationFailure& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("in space tip wander about a layer boundary within depth_tolerance is not a plunge; a real one is",
+          "[milling][process][spatial]") {
+  // Reference: the depth logic's definition (SpatialPlacement). The tip wanders +-25 um at 2 Hz
+  // about the 1 mm boundary between the two layers, the robot case of issue 20: with no tolerance
+  // it is a plunge the first time the tip comes down again into the lower layer it left uncut
+  // under its end face (3.3 mm of slot while it was above); with depth_tolerance = 0.1 mm the slot
+  // is cut to its end. A tip going down to 1.3 mm (2 um a step, far below plunge_tolerance) plunges
+  // once it is the tolerance into the uncut lower layer.
+  SpatialSetup s;
+  auto wander = [](double t) { return 1e-3 + 25e-6 * std::sin(2 * M_PI * 2 * t); };
+  const std::string strict = cut_slot(s, 0, wander);
+  INFO(strict);
+  CHECK(strict.find("the tool plunges: its end is 1") != std::string::npos);
+  CHECK(cut_slot(s, 1e-4, wander).empty());
+  const double h = 2 * M_PI / s.speed / 30;
+  auto plunge = [h](double t) { return t < 0.9 ? 1e-3 : std::min(1.3e-3, 1e-3 + 2e-6 * (t - 0.9) / h); };
+  const std::string real = cut_slot(s, 1e-4, plunge);
+  INFO(real);
+  CHECK(real.find("the tool plunges: its end is 1.1") != std::string::npos);
+  CHECK(real.find("um into the layer from 1 mm down (depth_tolerance = 100 um") != std::string::npos);
+  CHECK(real.find("y = -10 mm") != std::string::npos);
+}
+
+TEST_CASE("the tilt the 2.5-D surface represents is where the end face's rim or the flank leaves the tolerance",
+          "[milling][process][spatial]") {
+  // Reference: the bound's geometry, min(asin(tol / R), atan(tol / depth)): a 10 mm tool 1 mm deep
+  // with a 0.2 mm tolerance, asin(0.04) = 2.2924 deg (the rim); 6 mm deep, atan(0.2 / 6) = 1.9091
+  // deg (the flank); the seed's 0.05 mm cut with a 10 um tolerance, asin(0.002) = 0.11459 deg.
+  CHECK(max_representable_tilt(5e-3, 1e-3, 2e-4) * 180 / M_PI == Approx(2.29244).epsilon(1e-5));
+  CHECK(max_representable_tilt(5e-3, 6e-3, 2e-4) * 180 / M_PI == Approx(1.90915).epsilon(1e-5));
+  CHECK(max_representable_tilt(5e-3, 5e-5, 1e-5) * 180 / M_PI == Approx(0.114592).epsilon(1e-5));
+  // a tilted tool that does not cut (clear of the box) goes on: the tilt matters where it cuts
+  SpatialSetup s;
+  const Eigen::Vector3d o(0, 0, 0.5);
+  MillingProcess* p = nullptr;
+  const Eigen::Matrix3d tilted = rot(Eigen::Vector3d::UnitY(), 5 * M_PI / 180) * rot(Eigen::Vector3d::UnitX(), M_PI);
+  const Eigen::Vector3d clear = o + Eigen::Vector3d(-0.01, 0.01, 1e-3);
+  s.force(Eigen::Matrix3d::Identity(), o, clear, tilted, Eigen::Vector3d::UnitZ(), 1e-3, &p);
+  Eigen::VectorXd q(6), qd = Eigen::VectorXd::Zero(6);
+  q << clear, tilted.eulerAngles(2, 1, 0);
+  CHECK_NOTHROW(p->accept(1.1e-3, q, qd));
 }
