@@ -610,3 +610,101 @@ TEST_CASE("a max_tilt_deg beyond what the 2.5-D surface represents is refused at
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("a user's G-code pocket on the joint-compliant arm completes at the default layers",
+          "[machining][robot6]") {
+  // Reference: the depth logic's definition, on issue 20's job: a pocket (entry slot, R5 corners in
+  // G3 I/J and R form, a G2 notch), 10 mm 3-flute 30 deg end mill, Al 7075 shear coefficients,
+  // 6000 rpm, 15 mm/s, 1 mm deep, 40 steps per revolution, default settings (the edge
+  // coefficients are left out here: their switch-on is another item of the issue). With layers
+  // of the depth (a boundary at exactly 1 mm, as the old default) the tip's wander about it
+  // stopped the run at t = 1.2 s as a plunge; now the default layers keep the boundary 0.2 mm below
+  // and wander within depth_tolerance of a boundary is no plunge, so both complete, cut, and run
+  // to the program's end plus 0.2 s.
+  const fs::path dir = scratch("robot6_pocket");
+  std::ofstream(dir / "pocket.nc") << "(A pocket: entry slot from beside the box, R5 corners in G3 I/J and R form, a G2 notch)\n"
+    "(Workpiece frame: top face Z0, material X0..60 Y-40..0; the tool starts at X-10 Y-20 Z-1)\n"
+    "G21 G90 G17\n"
+    "S6000 M3\n"
+    "G1 X30 Y-20 Z-1 F900   (entry slot, full immersion)\n"
+    "G1 X30 Y-30\n"
+    "G1 X40 Y-30\n"
+    "G3 X45 Y-25 I0 J5      (R5 corner, I/J)\n"
+    "G1 X45 Y-15\n"
+    "G3 X40 Y-10 R5         (R5 corner, R)\n"
+    "G1 X28 Y-10\n"
+    "G2 X22 Y-10 I-3 J0     (a notch, clockwise)\n"
+    "G1 X15 Y-10\n"
+    "G0 Z2\n"
+    "M5\n"
+    "M30\n"
+    "";
+  const std::string body = "# The user's pocket on the 6-axis arm: 10 mm 3-flute 30 deg helix end mill, Al 7075 book\n"
+    "# coefficients with edge coefficients, 6000 rpm, 15 mm/s, 1 mm deep, default settings.\n"
+    "model = \"m20ia_joint_compliant\"\n"
+    "output_step = 2.5e-4\n"
+    "\n"
+    "[controller]\n"
+    "sample_rate = 100.0\n"
+    "start_time = 0.0\n"
+    "joints = [\"q1\", \"q2\", \"q3\", \"q4\", \"q5\", \"q6\"]\n"
+    "feedback = [\"th1\", \"th2\", \"th3\", \"th4\", \"th5\", \"th6\"]\n"
+    "actuators = [\"U1\", \"U2\", \"U3\", \"U4\", \"U5\", \"U6\"]\n"
+    "kp = [3465.0, 3465.0, 2772.0, 720.0, 720.0, 450.0]\n"
+    "ki = [17325.0, 17325.0, 13860.0, 3600.0, 3600.0, 2250.0]\n"
+    "kd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n"
+    "gravity_compensation = true\n"
+    "\n"
+    "[trajectory]\n"
+    "start_time = 0.5\n"
+    "toolpath = \"pocket.nc\"\n"
+    "\n"
+    "[milling]\n"
+    "axial_depth = 1e-3\n"
+    "tool_axis = \"z\"\n"
+    "steps_per_revolution = 40\n"
+    "workpiece = { size = [0.06, 0.04, 0.01] }\n"
+    "# the tool tip starts at (1.199487536485, 0, 0.673406127257) m = X-10 Y-20 Z-1 of the program\n"
+    "workpiece_pose = { origin = [1.209487536485, 0.02, 0.674406127257], rpy = [0.0, 0.0, 0.0] }\n"
+    "[milling.tool]\n"
+    "diameter = 0.01\n"
+    "teeth = 3\n"
+    "helix_angle = 0.5235987755982988\n"
+    "[milling.cutting]\n"
+    "Ktc = 796e6\n"
+    "Krc = 168.8e6\n"
+    "Kac = 222e6\n"
+    "Kte = 0.0\n"
+    "Kre = 0.0\n"
+    "Kae = 0.0\n"
+    "\n"
+    "[integrator]\n"
+    "method = \"generalized-alpha\"\n"
+    "rho_infinity = 0.8\n"
+    "";
+  for (const char* layers : {"", "max_depth = 2e-3\nmax_disc_thickness = 1e-3\n"}) {
+    INFO(layers);
+    std::string text = body;
+    text.replace(text.find("axial_depth = 1e-3\n"), 19, std::string("axial_depth = 1e-3\n") + layers);
+    std::ofstream(dir / "case.toml") << text;
+    fs::remove_all(dir / "out");
+    const auto r = test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                     " --out " + (dir / "out").string());
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+    const std::string summary = file_text((dir / "out" / "summary.json").string());
+    CHECK(summary.find("\"status\": \"complete\"") != std::string::npos);
+    const test::CsvTable c = test::read_csv(dir / "out" / "timeseries.csv");
+    double deepest = 0;
+    for (size_t i = 0; i < c.rows.size(); ++i)  // while cutting (the arm settles beside the box first)
+      if (c.number(i, "chip_thickness_max") > 0) deepest = std::max(deepest, -c.number(i, "cut_z"));
+    CHECK(deepest > 1e-3);    // the tip went below the programmed depth (and the 1 mm boundary)
+    CHECK(deepest < 1.2e-3);  // within the tolerance
+    const size_t at = summary.find("\"removed_volume_m3\": ");
+    REQUIRE(at != std::string::npos);
+    CHECK(std::stod(summary.substr(at + 21)) > 5e-7);  // m^3: the slot alone is 1 mm x 10 mm x 30 mm
+    const size_t d = summary.find("\"duration\": "), p = summary.find("\"program_time_s\": ");
+    CHECK(std::stod(summary.substr(d + 12)) == Approx(0.5 + std::stod(summary.substr(p + 18)) + 0.2).epsilon(1e-12));
+  }
+  fs::remove_all(dir);
+}
