@@ -608,6 +608,20 @@ TEST_CASE("a max_tilt_deg beyond what the 2.5-D surface represents is refused at
     CHECK(r.output.find("a larger tilt needs a 3-D stock") != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "out"));
   }
+  // at run time: the joint-compliant arm starts vertical and tilts as its springs take the
+  // cutting force (5.5e-6 deg at first contact, t = 1.515 s); with a limit of 1e-6 deg the cut stops
+  // (exit 3, rows kept), saying so
+  std::string compliant = file_text(robot6_case("line_compliant.toml"));
+  compliant.replace(compliant.find("tool_axis = \"z\""), 15, "max_tilt_deg = 1e-6\ntool_axis = \"z\"");
+  compliant.replace(compliant.find("duration = "), 11, "duration = 2.0 #");
+  std::ofstream(dir / "case.toml") << compliant;
+  const auto r = test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() + " --out " +
+                                   (dir / "out").string());
+  INFO(r.output);
+  CHECK(r.exit_code == 3);
+  CHECK(r.output.find("the tool cuts with its axis") != std::string::npos);
+  CHECK(r.output.find("(limit 1e-06 deg): the 2.5-D cut does not apply (a tilted tool needs a 3-D stock") != std::string::npos);
+  CHECK(test::read_csv(dir / "out" / "timeseries.csv").rows.size() > 100);
   fs::remove_all(dir);
 }
 
