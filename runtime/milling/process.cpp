@@ -71,10 +71,16 @@ Eigen::Vector3d MillingProcess::tool_centre(double t, const Eigen::VectorXd& q,
 }
 
 void MillingProcess::engage(double depth) {
-  // disc k spans depths [depth_limit - (k+1) db, depth_limit - k db] below the top face
+  // disc k spans depths [depth_limit - (k+1) db, depth_limit - k db] below the top face. A layer
+  // below the top one engages from depth_tolerance into it on (continuously, reaching 1 at its
+  // bottom): tip wander that deep below a boundary cuts nothing there (the floor within the
+  // tolerance), and a layer is only entered where the plunge check sees it.
   const double db = placement_.depth_limit / tool_.discs;
-  for (int k = 0; k < tool_.discs; ++k)
-    ws_.engagement[size_t(k)] = std::clamp((depth - (placement_.depth_limit - (k + 1) * db)) / db, 0.0, 1.0);
+  const double tol = std::min(placement_.depth_tolerance, 0.5 * db);
+  for (int k = 0; k < tool_.discs; ++k) {
+    const double skip = k == tool_.discs - 1 ? 0.0 : tol;
+    ws_.engagement[size_t(k)] = std::clamp((depth - (placement_.depth_limit - (k + 1) * db) - skip) / (db - skip), 0.0, 1.0);
+  }
 }
 
 Eigen::Vector3d MillingProcess::force_at(double t, const Eigen::Vector3d& c) {
@@ -149,13 +155,27 @@ bool MillingProcess::over_material(int disc, const Eigen::Vector2d& centre) cons
   return false;
 }
 
+bool MillingProcess::end_in_material(int disc, const Eigen::Vector2d& centre) const {
+  // Side cutting leaves uncut material under the end face only within a feed per tooth of its
+  // rim (the teeth sweep the whole circle once a tooth period); material further in is under the
+  // end face, which the 2.5-D cut cannot cut: the centre and rings at 0.4 R and 0.8 R.
+  if (surface_.contains(disc, centre)) return true;
+  for (double r : {0.4, 0.8})
+    for (int i = 0; i < 16; ++i) {
+      const double a = 2 * M_PI * (i + 0.5 * (r > 0.5)) / 16;
+      if (surface_.contains(disc, centre + r * tool_.radius * Eigen::Vector2d(std::cos(a), std::sin(a)))) return true;
+    }
+  return false;
+}
+
 void MillingProcess::check_spatial(double t, const Eigen::Vector3d& c) const {
-  char text[300];
+  char text[400];
   const double depth = -c.z();
-  if (tilt_ > placement_.max_tilt) {
+  // (the tilt matters where the tool cuts: a robot settling before contact may tilt more)
+  if (tilt_ > placement_.max_tilt && ws_.chip_thickness.maxCoeff() > 0) {
     std::snprintf(text, sizeof text,
-                  "at t = %.9g s the tool axis is %.3g deg from the workpiece normal (limit %.3g deg): the "
-                  "2.5-D cut does not apply",
+                  "at t = %.9g s the tool cuts with its axis %.3g deg from the workpiece normal (limit %.3g deg): the "
+                  "2.5-D cut does not apply (a tilted tool needs a 3-D stock, not modelled)",
                   t, tilt_ * 180 / M_PI, placement_.max_tilt * 180 / M_PI);
     throw IntegrationFailure(text, t);
   }
@@ -166,15 +186,22 @@ void MillingProcess::check_spatial(double t, const Eigen::Vector3d& c) const {
                   t, depth * 1e3, placement_.depth_limit * 1e3);
     throw IntegrationFailure(text, t);
   }
-  // plunging: the tool's end in uncut material (it went down into it), or the tip going down
-  // faster than the tolerance while its footprint meets material
+  // plunging: the tool's end in a layer it has not cut under its end face (it went down into it),
+  // or the tip going down faster than plunge_tolerance while its footprint meets material. Below
+  // a boundary the end may wander depth_tolerance before the layer there counts (engage): then
+  // the layer above it must be cut. The top face has no tolerance (nothing wanders about it).
   const double db = placement_.depth_limit / tool_.discs;
   const int tip_disc = std::clamp(int(std::floor((placement_.depth_limit - depth) / db)), 0, tool_.discs - 1);
-  if (surface_.contains(tip_disc, c.head<2>())) {
+  const double into = depth - (placement_.depth_limit - (tip_disc + 1) * db);
+  const bool top = tip_disc == tool_.discs - 1;
+  const int probe_disc = !top && into <= std::min(placement_.depth_tolerance, 0.5 * db) ? tip_disc + 1 : tip_disc;
+  if (end_in_material(probe_disc, c.head<2>())) {
     std::snprintf(text, sizeof text,
-                  "at t = %.9g s the tool plunges: its end is %.4g mm deep in uncut material (the 2.5-D cut has no "
-                  "end-cutting edges: enter the material from the side)",
-                  t, depth * 1e3);
+                  "at t = %.9g s the tool plunges: its end is %.4g mm deep in uncut material under its end face, "
+                  "%.4g um into the layer from %.4g mm down (depth_tolerance = %.3g um; the 2.5-D cut has no "
+                  "end-cutting edges: enter the material from the side) at x = %.4g mm, y = %.4g mm",
+                  t, depth * 1e3, into * 1e6, (placement_.depth_limit - (tip_disc + 1) * db) * 1e3,
+                  placement_.depth_tolerance * 1e6, c.x() * 1e3, c.y() * 1e3);
     throw IntegrationFailure(text, t);
   }
   const double descent = depth - (-accepted_centre_.z());

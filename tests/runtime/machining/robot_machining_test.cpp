@@ -520,3 +520,205 @@ TEST_CASE("the 6-axis arm follows a G-code contour: set points on the programmed
         }) != values.end());
   fs::remove_all(dir);
 }
+
+TEST_CASE("a G-code case runs its whole program: durations, feeds reached and runs that cut nothing",
+          "[machining][robot6]") {
+  // Reference: the program's closed-form times at a = 0.5 m/s^2. The tool starts at X-10 Y0
+  // Z-0.05 of line_rigid.toml's box, 10 mm before its edge. Two G1 moves of 0.1 mm at F600
+  // (10 mm/s needs v^2/a = 0.2 mm) are triangles: each peaks at sqrt(a L) = 7.07 mm/s and takes
+  // 2 sqrt(L/a) = 28.28 ms, so the program ends at 56.57 ms (the motion starts at t = 0). An
+  // omitted duration is that plus 0.2 s; a shorter one is refused at its line; the run cuts
+  // nothing (10 mm from the box), which summary.json and stderr say, with the chatter keys null.
+  const fs::path dir = scratch("robot6_gcode");
+  std::string body = file_text(robot6_case("line_rigid.toml"));
+  body.replace(body.find("velocity = [0.005, 0.0, 0.0]"), 28, "toolpath = \"short.nc\"");
+  std::ofstream(dir / "short.nc") << "G21 G90\nG1 X-9.9 F600\nG1 X-9.8\n";
+  auto run = [&](const std::string& text) {
+    std::ofstream(dir / "case.toml") << text;
+    fs::remove_all(dir / "out");
+    return test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() + " --out " +
+                             (dir / "out").string());
+  };
+  const double a = 0.5, L = 1e-4, end = 2 * 2 * std::sqrt(L / a);
+  {
+    std::string text = body;
+    text.replace(text.find("duration = 5.25"), 15, "duration = 0.05");
+    const auto r = run(text);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("case.toml:7: 'duration' = 0.05 s ends before the toolpath: short.nc takes 0.0565685 s") !=
+          std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "out"));
+  }
+  std::string text = body;
+  text.erase(text.find("duration = 5.25"), text.find('\n', text.find("duration = 5.25")) - text.find("duration = 5.25"));
+  const auto r = run(text);
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("short.nc:2: the G1 move of 0.1 mm never reaches its feed F600 (10 mm/s)") != std::string::npos);
+  CHECK(r.output.find("warning: the run removed no material") != std::string::npos);
+  const std::string summary = file_text((dir / "out" / "summary.json").string());
+  const auto number = [&](const std::string& key) {
+    const size_t at = summary.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(summary.substr(at + key.size() + 4));
+  };
+  CHECK(number("duration") == Approx(end + 0.2).epsilon(1e-9));
+  CHECK(number("program_time_s") == Approx(end).epsilon(1e-9));
+  CHECK(number("feed_G1_commanded_m_s") == Approx(0.01).epsilon(1e-12));
+  CHECK(number("feed_G1_reached_m_s") == Approx(std::sqrt(a * L)).epsilon(1e-6));
+  CHECK(number("feed_G1_moves_below_feed") == 2);
+  CHECK(number("removed_volume_m3") == 0);
+  CHECK(summary.find("\"chatter\": null") != std::string::npos);
+  CHECK(summary.find("\"chatter_reason\": \"no verdict") != std::string::npos);
+  CHECK(summary.find("\"cut_warning\": \"the run removed no material") != std::string::npos);
+  CHECK(summary.find("\"toolpath_warnings\": \"") != std::string::npos);
+  // F900000 (15 m/s) at 8000 rpm with one tooth is 112 mm per tooth: not milling, refused at its line
+  std::ofstream(dir / "short.nc") << "G21 G90\nG1 X-9.9 F900000\n";
+  const auto fast = run(text);
+  CHECK(fast.exit_code == 2);
+  CHECK(fast.output.find("short.nc:2: F900000 mm/min is 1.125e+05 um per tooth at 8000 rpm with 1 teeth: more than "
+                         "the tool's radius") != std::string::npos);
+  // F6 (0.1 mm/s) is 0.75 um per tooth: told
+  std::ofstream(dir / "short.nc") << "G21 G90\nG1 X-9.9 F6\n";
+  const auto slow = run(text);
+  CHECK(slow.exit_code == 0);
+  CHECK(slow.output.find("short.nc:2: F6 mm/min is 0.75 um per tooth") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a max_tilt_deg beyond what the 2.5-D surface represents is refused at its line", "[machining][robot6]") {
+  // Reference: the bound of milling/process.hpp for line_rigid.toml's 10 mm tool 0.05 mm deep with
+  // the default tolerance of a fifth of the depth (10 um): asin(10 um / 5 mm) = 0.1146 deg, below
+  // which the tilt is allowed; 20 deg (the issue's) is refused, naming the bound and the 3-D stock.
+  const fs::path dir = scratch("robot6_tilt");
+  std::string body = file_text(robot6_case("line_rigid.toml"));
+  const size_t at = body.find("tool_axis = \"z\"");
+  const std::string line = std::to_string(std::count(body.begin(), body.begin() + at, '\n') + 1);
+  for (const char* tilt : {"20", "0.12"}) {
+    std::string text = body;
+    text.replace(at, 15, std::string("max_tilt_deg = ") + tilt + "\ntool_axis = \"z\"");
+    std::ofstream(dir / "case.toml") << text;
+    const auto r = test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                     " --out " + (dir / "out").string());
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("case.toml:" + line + ": 'max_tilt_deg' = " + tilt + " is more than the 0.1146 deg the 2.5-D "
+                        "surface represents") != std::string::npos);
+    CHECK(r.output.find("a larger tilt needs a 3-D stock") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "out"));
+  }
+  // at run time: the joint-compliant arm starts vertical and tilts as its springs take the
+  // cutting force (5.5e-6 deg at first contact, t = 1.515 s); with a limit of 1e-6 deg the cut stops
+  // (exit 3, rows kept), saying so
+  std::string compliant = file_text(robot6_case("line_compliant.toml"));
+  compliant.replace(compliant.find("tool_axis = \"z\""), 15, "max_tilt_deg = 1e-6\ntool_axis = \"z\"");
+  compliant.replace(compliant.find("duration = "), 11, "duration = 2.0 #");
+  std::ofstream(dir / "case.toml") << compliant;
+  const auto r = test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() + " --out " +
+                                   (dir / "out").string());
+  INFO(r.output);
+  CHECK(r.exit_code == 3);
+  CHECK(r.output.find("the tool cuts with its axis") != std::string::npos);
+  CHECK(r.output.find("(limit 1e-06 deg): the 2.5-D cut does not apply (a tilted tool needs a 3-D stock") != std::string::npos);
+  CHECK(test::read_csv(dir / "out" / "timeseries.csv").rows.size() > 100);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a user's G-code pocket on the joint-compliant arm completes at the default layers",
+          "[machining][robot6]") {
+  // Reference: the depth logic's definition, on issue 20's job: a pocket (entry slot, R5 corners in
+  // G3 I/J and R form, a G2 notch), 10 mm 3-flute 30 deg end mill, Al 7075 shear coefficients,
+  // 6000 rpm, 15 mm/s, 1 mm deep, 40 steps per revolution, default settings (the edge
+  // coefficients are left out here: their switch-on is another item of the issue). With layers
+  // of the depth (a boundary at exactly 1 mm, as the old default) the tip's wander about it
+  // stopped the run at t = 1.2 s as a plunge; now the default layers keep the boundary 0.2 mm below
+  // and wander within depth_tolerance of a boundary is no plunge, so both complete, cut, and run
+  // to the program's end plus 0.2 s.
+  const fs::path dir = scratch("robot6_pocket");
+  std::ofstream(dir / "pocket.nc") << "(A pocket: entry slot from beside the box, R5 corners in G3 I/J and R form, a G2 notch)\n"
+    "(Workpiece frame: top face Z0, material X0..60 Y-40..0; the tool starts at X-10 Y-20 Z-1)\n"
+    "G21 G90 G17\n"
+    "S6000 M3\n"
+    "G1 X30 Y-20 Z-1 F900   (entry slot, full immersion)\n"
+    "G1 X30 Y-30\n"
+    "G1 X40 Y-30\n"
+    "G3 X45 Y-25 I0 J5      (R5 corner, I/J)\n"
+    "G1 X45 Y-15\n"
+    "G3 X40 Y-10 R5         (R5 corner, R)\n"
+    "G1 X28 Y-10\n"
+    "G2 X22 Y-10 I-3 J0     (a notch, clockwise)\n"
+    "G1 X15 Y-10\n"
+    "G0 Z2\n"
+    "M5\n"
+    "M30\n"
+    "";
+  const std::string body = "# The user's pocket on the 6-axis arm: 10 mm 3-flute 30 deg helix end mill, Al 7075 book\n"
+    "# coefficients with edge coefficients, 6000 rpm, 15 mm/s, 1 mm deep, default settings.\n"
+    "model = \"m20ia_joint_compliant\"\n"
+    "output_step = 2.5e-4\n"
+    "\n"
+    "[controller]\n"
+    "sample_rate = 100.0\n"
+    "start_time = 0.0\n"
+    "joints = [\"q1\", \"q2\", \"q3\", \"q4\", \"q5\", \"q6\"]\n"
+    "feedback = [\"th1\", \"th2\", \"th3\", \"th4\", \"th5\", \"th6\"]\n"
+    "actuators = [\"U1\", \"U2\", \"U3\", \"U4\", \"U5\", \"U6\"]\n"
+    "kp = [3465.0, 3465.0, 2772.0, 720.0, 720.0, 450.0]\n"
+    "ki = [17325.0, 17325.0, 13860.0, 3600.0, 3600.0, 2250.0]\n"
+    "kd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n"
+    "gravity_compensation = true\n"
+    "\n"
+    "[trajectory]\n"
+    "start_time = 0.5\n"
+    "toolpath = \"pocket.nc\"\n"
+    "\n"
+    "[milling]\n"
+    "axial_depth = 1e-3\n"
+    "tool_axis = \"z\"\n"
+    "steps_per_revolution = 40\n"
+    "workpiece = { size = [0.06, 0.04, 0.01] }\n"
+    "# the tool tip starts at (1.199487536485, 0, 0.673406127257) m = X-10 Y-20 Z-1 of the program\n"
+    "workpiece_pose = { origin = [1.209487536485, 0.02, 0.674406127257], rpy = [0.0, 0.0, 0.0] }\n"
+    "[milling.tool]\n"
+    "diameter = 0.01\n"
+    "teeth = 3\n"
+    "helix_angle = 0.5235987755982988\n"
+    "[milling.cutting]\n"
+    "Ktc = 796e6\n"
+    "Krc = 168.8e6\n"
+    "Kac = 222e6\n"
+    "Kte = 0.0\n"
+    "Kre = 0.0\n"
+    "Kae = 0.0\n"
+    "\n"
+    "[integrator]\n"
+    "method = \"generalized-alpha\"\n"
+    "rho_infinity = 0.8\n"
+    "";
+  for (const char* layers : {"", "max_depth = 2e-3\nmax_disc_thickness = 1e-3\n"}) {
+    INFO(layers);
+    std::string text = body;
+    text.replace(text.find("axial_depth = 1e-3\n"), 19, std::string("axial_depth = 1e-3\n") + layers);
+    std::ofstream(dir / "case.toml") << text;
+    fs::remove_all(dir / "out");
+    const auto r = test::run_command(std::string(ROBOMILL_CLI) + " simulate " + (dir / "case.toml").string() +
+                                     " --out " + (dir / "out").string());
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+    const std::string summary = file_text((dir / "out" / "summary.json").string());
+    CHECK(summary.find("\"status\": \"complete\"") != std::string::npos);
+    const test::CsvTable c = test::read_csv(dir / "out" / "timeseries.csv");
+    double deepest = 0;
+    for (size_t i = 0; i < c.rows.size(); ++i)  // while cutting (the arm settles beside the box first)
+      if (c.number(i, "chip_thickness_max") > 0) deepest = std::max(deepest, -c.number(i, "cut_z"));
+    CHECK(deepest > 1e-3);    // the tip went below the programmed depth (and the 1 mm boundary)
+    CHECK(deepest < 1.2e-3);  // within the tolerance
+    const size_t at = summary.find("\"removed_volume_m3\": ");
+    REQUIRE(at != std::string::npos);
+    CHECK(std::stod(summary.substr(at + 21)) > 5e-7);  // m^3: the slot alone is 1 mm x 10 mm x 30 mm
+    const size_t d = summary.find("\"duration\": "), p = summary.find("\"program_time_s\": ");
+    CHECK(std::stod(summary.substr(d + 12)) == Approx(0.5 + std::stod(summary.substr(p + 18)) + 0.2).epsilon(1e-12));
+  }
+  fs::remove_all(dir);
+}
