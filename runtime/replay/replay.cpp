@@ -294,8 +294,11 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
       double t;
       Eigen::Vector3d a, b;
     };
-    std::vector<Segment> machined, stock;
-    // (disc, chain) runs of points, closed
+    // Runs of consecutive segments of one chain, all machined or all the stock's, in the chain's
+    // order: decimation merges segments within a run only, so every segment drawn joins two
+    // points of one chain with only that chain's points between them (no fans across chains or
+    // layers, whatever the surface's size).
+    std::vector<std::vector<Segment>> machined_runs, stock_runs;
     size_t start = 0;
     auto close_chain = [&](size_t begin, size_t end) {
       if (end - begin < 2) return;
@@ -307,12 +310,17 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
       for (size_t i = begin; i < end; ++i)
         when.push_back(reach.first(Eigen::Vector2d(surface.rows[i][2], surface.rows[i][3]), z_gate));
       surface_points += long(end - begin);
+      bool last_machined = false;
       for (size_t i = begin; i < end; ++i) {
-        const size_t j = i + 1 < end ? i + 1 : begin;
+        const size_t j = i + 1 < end ? i + 1 : begin;  // closed: the last point joins the first
         const Segment s{std::max(when[i - begin], when[j - begin]),
                         Eigen::Vector3d(surface.rows[i][2], surface.rows[i][3], z_top),
                         Eigen::Vector3d(surface.rows[j][2], surface.rows[j][3], z_top)};
-        (std::isfinite(s.t) ? machined : stock).push_back(s);
+        const bool is_machined = std::isfinite(s.t);
+        auto& runs = is_machined ? machined_runs : stock_runs;
+        if (i == begin || is_machined != last_machined) runs.emplace_back();
+        runs.back().push_back(s);
+        last_machined = is_machined;
       }
     };
     for (size_t i = 1; i <= surface.rows.size(); ++i)
@@ -320,21 +328,48 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
         close_chain(start, i);
         start = i;
       }
-    std::stable_sort(machined.begin(), machined.end(), [](const Segment& a, const Segment& b) { return a.t < b.t; });
-    // Very fine surfaces: merge consecutive machined segments into at most ~40,000 (the page's budget)
+    // Very fine surfaces: every `merge` consecutive segments of a run become one (from the first's
+    // start to the last's end, shown once the tool reached all of them), the smallest merge that
+    // keeps the drawing within ~40,000 segments (the page's budget) where the runs allow it.
     const size_t budget = 40000;
-    const size_t merge = std::max<size_t>(1, (machined.size() + budget - 1) / budget);
+    auto merge_for = [&](const std::vector<std::vector<Segment>>& runs) {
+      size_t total = 0, longest = 1;
+      for (const auto& r : runs) total += r.size(), longest = std::max(longest, r.size());
+      size_t m = std::max<size_t>(1, (total + budget - 1) / budget);
+      auto drawn = [&](size_t k) {
+        size_t n = 0;
+        for (const auto& r : runs) n += (r.size() + k - 1) / k;
+        return n;
+      };
+      while (m < longest && drawn(m) > budget) m = std::min(longest, m + std::max<size_t>(1, m / 4));
+      return m;
+    };
+    auto decimate = [](const std::vector<std::vector<Segment>>& runs, size_t m) {
+      std::vector<Segment> out;
+      for (const auto& r : runs)
+        for (size_t i = 0; i < r.size(); i += m) {
+          const size_t last = std::min(r.size(), i + m) - 1;
+          double t = r[i].t;
+          for (size_t k = i + 1; k <= last; ++k) t = std::max(t, r[k].t);
+          out.push_back({t, r[i].a, r[last].b});
+        }
+      return out;
+    };
+    const size_t merge = merge_for(machined_runs);
+    std::vector<Segment> machined = decimate(machined_runs, merge);
+    const std::vector<Segment> stock = decimate(stock_runs, merge_for(stock_runs));
+    // in time order for the page's draw range; each segment stays a pair of its own points
+    std::stable_sort(machined.begin(), machined.end(), [](const Segment& a, const Segment& b) { return a.t < b.t; });
     NumberList when(7), points(8), stock_points(8);
-    for (size_t i = 0; i < machined.size(); i += merge) {
-      when.add(machined[i].t);
-      for (int c = 0; c < 3; ++c) points.add(machined[i].a[c]);
-      for (int c = 0; c < 3; ++c) points.add(machined[std::min(machined.size() - 1, i + merge - 1)].b[c]);
+    for (const Segment& s : machined) {
+      when.add(s.t);
+      for (int c = 0; c < 3; ++c) points.add(s.a[c]);
+      for (int c = 0; c < 3; ++c) points.add(s.b[c]);
       ++surface_segments;
     }
-    const size_t stock_merge = std::max<size_t>(1, (stock.size() + budget - 1) / budget);
-    for (size_t i = 0; i < stock.size(); i += stock_merge) {
-      for (int c = 0; c < 3; ++c) stock_points.add(stock[i].a[c]);
-      for (int c = 0; c < 3; ++c) stock_points.add(stock[std::min(stock.size() - 1, i + stock_merge - 1)].b[c]);
+    for (const Segment& s : stock) {
+      for (int c = 0; c < 3; ++c) stock_points.add(s.a[c]);
+      for (int c = 0; c < 3; ++c) stock_points.add(s.b[c]);
     }
     surface_json = "{\"time\":" + when.str() + ",\"segments\":" + points.str() + ",\"stock\":" + stock_points.str() +
                    ",\"points\":" + std::to_string(surface_points) + ",\"merged\":" + std::to_string(merge) + "}";

@@ -1,8 +1,12 @@
 // robomill replay: the page's data from a run directory (the browser side: tests/replay/browser_test.sh).
+#include <Eigen/Dense>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
@@ -128,5 +132,108 @@ TEST_CASE("replay: a hand-written model without frames refuses to record them, w
     CHECK(std::string(e.what()).find("case.toml:3: model chain2 does not describe its frames") != std::string::npos);
   }
   CHECK(!fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("replay: a surface above the page's 40,000 segments is drawn chain by chain, without fans", "[replay]") {
+  // Reference: the surface is written by hand, so the page's segments can be checked against its
+  // points: every segment drawn must join two points of one chain, i and i + k (k <= the merge
+  // count, the points between dropped), at its layer's height, the drawn segments of a run must
+  // cover each of its segments exactly once, and none may be longer than the merge count times
+  // the surface's longest segment (the triangle inequality; a segment across chains or layers, as
+  // sorting by time across them and then merging made, breaks all of these).
+  // A box 3 mm deep in 3 layers, 5 chains a layer: circles of 2 mm radius, 3400 points each on a
+  // 10 nm lattice, four along the tool's path (all machined) and one beside it (machined on the
+  // arc within the tool's reach, a quarter, the stock's elsewhere): 51,000 segments, 43,000 machined.
+  const fs::path dir = robomill::test::scratch_dir("replay_fine");
+  std::ofstream(dir / "frames.json") << R"({"model": "toy", "frames": [{"name": "tool", "parent": "ground", "rest_length": 0.0}]})";
+  std::ofstream frames(dir / "frames.csv"), series(dir / "timeseries.csv");
+  frames << "t,tool_x,tool_y,tool_z,tool_rx,tool_ry,tool_rz\n";
+  series << "t,cut_x,cut_y,cut_z\n";
+  for (int i = 0; i <= 6000; ++i) {  // the centre along x at 1 cm/s, below every layer's top
+    const double t = 0.001 * i, x = -0.01 + 0.01 * t;
+    frames << t << "," << x << ",-0.004,0,0,0,0\n";
+    series << t << "," << x << ",-0.004,-0.0025\n";
+  }
+  std::ofstream(dir / "scene.json") << R"({"tool_frame": "tool", "tool_axis": [0, 0, 1], "tool_radius": 0.005,
+    "depth_limit": 0.003, "axial_depth": 0.003, "discs": 3, "workpiece": "box", "size": [0.05, 0.02, 0.003],
+    "origin": [0, 0, 0], "rotation": [1, 0, 0, 0, 1, 0, 0, 0, 1]})";
+  std::ofstream(dir / "summary.json") << R"({"case": "fine.toml", "status": "complete"})";
+  const int layers = 3, chains = 5, per_chain = 3400;
+  // a point by its layer (from z: the layer's top, -3 mm + (d + 1) mm) and its lattice x, y
+  auto key = [](double z, double x, double y) {
+    return std::make_tuple(std::lround((z + 0.003) / 0.001) - 1, std::llround(x * 1e8), std::llround(y * 1e8));
+  };
+  std::map<std::tuple<long, long long, long long>, std::pair<int, int>> where;  // point -> (chain id, index)
+  std::vector<std::vector<Eigen::Vector2d>> point(layers * chains);
+  double longest = 0;
+  {
+    std::ofstream surface(dir / "surface.csv");
+    surface << "disc,chain,x_m,y_m\n";
+    char line[120];
+    for (int d = 0; d < layers; ++d)
+      for (int c = 0; c < chains; ++c) {
+        const int id = d * chains + c;
+        const Eigen::Vector2d centre(0.005 + 0.01 * c, c < 4 ? -0.004 - 0.0005 * d : -0.0105);
+        for (int i = 0; i < per_chain; ++i) {
+          const double a = 2 * M_PI * i / per_chain;
+          const Eigen::Vector2d p(std::round((centre.x() + 0.002 * std::cos(a)) * 1e8) / 1e8,
+                                  std::round((centre.y() + 0.002 * std::sin(a)) * 1e8) / 1e8);
+          REQUIRE(where.emplace(key(-0.003 + (d + 1) * 0.001, p.x(), p.y()), std::make_pair(id, i)).second);
+          point[id].push_back(p);
+          std::snprintf(line, sizeof line, "%d,%d,%.10g,%.10g\n", d, c, p.x(), p.y());
+          surface << line;
+        }
+        for (int i = 0; i < per_chain; ++i) longest = std::max(longest, (point[id][(i + 1) % per_chain] - point[id][i]).norm());
+      }
+  }
+  const fs::path path = robomill::replay::write_replay(dir.string());
+  const nlohmann::json surface = page_data(robomill::test::read_text(path))["surface"];
+  CHECK(surface["points"] == layers * chains * per_chain);
+  const int merge = surface["merged"];
+  CHECK(merge == 2);  // the 51,000 segments (at most) into the 40,000 budget
+  const auto& time = surface["time"];
+  // covered[id][i]: how often segment i -> i + 1 of chain id is drawn, as machined (1) or stock (100)
+  std::vector<std::vector<int>> covered(layers * chains, std::vector<int>(per_chain, 0));
+  auto walk = [&](const nlohmann::json& xyz, int weight) {
+    REQUIRE(xyz.size() % 6 == 0);
+    for (size_t s = 0; s < xyz.size(); s += 6) {
+      const auto a = where.find(key(xyz[s + 2].get<double>(), xyz[s].get<double>(), xyz[s + 1].get<double>()));
+      const auto b = where.find(key(xyz[s + 5].get<double>(), xyz[s + 3].get<double>(), xyz[s + 4].get<double>()));
+      REQUIRE(a != where.end());
+      REQUIRE(b != where.end());
+      const int id = a->second.first, d = id / chains;
+      INFO("segment " << s / 6 << ": chain " << id << " point " << a->second.second << " to chain " << b->second.first
+                      << " point " << b->second.second);
+      REQUIRE(b->second.first == id);  // one chain (so one layer)
+      const int step = (b->second.second - a->second.second + per_chain) % per_chain;
+      REQUIRE(step >= 1);
+      REQUIRE(step <= merge);  // consecutive points of the chain, the dropped ones between
+      const double z = -0.003 + (d + 1) * 0.001;
+      CHECK(xyz[s + 2].get<double>() == Approx(z).margin(1e-12));
+      CHECK(xyz[s + 5].get<double>() == Approx(z).margin(1e-12));
+      const double length = std::hypot(xyz[s + 3].get<double>() - xyz[s].get<double>(), xyz[s + 4].get<double>() - xyz[s + 1].get<double>());
+      CHECK(length <= merge * longest * (1 + 1e-6));
+      for (int k = 0; k < step; ++k) covered[id][(a->second.second + k) % per_chain] += weight;
+    }
+  };
+  walk(surface["segments"], 1);
+  walk(surface["stock"], 100);
+  REQUIRE(time.size() * 6 == surface["segments"].size());
+  CHECK(time.size() <= 40000 + 2 * layers * chains);  // the budget, give or take a run's remainder
+  for (size_t s = 1; s < time.size(); ++s) REQUIRE(time[s - 1].get<double>() <= time[s].get<double>());  // the draw range
+  // every segment drawn exactly once; the chains on the path all machined, the one beside it both
+  long machined = 0, stock = 0;
+  for (int id = 0; id < layers * chains; ++id)
+    for (int i = 0; i < per_chain; ++i) {
+      INFO("chain " << id << " segment " << i);
+      REQUIRE((covered[id][i] == 1 || covered[id][i] == 100));
+      if (id % chains < 4) CHECK(covered[id][i] == 1);
+      (covered[id][i] == 1 ? machined : stock) += 1;
+    }
+  INFO(machined << " machined, " << stock << " stock segments");
+  CHECK(machined > 40000);
+  CHECK(stock > 1000);
+  CHECK(machined + stock == layers * chains * per_chain);
   fs::remove_all(dir);
 }
