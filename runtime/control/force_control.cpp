@@ -14,7 +14,22 @@ ForceSensor::ForceSensor(double filter_hz, const Eigen::Vector3d* source) : sour
 void ForceSensor::start(double t) {
   last_t_ = t;
   last_ = source_ ? *source_ : Eigen::Vector3d::Zero();
-  stage_ = filtered_ = Eigen::Vector3d::Zero();  // a zeroed sensor: a force present at t0 is a step
+  stage_ = filtered_ = integral_ = reading_ = ahead_ = Eigen::Vector3d::Zero();  // a zeroed sensor: a force present at t0 is a step
+  window_ = 0;
+  samples_ = 0;
+}
+
+const Eigen::Vector3d& ForceSensor::sample() {
+  const Eigen::Vector3d previous = reading_;
+  const double h = window_;
+  if (window_ > 0) reading_ = integral_ / window_;
+  else reading_ = filtered_;  // no step since the last sample
+  if (samples_ > 0 && h > 0) ahead_ = reading_ + (2 * tau_ + h) / h * (reading_ - previous);
+  else ahead_ = reading_;
+  ++samples_;
+  integral_.setZero();
+  window_ = 0;
+  return reading_;
 }
 
 void ForceSensor::accept(double t, const Eigen::VectorXd&, const Eigen::VectorXd&) {
@@ -23,7 +38,10 @@ void ForceSensor::accept(double t, const Eigen::VectorXd&, const Eigen::VectorXd
   if (dt > 0) {
     const double a = std::exp(-dt / tau_), c = tau_ * (1 - a) / dt;  // c -> 1 as dt -> 0
     const Eigen::Vector3d stage = a * stage_ + (c - a) * last_ + (1 - c) * now;
-    filtered_ = a * filtered_ + (c - a) * stage_ + (1 - c) * stage;
+    const Eigen::Vector3d filtered = a * filtered_ + (c - a) * stage_ + (1 - c) * stage;
+    integral_ += 0.5 * dt * (filtered_ + filtered);
+    window_ += dt;
+    filtered_ = filtered;
     stage_ = stage;
   }
   last_ = now;

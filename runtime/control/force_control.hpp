@@ -6,7 +6,13 @@
 //   on every accepted step with each section's first-order-hold solution, read by the controller at
 //   its samples. Second order because the force of a one-tooth cutter is rich in harmonics: at
 //   8000 rpm and 100 Hz sampling the third (400 Hz) is sampled at the same phase every time, and a
-//   first-order filter at 10 Hz lets 1/40 of it through as a bias of the compensation.
+//   first-order filter at 10 Hz lets 1/40 of it through as a bias of the compensation. The
+//   controller reads the filtered force's mean over its last sample period (an integrating
+//   sensor): the readings' mean is then the force's mean whatever the harmonics, where a reading
+//   of the filter at the sample instants keeps a bias of what the filter lets through of them
+//   (about 1 % of the paper cut's force at 40 Hz). The force loop uses that mean; the
+//   compensation the mean carried forward over its delay (ahead()), else it lags the force by
+//   2 T + h while the force grows on entry.
 // - ForceCompensation: the actuator inputs that cancel a tool force, Jᵀ F through the generated
 //   tool-frame Jacobian, turned into inputs by the actuators' own law (the gravity compensation's
 //   Newton on the generated f and df/du).
@@ -35,14 +41,27 @@ class ForceSensor : public InputProvider {
   void accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
   void start(double t);  // the initial time: the filter starts at rest (reading 0), the source's value held from t
   void set_source(const Eigen::Vector3d* source) { source_ = source; }
-  const Eigen::Vector3d& filtered() const { return filtered_; }
+  const Eigen::Vector3d& filtered() const { return filtered_; }  // the filter's output at the last accepted step
+  // At a controller sample: the filtered force's mean since the previous sample (since start()
+  // for the first; the trapezoidal rule over the accepted steps), which reading() then returns.
+  const Eigen::Vector3d& sample();
+  const Eigen::Vector3d& reading() const { return reading_; }
+  // The reading carried forward over its delay to the middle of the next sample period (where the
+  // controller holds what it computes from it): D = 2 T (the filter's) + h (the mean's, half a
+  // period, and the hold's, half a period), linearly from the last two readings,
+  // reading + (D / h) (reading - previous). Exact for a force linear in time; the mean of a
+  // steady force is unchanged. The reading itself before a second sample.
+  const Eigen::Vector3d& ahead() const { return ahead_; }
   double time_constant() const { return tau_; }
 
  private:
   double tau_;
   const Eigen::Vector3d* source_;
   Eigen::Vector3d stage_ = Eigen::Vector3d::Zero(), filtered_ = Eigen::Vector3d::Zero(), last_ = Eigen::Vector3d::Zero();
-  double last_t_ = 0;
+  Eigen::Vector3d integral_ = Eigen::Vector3d::Zero(), reading_ = Eigen::Vector3d::Zero();  // N s since the last sample, N
+  Eigen::Vector3d ahead_ = Eigen::Vector3d::Zero();
+  int samples_ = 0;
+  double last_t_ = 0, window_ = 0;  // s, s since the last sample
 };
 
 struct ForceCompensationSettings {

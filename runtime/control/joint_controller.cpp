@@ -113,8 +113,9 @@ void JointController::accept(double t, const Eigen::VectorXd& q, const Eigen::Ve
   const double due = next_event_time(t);
   if (t < due - 1e-9 / s_.sample_rate) return;
   const double h = 1 / s_.sample_rate;
+  if (sensor_) sensor_->sample();  // the filtered force's mean over the last sample period
   if (s_.force_loop && t >= s_.force_loop->start_time - 1e-9 / s_.sample_rate) {
-    const double shift = force_loop_update(*s_.force_loop, loop_state_, sensor_->filtered(), h);
+    const double shift = force_loop_update(*s_.force_loop, loop_state_, sensor_->reading(), h);
     if (!(std::abs(shift) <= s_.force_loop->max_shift)) {
       char text[300];
       std::snprintf(text, sizeof text,
@@ -128,7 +129,7 @@ void JointController::accept(double t, const Eigen::VectorXd& q, const Eigen::Ve
   for (size_t i = 0; i < s_.joints.size(); ++i)
     output_[i] = pid_update(s_.gains[i], state_[i], feedback_setpoint_[i] - q[s_.feedback[i]], h) + feedforward_[i];
   if (compensation_) {
-    if (!compensation_->solve(t, q, sensor_->filtered(), s_.force_compensation->gain, compensation_out_)) {
+    if (!compensation_->solve(t, q, sensor_->ahead(), s_.force_compensation->gain, compensation_out_)) {
       char text[200];
       std::snprintf(text, sizeof text, "at t = %.9g s the force compensation did not converge (residual %.3g)", t,
                     compensation_->residual());
