@@ -1,12 +1,13 @@
 """The lobes of `robomill stability` against the time-domain verdict of the full nonlinear model.
 
-Usage: lobes_vs_time_domain.py ROBOMILL CASE LOBES_CSV OUT_DIR SPEEDS [--steps-per-revolution N]
+Usage: lobes_vs_time_domain.py ROBOMILL CASE LOBES_CSV OUT_DIR SPEEDS [--steps-per-revolution N] [--vary KEY=VALUES]...
 
 For each spindle speed in SPEEDS (rpm, comma-separated) it reads the critical depth L of pose 0
 from LOBES_CSV (robomill stability's lobes.csv; linear between its speeds), runs `robomill sweep`
 of CASE at 13 depths from 0.85 L to 1.15 L (steps of 2.5 %), and takes the time-domain boundary as
 the interval between the deepest stable run and the shallowest run from which every deeper one
-chatters. Writes OUT_DIR/comparison.csv and OUT_DIR/comparison.md (the difference: the middle of
+chatters (--vary: more of robomill sweep's --vary, e.g. controller.sample_rate=90:90:1, the
+same in every run). Writes OUT_DIR/comparison.csv and OUT_DIR/comparison.md (the difference: the middle of
 that interval against L) and prints the table."""
 import csv
 import os
@@ -48,6 +49,12 @@ def main(argv):
     steps = "30"
     if "--steps-per-revolution" in argv:
         steps = argv[argv.index("--steps-per-revolution") + 1]
+    extra = []
+    for i, a in enumerate(argv):
+        if a == "--vary":
+            if i + 1 >= len(argv):
+                raise SystemExit("--vary needs KEY=VALUES")
+            extra += ["--vary", argv[i + 1]]
     os.makedirs(out, exist_ok=True)
     results = []
     for rpm in [float(s) for s in speeds.split(",")]:
@@ -59,7 +66,7 @@ def main(argv):
         subprocess.run([robomill, "sweep", case, "--summary-only", "--fresh", "--quiet", "--out", run_dir,
                         "--vary", f"milling.steps_per_revolution={steps}:{steps}:1",
                         "--vary", f"milling.spindle_speed_rpm={rpm:.17g}:{rpm:.17g}:1",
-                        "--vary", "milling.axial_depth=" + ",".join(f"{d:.17g}" for d in depths)], check=True)
+                        "--vary", "milling.axial_depth=" + ",".join(f"{d:.17g}" for d in depths)] + extra, check=True)
         runs = list(csv.DictReader(open(os.path.join(run_dir, "sweep.csv"))))
         bad = [r for r in runs if r["status"] != "complete"]
         if bad:

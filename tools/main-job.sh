@@ -54,6 +54,20 @@ for steps in 30 120; do
   "$python" tools/lobes_vs_time_domain.py build/robomill cases/paper/milling_spring_rigid.toml \
     "$out/lobes_vs_time_domain/lobes/lobes.csv" "$out/lobes_vs_time_domain/steps_$steps" \
     4000,4500,5000,5500,6000,6500,7000,7500 --steps-per-revolution "$steps"
+  # 4000 rpm with the controller at 90 Hz, its sample period no longer commensurate with the
+  # tooth period (docs/stability.md)
+  "$python" tools/lobes_vs_time_domain.py build/robomill cases/paper/milling_spring_rigid.toml \
+    "$out/lobes_vs_time_domain/lobes/lobes.csv" "$out/lobes_vs_time_domain/steps_${steps}_90hz" \
+    4000 --steps-per-revolution "$steps" --vary controller.sample_rate=90:90:1
+done
+# the same lobes with the sampled controller model (docs/stability.md: how far the two models differ)
+build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:7500:8 --depth-max 4e-3 --quiet \
+  --controller sampled --out "$out/lobes_vs_time_domain/lobes_sampled"
+# and by FDM, and both at more intervals (docs/stability.md: how far each is from converged)
+for m in "fdm 40" "fdm 160" "sdm 320"; do
+  set -- $m
+  build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:7500:8 --depth-max 4e-3 --quiet \
+    --method "$1" --intervals "$2" --out "$out/lobes_vs_time_domain/lobes_$1_$2"
 done
 # Any robot, in space: the 6-axis arm (models/m20ia_*.toml) mills the Appendix D line and a G-code
 # pocket corner with the tool vertical, numerical inverse kinematics and gravity compensation,
