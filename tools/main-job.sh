@@ -33,6 +33,8 @@ done
   "$out/milling_spring_flexible" "spring, flexible" "$out/milling_compensated_rigid" "compensated, rigid" \
   "$out/milling_compensated_flexible" "compensated, flexible" "$out/milling_force_control_rigid" "force loop, rigid" \
   "$out/milling_force_control_flexible" "force loop, flexible"
+# The flexible robot's link modes with its joints held (docs/python.md quotes the lowest four)
+build/robomill modes planar3r_flexible --clamp q0,q1,q2 > "$out/modes_links_clamped.json"
 # The paper's claims beside these runs' numbers (and Appendix C's time constants from M)
 "$python" tools/paper_report.py "$out" cases/paper build/robomill
 # The paper's outlook: a stability chart of the robot (rigid links, with the spring), axial depth
