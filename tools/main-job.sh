@@ -33,6 +33,8 @@ done
   "$out/milling_spring_flexible" "spring, flexible" "$out/milling_compensated_rigid" "compensated, rigid" \
   "$out/milling_compensated_flexible" "compensated, flexible" "$out/milling_force_control_rigid" "force loop, rigid" \
   "$out/milling_force_control_flexible" "force loop, flexible"
+# The flexible robot's link modes with its joints held (docs/python.md quotes the lowest four)
+build/robomill modes planar3r_flexible --clamp q0,q1,q2 > "$out/modes_links_clamped.json"
 # The paper's claims beside these runs' numbers (and Appendix C's time constants from M)
 "$python" tools/paper_report.py "$out" cases/paper build/robomill
 # The paper's outlook: a stability chart of the robot (rigid links, with the spring), axial depth
@@ -54,6 +56,20 @@ for steps in 30 120; do
   "$python" tools/lobes_vs_time_domain.py build/robomill cases/paper/milling_spring_rigid.toml \
     "$out/lobes_vs_time_domain/lobes/lobes.csv" "$out/lobes_vs_time_domain/steps_$steps" \
     4000,4500,5000,5500,6000,6500,7000,7500 --steps-per-revolution "$steps"
+  # 4000 rpm with the controller at 90 Hz, its sample period no longer commensurate with the
+  # tooth period (docs/stability.md)
+  "$python" tools/lobes_vs_time_domain.py build/robomill cases/paper/milling_spring_rigid.toml \
+    "$out/lobes_vs_time_domain/lobes/lobes.csv" "$out/lobes_vs_time_domain/steps_${steps}_90hz" \
+    4000 --steps-per-revolution "$steps" --vary controller.sample_rate=90:90:1
+done
+# the same lobes with the sampled controller model (docs/stability.md: how far the two models differ)
+build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:7500:8 --depth-max 4e-3 --quiet \
+  --controller sampled --out "$out/lobes_vs_time_domain/lobes_sampled"
+# and by FDM, and both at more intervals (docs/stability.md: how far each is from converged)
+for m in "fdm 40" "fdm 160" "sdm 320"; do
+  set -- $m
+  build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:7500:8 --depth-max 4e-3 --quiet \
+    --method "$1" --intervals "$2" --out "$out/lobes_vs_time_domain/lobes_$1_$2"
 done
 # Any robot, in space: the 6-axis arm (models/m20ia_*.toml) mills the Appendix D line and a G-code
 # pocket corner with the tool vertical, numerical inverse kinematics and gravity compensation,
