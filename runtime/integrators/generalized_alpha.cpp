@@ -72,6 +72,67 @@ void GeneralizedAlpha::step(double t_end) {
   if (h <= 1e-15 * std::max(1.0, std::abs(t_))) h = settings_.step;  // event already reached
   const double t_new = t_ + h;
   const bool ends_on_event = t_new >= event - 1e-12 * std::max(1.0, std::abs(event));
+  if (solve_step(h)) {
+    commit(t_new);
+  } else {
+    // Sub-steps of h / 2^level up to t_new, the level raised while one fails. Each accepted
+    // sub-step is a step for the providers (the surface loses what it swept); none reaches a
+    // controller sample before t_new, since h ended on the next one at most.
+    const double t0 = t_;
+    int level = 1;
+    long done = 0;
+    double failed_end = t_new;
+    while (true) {
+      if (level > settings_.max_halvings) {
+        std::ostringstream msg;
+        msg << failure_text(failed_end);
+        if (settings_.max_halvings > 0)
+          msg << "; the step from t = " << t0 << " s to " << t_new << " s failed, and so did its sub-steps down to "
+              << h / std::pow(2.0, settings_.max_halvings) << " s (1/" << (1L << settings_.max_halvings) << " of it)";
+        msg << "; last accepted state: " << describe_state(model_, q_, qd_);
+        throw IntegrationFailure(msg.str(), t_);
+      }
+      const double hs = h / std::pow(2.0, level);
+      const bool last = t_new - t_ <= hs * (1 + 1e-9);
+      const double hh = last ? t_new - t_ : hs;
+      if (!solve_step(hh)) {
+        failed_end = t_ + hh;
+        ++level;
+        continue;
+      }
+      commit(last ? t_new : t_ + hh);
+      ++done;
+      if (last) break;
+    }
+    ++recovered_steps_;
+    substeps_ += done;
+  }
+  // A discrete controller changes its held output here: the accelerations restart from the new
+  // inputs, so the jump is not smeared over the next step (which would make the hold first order).
+  if (ends_on_event) start_accelerations();
+}
+
+std::string GeneralizedAlpha::failure_text(double t_new) const {
+  std::ostringstream msg;
+  msg << (q_new_.allFinite() && qd_new_.allFinite() ? "Newton iteration did not converge"
+                                                    : "state became NaN/Inf")
+      << " in the step from t = " << t_ << " s to " << t_new << " s after " << last_iterations_
+      << " iterations (residual " << residual_.lpNorm<Eigen::Infinity>() << ")";
+  return msg.str();
+}
+
+void GeneralizedAlpha::commit(double t_new) {
+  t_ = t_new;
+  q_.swap(q_new_);
+  qd_.swap(qd_new_);
+  qdd_.swap(qdd_new_);
+  acc_.swap(acc_new_);
+  ++steps_;
+  if (provider_) provider_->accept(t_, q_, qd_);
+}
+
+bool GeneralizedAlpha::solve_step(double h) {
+  const double t_new = t_ + h;
   const double scale = (1 - alpha_f_) / (1 - alpha_m_);  // d(acc_new)/d(qdd_new)
   const double dq = h * h * beta_ * scale;                 // d(q_new)/d(qdd_new)
   const double dqd = h * gamma_ * scale;                   // d(qd_new)/d(qdd_new)
@@ -158,25 +219,8 @@ void GeneralizedAlpha::step(double t_end) {
     if (converged && !(q_new_.allFinite() && qd_new_.allFinite())) converged = false;
   }
   iterations_ += iteration;
-  if (!converged || !q_new_.allFinite() || !qd_new_.allFinite()) {
-    std::ostringstream msg;
-    msg << (q_new_.allFinite() && qd_new_.allFinite() ? "Newton iteration did not converge"
-                                                      : "state became NaN/Inf")
-        << " in the step from t = " << t_ << " s to " << t_new << " s after " << iteration
-        << " iterations (residual " << residual_.lpNorm<Eigen::Infinity>()
-        << "); last accepted state: " << describe_state(model_, q_, qd_);
-    throw IntegrationFailure(msg.str(), t_);
-  }
-  t_ = t_new;
-  q_.swap(q_new_);
-  qd_.swap(qd_new_);
-  qdd_.swap(qdd_new_);
-  acc_.swap(acc_new_);
-  ++steps_;
-  if (provider_) provider_->accept(t_, q_, qd_);
-  // A discrete controller changes its held output here: the accelerations restart from the new
-  // inputs, so the jump is not smeared over the next step (which would make the hold first order).
-  if (ends_on_event) start_accelerations();
+  last_iterations_ = iteration;
+  return converged && q_new_.allFinite() && qd_new_.allFinite();
 }
 
 }  // namespace robomill

@@ -27,6 +27,11 @@ struct GeneralizedAlphaSettings {
   // 1e-3 most steps need a third evaluation of M and f; renewing the matrix then costs one
   // Jacobian (about 90 evaluations of M and f on that robot) every 190 steps instead.
   double kept_contraction = 1e-3;
+  // A step whose Newton iteration fails, with a fresh matrix too, is redone as sub-steps of half
+  // its length, halved again while one fails, down to 1 / 2^max_halvings of it; the sub-steps end
+  // exactly where the step would have (an output row, a controller sample). Only a failure at the
+  // smallest sub-step stops the run. 0: no sub-steps.
+  int max_halvings = 6;
 };
 
 // Raised when a step fails: Newton does not converge, or the state becomes NaN/Inf.
@@ -57,12 +62,22 @@ class GeneralizedAlpha {
   long steps() const { return steps_; }
   long iterations() const { return iterations_; }
   long jacobian_evaluations() const { return jacobian_evaluations_; }
+  // Steps that were completed by sub-steps after a Newton failure, and those sub-steps (each
+  // also counted in steps()).
+  long recovered_steps() const { return recovered_steps_; }
+  long substeps() const { return substeps_; }
   const GeneralizedAlphaSettings& settings() const { return settings_; }
 
  private:
   // qdd = acc = M^-1 f at the current state with the providers' inputs (a start, or a restart
   // after inputs that jump)
   void start_accelerations();
+  // Newton iteration for a step of h from the current state into the *_new_ vectors; false when it
+  // does not converge (or the state is not finite). Leaves the current state alone.
+  bool solve_step(double h);
+  // Makes the *_new_ vectors the current state at t_new and tells the providers.
+  void commit(double t_new);
+  std::string failure_text(double t_new) const;
 
   const Model& model_;
   Data data_;
@@ -70,7 +85,8 @@ class GeneralizedAlpha {
   InputProvider* provider_ = nullptr;
   double alpha_m_, alpha_f_, beta_, gamma_;
   double t_ = 0;
-  long steps_ = 0, iterations_ = 0, jacobian_evaluations_ = 0;
+  long steps_ = 0, iterations_ = 0, jacobian_evaluations_ = 0, recovered_steps_ = 0, substeps_ = 0;
+  int last_iterations_ = 0;
   bool matrix_valid_ = false;  // iteration_matrix_ / lu_ hold a factorization for matrix_step_
   double matrix_step_ = 0;
   Eigen::VectorXd q_, qd_, qdd_, acc_;  // acc_: the algorithmic acceleration "a"

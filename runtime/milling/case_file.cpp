@@ -108,13 +108,19 @@ ToolGeometry read_tool_table(const std::string& file, const toml::table& tool) {
 CuttingLaw read_cutting_table(const std::string& file, const toml::table& cut_law) {
   Reader r{{file}};
   CuttingLaw law;
-  check_known_keys(cut_law, {"Ktc", "Krc", "Kac", "Kte", "Kre", "Kae"}, "[cutting]", file);
+  check_known_keys(cut_law, {"Ktc", "Krc", "Kac", "Kte", "Kre", "Kae", "edge_per"}, "[cutting]", file);
   law.Ktc = r.number(cut_law, "Ktc", "[cutting]");
   law.Krc = r.number(cut_law, "Krc", "[cutting]");
   law.Kac = r.number(cut_law, "Kac").value_or(0.0);
   law.Kte = r.number(cut_law, "Kte").value_or(0.0);
   law.Kre = r.number(cut_law, "Kre").value_or(0.0);
   law.Kae = r.number(cut_law, "Kae").value_or(0.0);
+  // Published edge coefficients (Altintas' book, mean-force identification) are per axial depth.
+  const std::string per = r.text(cut_law, "edge_per").value_or("axial_depth");
+  if (per == "edge_length")
+    law.edge_per = EdgeMeasure::edge_length;
+  else if (per != "axial_depth")
+    r.fail(cut_law.get("edge_per"), "'edge_per' must be \"axial_depth\" or \"edge_length\" (got \"" + per + "\")");
   if (!(law.Ktc > 0)) r.fail(cut_law.get("Ktc"), "'Ktc' must be positive");
   // Measured shear coefficients stay below about 1e10 N/m^2 (titanium, hardened steel) and edge
   // coefficients below about 1e6 N/m: a value a hundred times larger is a unit mistake, and one

@@ -71,7 +71,8 @@ Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Sur
   if (ws.freeze) ws.frozen_angle = theta;
   for (int k = 0; k < tool.discs; ++k) {
     const double e = ws.engagement.empty() ? 1.0 : ws.engagement[size_t(k)];
-    const double db = tool.disc_thickness * e, dS = tool.edge_length * e;
+    const double db = tool.disc_thickness * e;
+    const double dS = (law.edge_per == EdgeMeasure::edge_length ? tool.edge_length : tool.disc_thickness) * e;
     for (int j = 0; j < tool.teeth; ++j) {
       if (!(e > 0)) {
         ws.chip_thickness(j, k) = 0;
@@ -93,17 +94,28 @@ Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Sur
       ws.chip_thickness(j, k) = hit.thickness;
       if (hit.thickness <= 0) continue;
       const double h = hit.thickness;
-      const double Ft = law.Kte * dS + law.Ktc * h * db;
-      const double Fr = law.Kre * dS + law.Krc * h * db;
-      const double Fa = law.Kae * dS + law.Kac * h * db;
+      // Edge weight: the ramp in h times the exit fade (both 1 past the first edge_ramp of chip).
+      // The ramp x (4 - 3 x), x = h / edge_ramp, rises from 0 to 1 with a mean of 1 over x in
+      // [0, 1]: where h grows linearly with the tooth angle (a tooth entering or leaving at
+      // h = 0) the mean force is that of the full edge force from h = 0, to O(edge_ramp / c)^2.
+      const bool ramping = h < law.edge_ramp;
+      const double x = h / law.edge_ramp;
+      const double ramp = ramping ? x * (4 - 3 * x) : 1.0, w = ramp * hit.fade;
+      const double dramp_dh = ramping ? (4 - 6 * x) / law.edge_ramp : 0.0;
+      const double Ft = law.Kte * dS * w + law.Ktc * h * db;
+      const double Fr = law.Kre * dS * w + law.Krc * h * db;
+      const double Fa = law.Kae * dS * w + law.Kac * h * db;
       // [B] of Eq. 5: the tangential force opposes the cutting velocity, the radial force pushes
       // the tool away from the material.
       force.head<2>() += -Ft * tangential - Fr * radial;
       force.z() += Fa;
-      Eigen::Vector3d dF_dh;
+      Eigen::Vector3d dF_dh, dF_dw;
       dF_dh.head<2>() = (-law.Ktc * tangential - law.Krc * radial) * db;
       dF_dh.z() = law.Kac * db;
-      ws.dforce_dcentre.leftCols<2>() += dF_dh * hit.dthickness_dcentre.transpose();
+      dF_dw.head<2>() = (-law.Kte * tangential - law.Kre * radial) * dS;
+      dF_dw.z() = law.Kae * dS;
+      const Eigen::Vector2d dw = hit.fade * dramp_dh * hit.dthickness_dcentre + ramp * hit.dfade_dcentre;
+      ws.dforce_dcentre.leftCols<2>() += dF_dh * hit.dthickness_dcentre.transpose() + dF_dw * dw.transpose();
     }
   }
   return force;

@@ -44,10 +44,21 @@ struct Tool {
 // max_disc_thickness.
 Tool make_tool(const ToolGeometry& geometry, double axial_depth, double max_disc_thickness);
 
+// What the edge coefficients are per: the seed's Eq. 4 multiplies them by the helical edge length
+// dS = db / cos(beta); coefficients identified from mean forces (Altintas' book and its tables)
+// are per axial depth db, 1 / cos(beta) smaller for the same force (15.5 % at 30 deg).
+enum class EdgeMeasure { axial_depth, edge_length };
+
 // Eq. 4: shear (N/m^2) and edge (N/m) coefficients.
 struct CuttingLaw {
   double Ktc = 0, Krc = 0, Kac = 0;
   double Kte = 0, Kre = 0, Kae = 0;
+  EdgeMeasure edge_per = EdgeMeasure::axial_depth;
+  // The edge force of a tooth phases in over the first edge_ramp of chip thickness (and fades out
+  // with the chip where the tip leaves through a surface), so the force is continuous in the tool
+  // position: a full edge force switching on at h = 0 made Newton cycle. The ramp has the mean of
+  // the full force (forces.cpp), so steady cutting keeps the closed-form mean forces.
+  double edge_ramp = 1e-6;  // m, above the chord sag of the swept surface (R d^2 / 8: 0.19 um at 1 deg)
 };
 
 // Angle (ground frame, counter-clockwise from +x) of tooth j on disc k at spindle angle theta

@@ -93,6 +93,14 @@ void MillingProcess::start(double t, const Eigen::VectorXd& q, const Eigen::Vect
 void MillingProcess::evaluate(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                               Eigen::VectorXd& u) {
   const Eigen::Vector3d c = tool_centre(t, q, qd);
+  // At the state just accepted the surface has lost what the teeth swept up to now, so the cut
+  // there would find the teeth at the edge of their own swath (a third of the force on the
+  // pocket): that state's force is the one it was integrated with, kept by accept(). The
+  // integrator's restart at a controller sample and the output row both ask for it here.
+  if (t == accepted_t_ && c == accepted_centre_) {
+    for (int i = 0; i < 3; ++i) u[inputs_[i]] = accepted_force_[i];
+    return;
+  }
   const Eigen::Vector3d F = force_at(t, c);
   for (int i = 0; i < 3; ++i) u[inputs_[i]] = F[i];
 }

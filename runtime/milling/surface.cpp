@@ -237,6 +237,7 @@ ChipHit Surface::chip(int disc, const Vector2d& origin, const Vector2d& dir, dou
   const double weight = 1 - gap / exit_band, raw = s_last - s_in;
   hit.thickness = weight * raw;
   hit.dthickness_dcentre = weight * (ds_last - ds_in) + raw * ds_last / exit_band;
+  hit.fade = weight, hit.dfade_dcentre = ds_last / exit_band;
   hit.mode = 2, hit.edge = edge_last, hit.edge_in = edge_in;
   return hit;
 }
@@ -247,6 +248,7 @@ ChipHit Surface::chip_again(int disc, const Vector2d& origin, const Vector2d& di
   ChipHit hit = prev;
   hit.thickness = 0;
   hit.dthickness_dcentre.setZero();
+  hit.fade = 1, hit.dfade_dcentre.setZero();
   auto along = [&](int a, double& s, Vector2d& ds) {  // ray against the line of edge a
     const Vector2d& pa = d.point[a];
     const Vector2d e = d.point[d.next[a]] - pa;
@@ -270,6 +272,7 @@ ChipHit Surface::chip_again(int disc, const Vector2d& origin, const Vector2d& di
       const double weight = 1 - gap / exit_band;
       hit.thickness = weight * raw;
       hit.dthickness_dcentre = weight * (ds - ds_in) + raw * ds / exit_band;
+      hit.fade = weight, hit.dfade_dcentre = ds / exit_band;
     }
   }
   return hit;

@@ -18,6 +18,10 @@ struct ChipHit {
   // What was hit, to re-evaluate the same configuration at nearby trial states: 0 nothing, 1 the
   // tip is in the material (edge: the entry crossing), 2 fading out (edge: exit, edge_in: entry).
   int mode = 0, edge = -1, edge_in = -1;
+  // Exit fade factor (1 - gap / exit_band in mode 2, else 1) and its gradient: the edge force
+  // fades out with it, as the chip does.
+  double fade = 1;
+  Eigen::Vector2d dfade_dcentre = Eigen::Vector2d::Zero();
 };
 
 struct EraseWorkspace {

@@ -360,6 +360,9 @@ SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const
     j["integrator"]["rho_infinity"] = spec.integrator.rho_infinity;
     j["newton_iterations"] = summary.iterations;
     j["jacobian_evaluations"] = alpha->jacobian_evaluations();
+    // steps whose Newton iteration failed and that sub-steps completed (GeneralizedAlphaSettings)
+    j["recovered_steps"] = alpha->recovered_steps();
+    j["recovery_substeps"] = alpha->substeps();
   } else {
     j["integrator"]["relative_tolerance"] = spec.integrator.relative_tolerance;
     j["integrator"]["absolute_tolerance"] = spec.integrator.absolute_tolerance;

@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <iostream>
 
 #include "core/error.hpp"
 #include "milling/surface.hpp"
@@ -153,9 +154,11 @@ TEST_CASE("mean cutting force of a rigid tool equals Altintas' closed-form avera
 }
 
 TEST_CASE("a helical tool has the same mean force as a straight one", "[milling][forces]") {
-  // Reference: the closed form again; over a revolution each disc's phase lag averages out, and the
-  // edge force is per helical edge length dS = db / cos(beta) (Engin & Altintas 2001).
+  // Reference: the closed form again; over a revolution each disc's phase lag averages out, and
+  // with edge_per = edge_length the edge force is per helical edge length dS = db / cos(beta)
+  // (Engin & Altintas 2001), so the closed form's edge coefficients are K / cos(beta).
   CuttingLaw law = test_law();
+  law.edge_per = EdgeMeasure::edge_length;
   const double D = 0.01, a = 2e-3, f = 1e-5, beta = 30 * M_PI / 180;
   ToolGeometry g;
   g.diameter = D, g.teeth = 2, g.helix_angle = beta, g.rotation = Rotation::clockwise;
@@ -218,4 +221,88 @@ TEST_CASE("the force Jacobian matches finite differences of the force", "[millin
                   (2 * e);
     for (int r = 0; r < 3; ++r) CHECK(J(r, i) == Approx(fd[r]).margin(1e-3 * J.norm()));
   }
+}
+
+TEST_CASE("the book's Al 7075 job: mean forces with edge coefficients per axial depth and per edge length",
+          "[milling][forces]") {
+  // Reference: Altintas' closed-form mean forces (altintas_mean_force) with Altintas' Al 7075-T6
+  // coefficients (Manufacturing Automation, 2nd ed.: Ktc 796, Krc 168.8, Kac 222 N/mm^2; Kte 27.7,
+  // Kre 30.8, Kae 1.8 N/mm, identified from mean forces per unit axial depth), the issue's job: a
+  // 10 mm 3-flute end mill with a 30 deg helix, 1 mm deep, 0.05 mm per tooth. With edge_per =
+  // axial_depth (the default) the closed form takes the book's values as they are; with
+  // edge_length the same numbers mean 1 / cos(30 deg) = 15.5 % more edge force.
+  CuttingLaw law;
+  law.Ktc = 796e6, law.Krc = 168.8e6, law.Kac = 222e6;
+  law.Kte = 27.7e3, law.Kre = 30.8e3, law.Kae = 1.8e3;
+  const double D = 0.01, R = D / 2, a = 1e-3, f = 5e-5, beta = 30 * M_PI / 180;
+  ToolGeometry g;
+  g.diameter = D, g.teeth = 3, g.helix_angle = beta, g.rotation = Rotation::clockwise;
+  for (EdgeMeasure per : {EdgeMeasure::axial_depth, EdgeMeasure::edge_length}) {
+    for (double radial_depth : {D, 0.5 * R}) {
+      SECTION(std::string(per == EdgeMeasure::axial_depth ? "axial_depth" : "edge_length") +
+              (radial_depth == D ? " slot" : " a/D = 0.25 down-milling")) {
+        RigidCut cut;
+        cut.tool = make_tool(g, a, 0.25e-3);
+        cut.law = law;
+        cut.law.edge_per = per;
+        cut.feed = f;
+        cut.yc = R - radial_depth;
+        const Vector3d mean = cut.run();
+        CuttingLaw closed = law;
+        if (per == EdgeMeasure::edge_length)
+          closed.Kte /= std::cos(beta), closed.Kre /= std::cos(beta), closed.Kae /= std::cos(beta);
+        const Vector3d want = altintas_mean_force(closed, 3, a, f, std::acos(2 * radial_depth / D - 1), M_PI);
+        INFO("mean " << mean.transpose() << " closed form " << want.transpose());
+        // The closed form's circular tooth path (h = f sin(phi)) is off the true trochoid by O(f / R):
+        // in a slot its errors cancel (below 0.5 %); at a/D = 0.25 Fx is 1.3 % above it at f = 50 um
+        // and 0.75 % at 25 um (the edge ramp is not involved: the teeth enter there at h = f sin(120 deg)).
+        check_close(mean, want, radial_depth == D ? 0.005 : 0.015);
+      }
+    }
+  }
+}
+
+TEST_CASE("the edge force phases in with the chip: no jump as a tooth enters", "[milling][forces]") {
+  // Reference: continuity (Lipschitz). A tool beside a fresh block overlapping it by 0.5 mm: each
+  // tooth tip enters the block's straight face and leaves it again, its chip growing from 0 and
+  // back. With edge_ramp = 0 (the full edge force from h = 0) the force jumps by about Kte db at
+  // every entry, whatever the sample spacing; with the ramp the largest change between samples
+  // falls in proportion to the spacing.
+  ToolGeometry g;
+  g.diameter = 0.01, g.teeth = 2, g.rotation = Rotation::clockwise;
+  const Tool tool = make_tool(g, 1e-3, 1e-3);
+  const Surface surface(Surface::rectangle(0.08, 0.03), 1, 0.00125);
+  const Vector3d c(0.04, 0.005 - 0.5e-3, 0);
+  CuttingLaw law = test_law();
+  const double edge = law.Kte * tool.disc_thickness;  // 20 N
+  ForceWorkspace ws(tool);
+  double entry = 0;
+  auto largest_change = [&](double begin, double spacing, int samples, int& entries) {
+    Vector3d previous = cutting_force(tool, law, surface, begin, c, ws);
+    double h_prev = ws.chip_thickness(0, 0), largest = 0;
+    entries = 0;
+    for (int i = 1; i <= samples; ++i) {
+      const Vector3d F = cutting_force(tool, law, surface, begin + spacing * i, c, ws);
+      largest = std::max(largest, (F - previous).norm());
+      if (h_prev <= 0 && ws.chip_thickness(0, 0) > 0) ++entries, entry = begin + spacing * i;
+      h_prev = ws.chip_thickness(0, 0);
+      previous = F;
+    }
+    return largest;
+  };
+  int entries = 0;
+  largest_change(0, 1e-4, int(2 * M_PI / 1e-4), entries);  // where tooth 0 enters
+  REQUIRE(entries == 1);
+  // around that entry at 1e-6 and at 1e-7 rad (the tip moves 5 nm and 0.5 nm per sample)
+  const double begin = entry - 2e-4;
+  const double coarse = largest_change(begin, 1e-6, 3000, entries);
+  CHECK(entries == 1);
+  const double fine = largest_change(begin, 1e-7, 30000, entries);
+  law.edge_ramp = 0;
+  const double unsmoothed = largest_change(begin, 1e-7, 30000, entries);
+  INFO("largest change between samples: " << coarse << " N at 1e-6 rad, " << fine << " N at 1e-7 rad, "
+                                             << unsmoothed << " N without the ramp; Kte db " << edge << " N");
+  CHECK(unsmoothed > 0.5 * edge);
+  CHECK(fine < 0.2 * coarse);
+  CHECK(fine < 0.01 * edge);
 }
