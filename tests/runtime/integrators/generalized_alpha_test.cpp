@@ -4,6 +4,10 @@
 #include "core/registry.hpp"
 #include "integrators/cvode.hpp"
 #include "integrators/generalized_alpha.hpp"
+#include "milling/lobes.hpp"
+#include "milling/modal_tool.hpp"
+
+#include <algorithm>
 
 using namespace robomill;
 
@@ -107,4 +111,95 @@ TEST_CASE("a Newton failure raises IntegrationFailure naming the time", "[integr
     REQUIRE(std::string(e.what()).find("t = 0") != std::string::npos);
     REQUIRE(std::string(e.what()).find("theta1=") != std::string::npos);
   }
+}
+
+namespace {
+// A spring on the modal tool's x and y (u = -K q) that offers no Jacobian: the Newton matrix
+// lacks K, so the iteration is a fixed point whose error grows by dq K / (m + dq k) per iteration,
+// dq = beta h^2 (trapezoidal rule: h^2 / 4). Optionally a sample event every `period` s; it
+// records the times of the accepted steps.
+struct HiddenSpring : InputProvider {
+  double K = 0, period = 0;
+  std::vector<double> accepted;
+  void evaluate(double, const Eigen::VectorXd& q, const Eigen::VectorXd&, Eigen::VectorXd& u) override {
+    u[0] = -K * q[0], u[1] = -K * q[1];
+  }
+  void accept(double t, const Eigen::VectorXd&, const Eigen::VectorXd&) override { accepted.push_back(t); }
+  double next_event_time(double t) const override {
+    return period > 0 ? period * (std::floor(t / period + 1e-9) + 1) : 1e300;
+  }
+};
+struct SpringRun {
+  Eigen::VectorXd q, qd;
+  long steps = 0, recovered = 0, substeps = 0;
+  std::vector<double> accepted;
+};
+SpringRun run_spring(double step, double K, double period, double t_end, int max_halvings = 6) {
+  milling::ModalDynamics md;
+  md.x = {milling::mode_from_mass(10, 0, 1.0)};
+  md.y = {milling::mode_from_mass(10, 0, 1.0)};
+  const Model model = milling::make_modal_tool_model(md);
+  GeneralizedAlphaSettings s;
+  s.step = step;
+  s.rho_infinity = 1.0;
+  s.max_halvings = max_halvings;
+  HiddenSpring spring;
+  spring.K = K, spring.period = period;
+  GeneralizedAlpha integrator(model, s);
+  Eigen::VectorXd q0(2), qd0 = Eigen::VectorXd::Zero(2);
+  q0 << 1e-3, -0.5e-3;
+  integrator.initialize(0, q0, qd0, Eigen::VectorXd::Zero(model.nu), &spring);
+  while (integrator.time() < t_end - 1e-12) integrator.step(t_end);
+  return {integrator.q(), integrator.qd(), integrator.steps(), integrator.recovered_steps(), integrator.substeps(),
+          spring.accepted};
+}
+}  // namespace
+
+// Reference: the same run at half the step, which needs no recovery (and takes the very steps the
+// recovered run falls back on). With h = 1 ms the hidden spring's fixed point grows errors by
+// 1.2 per iteration: the full step cannot converge; at h / 2 they shrink by 0.3.
+TEST_CASE("a step whose Newton iteration fails is completed by sub-steps", "[integrators]") {
+  const double h = 1e-3, m = 1, k = m * std::pow(2 * M_PI * 10, 2), dq = h * h / 4;
+  const double K = 1.2 * (m + dq * k) / dq;  // growth 1.2 at h
+  CHECK(dq / 4 * K / (m + dq / 4 * k) < 0.31);
+  // the full step alone fails
+  CHECK_THROWS_AS(run_spring(h, K, 0, 0.05, 0), IntegrationFailure);
+  for (double period : {0.0, 2.5e-3}) {  // without events, and with a sample every 2.5 steps
+    SECTION(period > 0 ? "with sample events" : "no events") {
+      const SpringRun recovered = run_spring(h, K, period, 0.2), reference = run_spring(h / 2, K, period, 0.2);
+      CHECK(reference.recovered == 0);
+      // every full step (not the half steps up to a sample) needed two sub-steps
+      CHECK(recovered.recovered == (period > 0 ? 160 : 200));
+      CHECK(recovered.substeps == 2 * recovered.recovered);
+      CHECK(recovered.steps == reference.steps);
+      REQUIRE(recovered.accepted.size() == reference.accepted.size());
+      for (size_t i = 0; i < reference.accepted.size(); ++i)
+        CHECK(recovered.accepted[i] == Approx(reference.accepted[i]).margin(1e-12));
+      CHECK((recovered.q - reference.q).norm() <= 1e-12 * reference.q.norm() + 1e-15);
+      CHECK((recovered.qd - reference.qd).norm() <= 1e-12 * reference.qd.norm() + 1e-15);
+      if (period > 0)  // the steps end on every sample time
+        for (int n = 1; n <= 80; ++n)
+          CHECK(std::any_of(recovered.accepted.begin(), recovered.accepted.end(),
+                            [&](double t) { return std::abs(t - n * period) < 1e-12; }));
+    }
+  }
+}
+
+// Reference: the message must say that the smallest sub-step failed too. With growth 20 per
+// iteration at h, the sub-steps of h / 2 and h / 4 diverge too (5 and 1.25).
+TEST_CASE("a step that fails down to the smallest sub-step stops the run and says so", "[integrators]") {
+  const double h = 1e-3, m = 1, k = m * std::pow(2 * M_PI * 10, 2), dq = h * h / 4;
+  const double K = 20 * (m + dq * k) / dq;
+  try {
+    run_spring(h, K, 0, 0.01, 2);
+    FAIL("the run should have failed");
+  } catch (const IntegrationFailure& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(what.find("did not converge") != std::string::npos);
+    CHECK(what.find("sub-steps down to 0.00025 s (1/4 of it)") != std::string::npos);
+    CHECK(e.time == 0);
+  }
+  // with three halvings h / 8 converges (growth 0.31)
+  CHECK(run_spring(h, K, 0, 0.01, 3).recovered == 10);
 }

@@ -241,3 +241,121 @@ TEST_CASE("in space a tilted or plunging tool stops the run", "[milling][process
     CHECK(std::string(e.what()).find("the tool plunges: its end is 0.7 mm deep in uncut material") != std::string::npos);
   }
 }
+
+namespace {
+// A sample event every `every` integrator steps (a discrete controller's clock) that owns no input;
+// optionally a stiff spring on x and y offered without a Jacobian (u += -K q), which makes the
+// full step's Newton iteration diverge.
+struct SampleClock : InputProvider {
+  double period = 0, K = 0;
+  void evaluate(double, const Eigen::VectorXd& q, const Eigen::VectorXd&, Eigen::VectorXd& u) override {
+    u[0] -= K * q[0], u[1] -= K * q[1];
+  }
+  double next_event_time(double t) const override {
+    return period > 0 ? period * (std::floor(t / period + 1e-9) + 1) : 1e300;
+  }
+};
+struct RowForces {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), mean_samples = Eigen::Vector3d::Zero(),
+                  mean_others = Eigen::Vector3d::Zero();
+  double area = 0;
+  long recovered = 0;
+};
+// The stiff modal tool's half-immersion cut for 4 revolutions; the rows are the integrator's inputs
+// after each step (what timeseries.csv writes), averaged over the last revolution.
+RowForces cut_rows(int steps_per_revolution, int sample_every, double hidden_K = 0) {
+  Setup s(1e11, 1e-5);
+  ProcessSettings ps;
+  ps.spindle_angle0 = 0.5 * 2 * M_PI / 720;
+  ps.surface_angle_step = 0.25 * M_PI / 180;
+  MillingProcess p(s.model, 0, {0, 1, 2}, s.tool, s.law, *s.surface, s.speed, s.path, ps);
+  const double rev = 2 * M_PI / s.speed, h = rev / steps_per_revolution;
+  SampleClock clock;
+  clock.period = sample_every * h;
+  clock.K = hidden_K;
+  InputStack stack;
+  stack.add(&p);
+  stack.add(&clock);
+  GeneralizedAlphaSettings gs;
+  gs.step = h;
+  gs.rho_infinity = 0.8;
+  GeneralizedAlpha integrator(s.model, gs);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(2), qd = q, u = Eigen::VectorXd::Zero(3);
+  p.start(0, q, qd);
+  integrator.initialize(0, q, qd, u, &stack);
+  RowForces r;
+  int samples = 0, others = 0;
+  for (int i = 1; i <= steps_per_revolution * 4; ++i) {
+    integrator.step(i * h);
+    if (i <= steps_per_revolution * 3) continue;
+    const Eigen::Vector3d F = integrator.inputs().head<3>() + Eigen::Vector3d(hidden_K * integrator.q()[0],
+                                                                               hidden_K * integrator.q()[1], 0);
+    r.mean += F / steps_per_revolution;
+    if (i % sample_every == 0)
+      r.mean_samples += F, ++samples;
+    else
+      r.mean_others += F, ++others;
+  }
+  r.mean_samples /= std::max(samples, 1);
+  r.mean_others /= std::max(others, 1);
+  r.area = s.surface->area(0);
+  r.recovered = integrator.recovered_steps();
+  return r;
+}
+// Altintas' closed-form mean force of the Setup's half-immersion down-milling (the test above).
+Eigen::Vector2d setup_mean_force(double c) {
+  const double N = 2, a = 1e-3, st = M_PI / 2, ex = M_PI;
+  auto Fx = [&](double f) {
+    return N * a * c / (8 * M_PI) * (6e8 * std::cos(2 * f) - 2e8 * (2 * f - std::sin(2 * f))) +
+           N * a / (2 * M_PI) * (-1e4 * std::sin(f) + 5e3 * std::cos(f));
+  };
+  auto Fy = [&](double f) {
+    return N * a * c / (8 * M_PI) * (6e8 * (2 * f - std::sin(2 * f)) + 2e8 * std::cos(2 * f)) -
+           N * a / (2 * M_PI) * (1e4 * std::cos(f) + 5e3 * std::sin(f));
+  };
+  return {Fx(ex) - Fx(st), Fy(ex) - Fy(st)};
+}
+}  // namespace
+
+TEST_CASE("each row's milling force is the force of the step integrated, on controller samples too",
+          "[milling][process]") {
+  // Reference: Altintas' closed-form mean force (as above). A controller sample at the end of a
+  // step restarts the accelerations after the surface lost what that step swept; the force at the
+  // accepted state must still be the step's (it was a third of it on a robot's pocket), on the rows
+  // and in the restart. Samples every step: every row is a sample row; every 3 steps: the sample
+  // rows' mean equals the other rows'.
+  const Eigen::Vector2d want = setup_mean_force(1e-5);
+  for (int every : {1, 3}) {
+    SECTION("a sample every " + std::to_string(every) + " steps") {
+      const RowForces r = cut_rows(720, every);
+      INFO("rows " << r.mean.transpose() << ", samples " << r.mean_samples.transpose() << ", others "
+                   << r.mean_others.transpose() << ", closed form " << want.transpose());
+      CHECK(r.mean.x() == Approx(want.x()).epsilon(0.005));
+      CHECK(r.mean.y() == Approx(want.y()).epsilon(0.005));
+      if (every > 1) {  // every third row against the other two (the waveform's sampling: 1 %)
+        CHECK((r.mean_samples - r.mean_others).head<2>().norm() <= 0.02 * want.norm());
+      }
+    }
+  }
+}
+
+TEST_CASE("sub-steps after a Newton failure cut as the same run at the sub-step does", "[milling][process]") {
+  // Reference: the same cut at half the step (which needs no recovery): the process erases the
+  // surface at every accepted sub-step and the controller's samples (every 2 full steps) still end
+  // steps, so the removed area and the rows' forces are those of the half-step run. The hidden
+  // spring (8.7e12 N/m against the 633 kg modal mass) makes each full step's fixed point diverge.
+  const double rev = 2 * M_PI / (8000 * 2 * M_PI / 60), h = rev / 360;
+  // generalized-alpha at rho_inf = 0.8: d(q_new)/d(qdd_new) = beta h^2 (1 - alpha_f) / (1 - alpha_m)
+  const double am = 0.6 / 1.8, af = 0.8 / 1.8, beta = 0.25 * std::pow(1 - am + af, 2);
+  const double m = 1e11 / std::pow(2 * M_PI * 2000, 2), dq = beta * h * h * (1 - af) / (1 - am);
+  const double K = 1.5 * (m + dq * 1e11) / dq;  // errors grow by 1.5 per iteration at h, by 0.38 at h / 2
+  const RowForces recovered = cut_rows(360, 2, K);
+  // the reference: half the step, samples at the same times
+  RowForces reference = cut_rows(720, 4, K);
+  CHECK(recovered.recovered > 0);
+  CHECK(reference.recovered == 0);
+  INFO("recovered " << recovered.mean.transpose() << " reference " << reference.mean.transpose());
+  CHECK(recovered.area == Approx(reference.area).epsilon(1e-9));
+  // the recovered run's rows are every other row of the reference: the same mean within the ripple
+  CHECK((recovered.mean - reference.mean).head<2>().norm() <= 0.01 * reference.mean.head<2>().norm());
+}
