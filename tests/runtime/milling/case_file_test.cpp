@@ -61,3 +61,25 @@ TEST_CASE("absurd milling values are refused at their line before anything runs"
                 "tooth_periods = 10000000\nsteps_per_mode_period = 1")
             .find("case.toml:22: the workpiece's surface grid would be 7.2e+07 x ") == 0);
 }
+
+TEST_CASE("[cutting] edge_per: axial_depth by default, edge_length on request, anything else refused",
+          "[case_file][milling]") {
+  // Reference: the key's documented values (docs/case-file.md); the forces each convention gives
+  // are checked against Altintas' closed form in forces_test.cpp.
+  const std::string file = std::string(ROBOMILL_SOURCE_DIR) + "/cases/benchmark/sdm_1dof_slot.toml";
+  CHECK(read_milling_case(file).law.edge_per == EdgeMeasure::axial_depth);
+  auto with = [&](const std::string& line) {
+    std::string text = test::read_text(file);
+    const size_t at = text.find("\nKtc");
+    REQUIRE(at != std::string::npos);
+    text.insert(at + 1, line + "\n");
+    const fs::path path = test::scratch_dir("milling_case_file") / "case.toml";
+    std::ofstream(path) << text;
+    return path.string();
+  };
+  CHECK(read_milling_case(with("edge_per = \"edge_length\"")).law.edge_per == EdgeMeasure::edge_length);
+  CHECK(read_milling_case(with("edge_per = \"axial_depth\"")).law.edge_per == EdgeMeasure::axial_depth);
+  CHECK(refusal("\nKtc", "\nedge_per = \"helix\"\nKtc").find("case.toml:") == 0);
+  CHECK(refusal("\nKtc", "\nedge_per = \"helix\"\nKtc").find("'edge_per' must be \"axial_depth\" or \"edge_length\"") !=
+        std::string::npos);
+}
