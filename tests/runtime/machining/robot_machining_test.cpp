@@ -269,22 +269,28 @@ TEST_CASE("the paper's cases give their full-Newton solutions", "[machining][reg
   const std::vector<Expected> expected = {
       {"tracking_rigid.toml", {{"controller_samples", 521}}, 1.225464484, -0.299826429},
       {"tracking_flexible.toml", {{"controller_samples", 521}}, 1.225464484, -0.2998264302},
+      // Since 2026-12-22 the acceleration restart at each controller sample takes the cut's force at
+      // the accepted state (before, the surface already erased: about 0 N, half a step of the cut's
+      // impulse lost per sample): the volumes moved by +0.9 %, the chatter metrics fell 4.7x (no
+      // more 100 Hz kick), the end points by 0.12 mm. Default against full Newton then: milling_rigid
+      // 1.2e-9 (volume), 1.0e-7 (chatter metric), 1.8e-7 (multiplier); milling_flexible 6.3e-10,
+      // 4.8e-9, 7.9e-8. The spring cases' verdicts give no multiplier now.
       {"milling_rigid.toml",
-       {{"chatter", 0}, {"removed_volume_m3", 7.339571635653841e-09}, {"peak_cutting_force_N", 1.165500831767726},
-        {"chatter_metric", 0.0005641494365038746}, {"chatter_multiplier", 0.5230831606421089}},
-       1.224911523, -0.3032761483, {{"chatter_metric", 1e-8}, {"chatter_multiplier", 1e-8}}},
+       {{"chatter", 0}, {"removed_volume_m3", 7.407911093248971e-09}, {"peak_cutting_force_N", 1.165500831767726},
+        {"chatter_metric", 0.00012070104817892622}, {"chatter_multiplier", 0.8160350211485181}},
+       1.22490528, -0.3033949602, {{"removed_volume_m3", 3e-9}, {"chatter_metric", 1e-6}, {"chatter_multiplier", 1e-6}}},
       {"milling_flexible.toml",
-       {{"chatter", 0}, {"removed_volume_m3", 7.339580416921844e-09}, {"peak_cutting_force_N", 1.165501766418779},
-        {"chatter_metric", 0.000563796176849096}, {"chatter_multiplier", 0.5227695677264432}},
-       1.224911522, -0.3032761594, {{"chatter_metric", 5e-8}, {"chatter_multiplier", 1e-8}}},
+       {{"chatter", 0}, {"removed_volume_m3", 7.407925941382062e-09}, {"peak_cutting_force_N", 1.165501766418779},
+        {"chatter_metric", 0.00012078064289381477}, {"chatter_multiplier", 0.8156973871025461}},
+       1.22490528, -0.3033949884, {{"chatter_metric", 5e-8}, {"chatter_multiplier", 1e-6}}},
       {"milling_spring_rigid.toml",
-       {{"chatter", 0}, {"removed_volume_m3", 4.686193252287471e-09}, {"peak_cutting_force_N", 1.1883406383697999}},
-       1.224821305, -0.3000000019, {{"removed_volume_m3", 1e-3}}, 2e-8},
+       {{"chatter", 0}, {"removed_volume_m3", 4.685100966641447e-09}, {"peak_cutting_force_N", 1.1883406383697999}},
+       1.224816935, -0.3000000013, {{"removed_volume_m3", 1e-3}}, 2e-8},
       {"milling_spring_flexible.toml",
-       {{"chatter", 0}, {"removed_volume_m3", 4.689391942320603e-09}, {"peak_cutting_force_N", 1.1883419915288864},
-        {"chatter_metric", 0.0010437721455067812}, {"chatter_multiplier", 0.766958772910216}},
-       1.224834104, -0.3000000021,
-       {{"removed_volume_m3", 1e-3}, {"chatter_metric", 0.3}, {"chatter_multiplier", 0.3}}},
+       {{"chatter", 0}, {"removed_volume_m3", 4.685101141829322e-09}, {"peak_cutting_force_N", 1.1883419915288864},
+        {"chatter_metric", 6.3646956034694e-05}},
+       1.224816933, -0.3000000008,
+       {{"removed_volume_m3", 1e-3}, {"chatter_metric", 0.3}}, 2e-8},
   };
   for (const Expected& e : expected) {
     INFO(e.name);
@@ -346,11 +352,16 @@ TEST_CASE("the kept Newton matrix lands on the full-Newton solution of the paper
   CHECK(worst_position <= 1.5e-9);
   CHECK(worst_angle <= 1.5e-9);
   REQUIRE(kept.size() == full.size());
+  // measured (the restart at samples with the accepted force, 2026-12-22): volume 1.2e-9, chatter
+  // metric 1.0e-7 and multiplier 1.8e-7 (the metric is 4.7x smaller than with the erased-surface
+  // restart, so the same absolute round-off is a larger share of it)
   for (size_t i = 0; i < kept.size(); ++i) {
     INFO(kept[i].first);
     if (kept[i].first == "chatter_metric" || kept[i].first == "chatter_multiplier")
-      CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-8));
-    else if (kept[i].first == "removed_volume_m3" || kept[i].first == "peak_cutting_force_N")
+      CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-6));
+    else if (kept[i].first == "removed_volume_m3")
+      CHECK(kept[i].second == Approx(full[i].second).epsilon(3e-9));
+    else if (kept[i].first == "peak_cutting_force_N")
       CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-9));
   }
 }
