@@ -2,7 +2,6 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <iostream>
 
 #include "core/error.hpp"
 #include "milling/surface.hpp"
