@@ -692,12 +692,18 @@ std::vector<std::pair<std::string, double>> RobotMachining::summary_values() con
       milling::ChatterSettings cs;
       cs.feed_per_tooth = feed / double(Y.size());
       cs.min_window_growth = std::log(2.0);  // the controller's 100 Hz steps force the samples
+      cs.saturation_horizon = 1;  // the chords' noise keeps the spring mode ringing (docs/stability.md)
+      // the controller's held voltages repeat with the tooth period every q samples: judged on Y_k - Y_k-q
+      if (controller_)
+        cs.forced_period = milling::forced_period_samples(recorder_->tooth_period(), 1 / controller_->settings().sample_rate);
       const milling::ChatterVerdict v = milling::assess_chatter(Y, {}, {}, 0, cs);
       out.emplace_back("chatter", v.chatter ? 1.0 : 0.0);
       out.emplace_back("chatter_flip", v.chatter && v.kind == "flip" ? 1.0 : 0.0);
       out.emplace_back("chatter_multiplier", v.multiplier);
       out.emplace_back("chatter_metric", v.metric);
       out.emplace_back("chatter_samples", double(X.size()));
+      out.emplace_back("chatter_confidence", v.confidence);
+      out.emplace_back("chatter_forced_period", double(cs.forced_period));
     }
     out.emplace_back("failed_surface_updates", double(surface_->failed_erasures()));
   }

@@ -134,6 +134,7 @@ class RobotMachining : public OutputColumns {
     void accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
     double peak_force = 0;
     std::vector<Eigen::Vector2d> tool_point;  // once per tooth period while cutting, m
+    double tooth_period() const { return tooth_period_; }
 
    private:
     const Model& model_;

@@ -27,6 +27,21 @@ struct ChatterSettings {
   // controller stepping its voltages out of phase with the spindle -- fits |mu| near 1 either
   // side; real growth shows in the trend too.
   double min_window_growth = -1e300;
+  // Samples per period of the motion the machine forces (1: the tooth period only). A robot's
+  // controller holds its voltages for one sample period: with tooth and controller periods
+  // commensurate (q tooth periods = p controller periods) the forced motion repeats every q
+  // samples, and the once-per-tooth samples beat at multiples of 1/q cycles per sample. The
+  // verdict then judges X_k - X_k-q, in which the forced motion cancels exactly and a free
+  // (regenerative) vibration keeps its multiplier. forced_period_samples() finds q.
+  int forced_period = 1;
+  // Where the forcing is noisy (0: off; with feed_per_tooth > 0). A lightly damped mode driven by
+  // broadband noise -- the surface's chords erring the chip by their sag, seen by a sampled
+  // controller and folded into the robot's slow motion -- keeps a spread that wanders up and down
+  // on the time scale of its damping, as long as a robot run's window; regenerative chatter grows
+  // until the tool leaves the cut. Then, short of saturation, the verdict is chatter only where
+  // the spread's growth over the window, continued for this many windows more, reaches the
+  // saturation spread (saturation_spread x feed).
+  double saturation_horizon = 0;
 };
 
 struct ChatterVerdict {
@@ -41,7 +56,16 @@ struct ChatterVerdict {
   // the stability limit, which is what the time-domain lobes search on.
   double multiplier = std::nan("");
   double spread = 0;            // mean |X_k - X_k-1| over the late samples, m
+  double free_metric = 0;  // as metric, on X_k - X_k-q (the forced motion removed; q = 1: metric)
+  // How sure the verdict is, 0.5 (a coin) to 1: from the t statistic of the free spread's growth
+  // over the late blocks where the trend decides, 1 where the samples saturate or sit on the floor.
+  double confidence = 1;
 };
+
+// Smallest q <= q_max with q tooth periods a whole number of controller periods (to 1e-6 of a
+// controller period over the q tooth periods); 1 without a controller (controller_period <= 0)
+// or when none is (then the forcing is not periodic in the samples and cannot be removed).
+int forced_period_samples(double tooth_period, double controller_period, int q_max = 64);
 
 // `samples`: displacement once per tooth period; `displacement` (its size sets the metric's scale)
 // and `force` (the cutting force's magnitude, for the spectrum): every step over whole tooth
@@ -61,5 +85,8 @@ double nonharmonic_fraction(const std::vector<double>& signal, int steps_per_per
 // Hopf, a real root near -1 for flip). Only differences above `floor` (m) take part; NaN when
 // fewer than 8 do.
 double dominant_multiplier(const std::vector<Eigen::Vector2d>& samples, int first, double floor);
+// The same fit on given differences d_k (e.g. X_k - X_k-q): d_k = a1 d_k-1 + a2 d_k-2.
+double dominant_multiplier_of_differences(const std::vector<Eigen::Vector2d>& differences, int first,
+                                          double floor);
 
 }  // namespace robomill::milling

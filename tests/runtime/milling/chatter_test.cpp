@@ -89,3 +89,83 @@ TEST_CASE("a spread of the order of the feed is chatter even when |mu| looks lik
   CHECK(v.multiplier == Approx(1.0).epsilon(1e-7));
   CHECK_FALSE(v.chatter);
 }
+
+TEST_CASE("the forced period is the tooth periods that hold a whole number of controller samples",
+          "[milling][chatter]") {
+  // Reference: arithmetic. One tooth at N rpm against a 100 Hz controller: q tooth periods of
+  // 60/N s make a whole number of 10 ms samples for q = N / gcd(N, 6000).
+  auto q = [](double rpm) { return forced_period_samples(60 / rpm, 0.01); };
+  CHECK(q(6000) == 1);
+  CHECK(q(4000) == 2);
+  CHECK(q(9000) == 3);
+  CHECK(q(7000) == 7);
+  CHECK(q(11000) == 11);
+  CHECK(q(6000 * M_PI) == 1);  // never commensurate: nothing to remove
+  CHECK(forced_period_samples(0.01, 0) == 1);  // no controller
+}
+
+TEST_CASE("a motion forced with a period of q samples is not chatter; a free one growing under it is",
+          "[milling][chatter]") {
+  // Reference: the superposition of a q-periodic forced response (a controller's held voltages
+  // beating with the tooth period, seen in the samples at j/q cycles per sample) and a free
+  // vibration mu^k. X_k - X_k-q removes the first exactly and keeps mu. Judged on X_k - X_k-1, the
+  // beating alone fits |mu| near 1 and looks like growth at its minima (the verdict's old error
+  // on the paper robot at 7000 rpm, q = 7).
+  const int q = 7;
+  std::vector<Vector2d> forced, growing;
+  for (int k = 0; k < 400; ++k) {
+    Vector2d f(1e-7 * std::cos(2 * M_PI * 2 * k / q) + 6e-8 * std::cos(2 * M_PI * 3 * k / q + 1),
+               1e-9 * std::sin(2 * M_PI * k / q));
+    const Vector2d free = 1e-7 * std::exp(-0.004 * k) * Vector2d(std::cos(1.1 * k), std::sin(1.1 * k));
+    forced.push_back(Vector2d(4e-5, 0) + f + free);
+    growing.push_back(Vector2d(4e-5, 0) + f + 1e-8 * std::exp(0.02 * k) * Vector2d(std::cos(1.1 * k), 0.3 * std::sin(1.1 * k)));
+  }
+  ChatterSettings s;
+  s.feed_per_tooth = 4e-5;
+  s.saturation_horizon = 1;
+  s.forced_period = q;
+  const auto v = assess_chatter(forced, {}, {}, 0, s);
+  CHECK_FALSE(v.chatter);
+  CHECK(v.multiplier == Approx(std::exp(-0.004)).epsilon(0.01));
+  CHECK(v.confidence > 0.9);
+  const auto g = assess_chatter(growing, {}, {}, 0, s);
+  CHECK(g.chatter);
+  CHECK(g.multiplier == Approx(std::exp(0.02)).epsilon(0.01));
+  CHECK(g.confidence > 0.8);
+}
+
+TEST_CASE("with a saturation horizon a jump or a levelling-off is not chatter, steady growth is",
+          "[milling][chatter]") {
+  // Reference: an unstable linear vibration grows by the same factor every period until the tool
+  // leaves the cut; a stable mode kicked once decays after the kick, and one driven towards a
+  // bounded level grows ever slower (1 - exp(-t/T)).
+  std::vector<Vector2d> kicked, levelling, steady;
+  for (int k = 0; k < 500; ++k) {
+    const Vector2d c(std::cos(1.3 * k), std::sin(1.3 * k));
+    const double kick = k < 420 ? 1e-8 * std::exp(-0.01 * k) : 1e-7 * std::exp(-0.005 * (k - 420));
+    kicked.push_back(Vector2d(3e-5, 0) + kick * c);
+    levelling.push_back(Vector2d(3e-5, 0) + 2e-6 * (1 - std::exp(-0.01 * k)) * c);
+    steady.push_back(Vector2d(3e-5, 0) + 1e-8 * std::exp(0.015 * k) * c);
+  }
+  ChatterSettings s;
+  s.feed_per_tooth = 3e-5;
+  s.saturation_horizon = 1;
+  CHECK_FALSE(assess_chatter(kicked, {}, {}, 0, s).chatter);
+  CHECK_FALSE(assess_chatter(levelling, {}, {}, 0, s).chatter);
+  const auto v = assess_chatter(steady, {}, {}, 0, s);
+  CHECK(v.chatter);
+  CHECK(v.confidence > 0.8);
+  // growth too slow to reach the saturation spread within the horizon: stable, the less sure the
+  // nearer it comes
+  std::vector<Vector2d> slow, less_slow;
+  for (int k = 0; k < 500; ++k) {
+    const Vector2d c(std::cos(1.3 * k), std::sin(1.3 * k));
+    slow.push_back(Vector2d(3e-5, 0) + 1e-8 * std::exp(0.0015 * k) * c);
+    less_slow.push_back(Vector2d(3e-5, 0) + 1e-8 * std::exp(0.007 * k) * c);
+  }
+  const auto w = assess_chatter(slow, {}, {}, 0, s), w2 = assess_chatter(less_slow, {}, {}, 0, s);
+  CHECK_FALSE(w.chatter);
+  CHECK_FALSE(w2.chatter);
+  CHECK(w2.confidence < w.confidence);
+  CHECK(w2.confidence < 0.999);
+}

@@ -1,4 +1,5 @@
 #include "milling/lobes_time_domain.hpp"
+#include "milling/case_file.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -101,4 +102,32 @@ TEST_CASE("a stable cut's force repeats each tooth period; chatter puts it off t
   REQUIRE(chatter.verdict.chatter);
   CHECK(stable.verdict.nonharmonic < 0.01);
   CHECK(chatter.verdict.nonharmonic > 0.2);
+}
+
+TEST_CASE("the shipped 1-DOF and 2-DOF benchmarks: the verdict agrees with SDM at 0.5 and 1.5 x its limit",
+          "[milling][time-domain][chatter]") {
+  // Reference: a second method, SDM (the case's [sdm] intervals) on the same case file. What
+  // `robomill mill` runs: the case's straight cut and time-domain settings, at three speeds (the
+  // case's, and 0.8 and 1.25 x it), at half and one and a half times SDM's critical depth.
+  for (const char* name : {"sdm_1dof_slot", "sdm_1dof_aD01", "sdm_2dof_aD005_up"}) {
+    const MillingCase c = read_milling_case(std::string(ROBOMILL_SOURCE_DIR) + "/cases/benchmark/" + name + ".toml");
+    const StraightCut cut = straight_cut(c);
+    const TimeDomainSettings s = time_domain_settings(c);
+    SdmSettings sdm;
+    sdm.intervals = c.sdm_intervals;
+    SdmWorkspace ws(stability_problem(c), sdm);
+    for (double f_speed : {0.8, 1.0, 1.25}) {
+      const double speed = f_speed * c.spindle_speed;
+      ws.set_speed(speed);
+      const double critical = sdm_critical_depth(ws, 2e-2, 1e-7);
+      REQUIRE(critical < 2e-2);
+      for (double factor : {0.5, 1.5}) {
+        const auto v = run_milling(straight_cut_scenario(cut, speed, factor * critical, s), false, s.chatter).verdict;
+        INFO(name << " at " << speed * 30 / M_PI << " rpm, " << factor << " x SDM's " << critical << " m: metric "
+                  << v.metric << ", multiplier " << v.multiplier << ", confidence " << v.confidence);
+        CHECK(v.chatter == (factor > 1));
+        CHECK(v.confidence > 0.9);
+      }
+    }
+  }
 }
