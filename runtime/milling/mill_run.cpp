@@ -50,6 +50,7 @@ MillRunStatus mill_case_file(const std::string& case_file, const std::string& ou
   j["spread_m"] = r.verdict.spread;
   j["period_two_ratio"] = r.verdict.period_two;
   j["nonharmonic_fraction"] = r.verdict.nonharmonic;
+  j["confidence"] = r.verdict.confidence;  // milling/chatter.hpp
   j["step_s"] = r.step;
   j["steps_per_tooth_period"] = r.steps_per_tooth_period;
   j["steps"] = r.t.empty() ? 0 : r.t.size() - 1;

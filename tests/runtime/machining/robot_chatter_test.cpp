@@ -101,3 +101,45 @@ TEST_CASE("the robot's chatter verdict agrees with its linearized lobe well insi
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("the main job's chatter chart: no cell outside 10 % of the linearized lobe contradicts it",
+          "[machining][chatter][chart]") {
+  // Reference: the linearized closed loop's lobe (SDM, 40 intervals, as robomill stability) at
+  // each of the chart's speeds. The grid is tools/main-job.sh's: robomill sweep over 13 speeds
+  // from 4000 to 16000 rpm and 15 depths from 0.2 to 3 mm, 30 steps per revolution, whole runs.
+  // Cells within 10 % of the lobe are not judged (the run is too short to decide there).
+  const Loaded c = load(source("cases/paper/milling_spring_rigid.toml"));
+  const auto poses = machining::stability_poses(c.machining, c.spec, c.model, 0, {});
+  const fs::path dir = test::scratch_dir("robot_chatter_chart");
+  const auto r = test::run_command(std::string(ROBOMILL_CLI) + " sweep " + source("cases/paper/milling_spring_rigid.toml") +
+                                   " --summary-only --quiet --threads 2 --out " + dir.string() +
+                                   " --vary milling.steps_per_revolution=30:30:1 --vary milling.spindle_speed_rpm=4000:16000:13"
+                                   " --vary milling.axial_depth=2e-4:3e-3:15");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const test::CsvTable t = test::read_csv(dir / "sweep.csv");
+  REQUIRE(t.rows.size() == 195);
+  std::map<double, double> lobe;
+  int outside = 0, disagree = 0, unsure = 0;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const double rpm = t.number(i, "milling.spindle_speed_rpm"), depth = t.number(i, "milling.axial_depth");
+    if (!lobe.count(rpm)) {
+      milling::SdmWorkspace ws(poses[0].problem, {40});
+      ws.set_speed(test::rpm(rpm));
+      lobe[rpm] = milling::critical_depth(ws, 8e-3, 1e-7);
+    }
+    const double ratio = depth / lobe[rpm];
+    if (t.number(i, "chatter_confidence") < 0.9) ++unsure;
+    if (ratio > 0.9 && ratio < 1.1) continue;
+    ++outside;
+    const bool expected = ratio > 1;
+    INFO(rpm << " rpm, " << depth << " m: " << ratio << " x the lobe, chatter " << t.number(i, "chatter") << ", confidence "
+             << t.number(i, "chatter_confidence"));
+    CHECK(t.number(i, "chatter") == (expected ? 1.0 : 0.0));
+    if (t.number(i, "chatter") != (expected ? 1.0 : 0.0)) ++disagree;
+  }
+  std::printf("chatter chart: %zu cells, %d outside +-10 %% of the lobe, %d of them disagree; %d with confidence < 0.9\n",
+              t.rows.size(), outside, disagree, unsure);
+  CHECK(outside >= 180);
+  fs::remove_all(dir);
+}
