@@ -251,7 +251,9 @@ TEST_CASE("the paper's cases give their full-Newton solutions", "[machining][reg
   // Measured, default against full Newton: milling_rigid 4.7e-10 (volume), 2.7e-9 (chatter
   // metric); milling_flexible 8.8e-10, 1.4e-8; the flexible spring case 1.5e-12, 1.1e-8. The
   // matrix kept while it only divided the residual by 4 (before 2026-12-15) was 6e-8 and 1.6e-6
-  // off on milling_flexible.
+  // off on milling_flexible. The chatter multiplier, fitted to X_k - X_k-4 since 2026-12-22 (the
+  // 100 Hz controller repeats every 4 tooth periods at 8000 rpm, milling/chatter.hpp): 1.3e-8
+  // (milling_rigid), 4.7e-9 (milling_flexible) off full Newton's.
   // Not reproducible to that: with the 9e8 N/m spring the tool cuts sub-nanometre chips whose
   // clipping against the surface's chords decides the once-per-tooth samples, so round-off picks
   // one of several nearby outcomes. Measured: E changed by one ulp moves the flexible spring
@@ -271,18 +273,18 @@ TEST_CASE("the paper's cases give their full-Newton solutions", "[machining][reg
       {"tracking_flexible.toml", {{"controller_samples", 521}}, 1.225464484, -0.2998264302},
       {"milling_rigid.toml",
        {{"chatter", 0}, {"removed_volume_m3", 7.339571635653841e-09}, {"peak_cutting_force_N", 1.165500831767726},
-        {"chatter_metric", 0.0005641494365038746}, {"chatter_multiplier", 0.5230831606421089}},
-       1.224911523, -0.3032761483, {{"chatter_metric", 1e-8}, {"chatter_multiplier", 1e-8}}},
+        {"chatter_metric", 0.0005641494365038746}, {"chatter_multiplier", 0.9128143675111174}},
+       1.224911523, -0.3032761483, {{"chatter_metric", 1e-8}, {"chatter_multiplier", 2e-8}}},
       {"milling_flexible.toml",
        {{"chatter", 0}, {"removed_volume_m3", 7.339580416921844e-09}, {"peak_cutting_force_N", 1.165501766418779},
-        {"chatter_metric", 0.000563796176849096}, {"chatter_multiplier", 0.5227695677264432}},
+        {"chatter_metric", 0.000563796176849096}, {"chatter_multiplier", 0.9128493768641835}},
        1.224911522, -0.3032761594, {{"chatter_metric", 5e-8}, {"chatter_multiplier", 1e-8}}},
       {"milling_spring_rigid.toml",
        {{"chatter", 0}, {"removed_volume_m3", 4.686193252287471e-09}, {"peak_cutting_force_N", 1.1883406383697999}},
        1.224821305, -0.3000000019, {{"removed_volume_m3", 1e-3}}, 2e-8},
       {"milling_spring_flexible.toml",
        {{"chatter", 0}, {"removed_volume_m3", 4.689391942320603e-09}, {"peak_cutting_force_N", 1.1883419915288864},
-        {"chatter_metric", 0.0010437721455067812}, {"chatter_multiplier", 0.766958772910216}},
+        {"chatter_metric", 0.0010437721455067812}, {"chatter_multiplier", 0.4695428203739042}},
        1.224834104, -0.3000000021,
        {{"removed_volume_m3", 1e-3}, {"chatter_metric", 0.3}, {"chatter_multiplier", 0.3}}},
   };
@@ -348,8 +350,10 @@ TEST_CASE("the kept Newton matrix lands on the full-Newton solution of the paper
   REQUIRE(kept.size() == full.size());
   for (size_t i = 0; i < kept.size(); ++i) {
     INFO(kept[i].first);
-    if (kept[i].first == "chatter_metric" || kept[i].first == "chatter_multiplier")
+    if (kept[i].first == "chatter_metric")
       CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-8));
+    else if (kept[i].first == "chatter_multiplier")  // fitted to X_k - X_k-4 (the 100 Hz controller
+      CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-7));  // at 8000 rpm): one more difference
     else if (kept[i].first == "removed_volume_m3" || kept[i].first == "peak_cutting_force_N")
       CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-9));
   }
