@@ -102,23 +102,21 @@ TEST_CASE("the robot's chatter verdict agrees with its linearized lobe well insi
   fs::remove_all(dir);
 }
 
-TEST_CASE("the main job's chatter chart: no cell outside 10 % of the linearized lobe contradicts it",
-          "[machining][chatter][chart]") {
-  // Reference: the linearized closed loop's lobe (SDM, 40 intervals, as robomill stability) at
-  // each of the chart's speeds. The grid is tools/main-job.sh's: robomill sweep over 13 speeds
-  // from 4000 to 16000 rpm and 15 depths from 0.2 to 3 mm, 30 steps per revolution, whole runs.
-  // Cells within 10 % of the lobe are not judged (the run is too short to decide there).
+namespace {
+// A robomill sweep of the spring case over `speeds` and `depths` (sweep axes) against the
+// linearized lobe at each speed: the verdict of every cell outside 10 % of the lobe is checked.
+void check_grid_against_lobe(const std::string& speeds, const std::string& depths, size_t cells, const char* label) {
   const Loaded c = load(source("cases/paper/milling_spring_rigid.toml"));
   const auto poses = machining::stability_poses(c.machining, c.spec, c.model, 0, {});
   const fs::path dir = test::scratch_dir("robot_chatter_chart");
   const auto r = test::run_command(std::string(ROBOMILL_CLI) + " sweep " + source("cases/paper/milling_spring_rigid.toml") +
-                                   " --summary-only --quiet --threads 2 --out " + dir.string() +
-                                   " --vary milling.steps_per_revolution=30:30:1 --vary milling.spindle_speed_rpm=4000:16000:13"
-                                   " --vary milling.axial_depth=2e-4:3e-3:15");
+                                   " --summary-only --quiet --fresh --threads 2 --out " + dir.string() +
+                                   " --vary milling.steps_per_revolution=30:30:1 --vary milling.spindle_speed_rpm=" + speeds +
+                                   " --vary milling.axial_depth=" + depths);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const test::CsvTable t = test::read_csv(dir / "sweep.csv");
-  REQUIRE(t.rows.size() == 195);
+  REQUIRE(t.rows.size() == cells);
   std::map<double, double> lobe;
   int outside = 0, disagree = 0, unsure = 0;
   for (size_t i = 0; i < t.rows.size(); ++i) {
@@ -132,14 +130,25 @@ TEST_CASE("the main job's chatter chart: no cell outside 10 % of the linearized 
     if (t.number(i, "chatter_confidence") < 0.9) ++unsure;
     if (ratio > 0.9 && ratio < 1.1) continue;
     ++outside;
-    const bool expected = ratio > 1;
+    const double expected = ratio > 1 ? 1.0 : 0.0;
     INFO(rpm << " rpm, " << depth << " m: " << ratio << " x the lobe, chatter " << t.number(i, "chatter") << ", confidence "
              << t.number(i, "chatter_confidence"));
-    CHECK(t.number(i, "chatter") == (expected ? 1.0 : 0.0));
-    if (t.number(i, "chatter") != (expected ? 1.0 : 0.0)) ++disagree;
+    CHECK(t.number(i, "chatter") == expected);
+    if (t.number(i, "chatter") != expected) ++disagree;
   }
-  std::printf("chatter chart: %zu cells, %d outside +-10 %% of the lobe, %d of them disagree; %d with confidence < 0.9\n",
+  std::printf("%s: %zu cells, %d outside +-10 %% of the lobe, %d of them disagree; %d with confidence < 0.9\n", label,
               t.rows.size(), outside, disagree, unsure);
-  CHECK(outside >= 180);
+  CHECK(outside >= int(0.9 * cells));
   fs::remove_all(dir);
+}
+}  // namespace
+
+TEST_CASE("the main job's chatter chart: no cell outside 10 % of the linearized lobe contradicts it",
+          "[machining][chatter][chart]") {
+  // Reference: the linearized closed loop's lobe (SDM, 40 intervals, as robomill stability) at
+  // each speed. The chart's grid is tools/main-job.sh's: robomill sweep over 13 speeds from 4000
+  // to 16000 rpm and 15 depths from 0.2 to 3 mm, 30 steps per revolution, whole runs; then the
+  // paper's range, 6000-9000 rpm and 0.2-4 mm. Cells within 10 % of the lobe are not judged.
+  check_grid_against_lobe("4000:16000:13", "2e-4:3e-3:15", 195, "chatter chart");
+  check_grid_against_lobe("6000:9000:4", "2e-4:4e-3:20", 80, "paper range");
 }
