@@ -251,7 +251,9 @@ TEST_CASE("the paper's cases give their full-Newton solutions", "[machining][reg
   // Measured, default against full Newton: milling_rigid 4.7e-10 (volume), 2.7e-9 (chatter
   // metric); milling_flexible 8.8e-10, 1.4e-8; the flexible spring case 1.5e-12, 1.1e-8. The
   // matrix kept while it only divided the residual by 4 (before 2026-12-15) was 6e-8 and 1.6e-6
-  // off on milling_flexible.
+  // off on milling_flexible. The chatter multiplier, fitted to X_k - X_k-4 since 2026-12-22 (the
+  // 100 Hz controller repeats every 4 tooth periods at 8000 rpm, milling/chatter.hpp): 1.3e-8
+  // (milling_rigid), 4.7e-9 (milling_flexible) off full Newton's.
   // Not reproducible to that: with the 9e8 N/m spring the tool cuts sub-nanometre chips whose
   // clipping against the surface's chords decides the once-per-tooth samples, so round-off picks
   // one of several nearby outcomes. Measured: E changed by one ulp moves the flexible spring
