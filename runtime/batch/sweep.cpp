@@ -216,6 +216,13 @@ SweepPlan plan_sweep(const std::string& case_file, const std::vector<Axis>& axes
     if (p.is_relative()) p = fs::absolute(fs::path(case_file).parent_path() / p).lexically_normal();
     root.insert_or_assign("model", p.string());
   }
+  // and so is a G-code program named relative to it
+  if (toml::table* trajectory = root["trajectory"].as_table())
+    if (auto program = (*trajectory)["toolpath"].value<std::string>()) {
+      fs::path p(*program);
+      if (p.is_relative()) p = fs::absolute(fs::path(case_file).parent_path() / p).lexically_normal();
+      trajectory->insert_or_assign("toolpath", p.string());
+    }
   // checked on the parsed case first, where the nodes still know their lines
   for (const auto& a : axes) set_key(root, a.key, a.values.front(), case_file);
   size_t total = 1;

@@ -226,3 +226,26 @@ TEST_CASE("a stop request ends the run in flight as interrupted, with its rows, 
   CHECK(robomill::test::read_text(out / "summary.json").find("\"status\": \"complete\"") != std::string::npos);
   fs::remove_all(dir);
 }
+
+TEST_CASE("a sweep of a G-code case finds the program named relative to the case", "[batch]") {
+  // The runs' case files live in a staging directory: the toolpath must follow the case, as the
+  // model file does. Reference: the one run of the case alone, whose removed volume the sweep's
+  // run must equal (the same program, the same steps).
+  const fs::path dir = robomill::test::scratch_dir("sweep_gcode");
+  const std::string contour = std::string(ROBOMILL_SOURCE_DIR) + "/cases/robot6/contour_rigid.toml";
+  auto alone = run_command(cli() + " simulate " + contour + " --quiet --out " + (dir / "alone").string());
+  INFO(alone.output);
+  REQUIRE(alone.exit_code == 0);
+  auto r = run_command(cli() + " sweep " + contour + " --vary milling.axial_depth=5e-5 --quiet --out " +
+                       (dir / "out").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto volume = [](const fs::path& summary) {
+    const std::string text = robomill::test::read_text(summary.string());
+    const size_t at = text.find("\"removed_volume_m3\": ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(text.substr(at + 21));
+  };
+  CHECK(volume(dir / "out" / "runs" / "0000" / "summary.json") == volume(dir / "alone" / "summary.json"));
+  fs::remove_all(dir);
+}

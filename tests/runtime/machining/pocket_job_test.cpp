@@ -1,0 +1,109 @@
+// A user's whole job (cases/robot6/pocket_al7075.toml): a G-code pocket in Al 7075 with the book's
+// coefficients, edge terms included, and the default settings, on the 6-axis arm. It must run to
+// the end of its program at 40 and at 80 steps per revolution and give the book's slot forces.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include "machining/robot_machining.hpp"
+#include "test_support.hpp"
+
+using namespace robomill;
+namespace fs = std::filesystem;
+
+namespace {
+double swept_area(const std::vector<Eigen::Vector2d>& path, double R);
+
+struct PocketRun {
+  SimulationSummary summary;
+  Eigen::Vector3d slot_force = Eigen::Vector3d::Zero();  // mean over the entry slot's steady part, N
+  double end_x = 0, end_y = 0;  // the last set point, mm, workpiece frame
+  double removed = 0;           // m^3
+  double swept = 0;             // m^2, the area within R of the tool centre's path
+};
+
+PocketRun run_pocket(int steps_per_revolution) {
+  const fs::path dir = test::scratch_dir("pocket_" + std::to_string(steps_per_revolution));
+  CaseSpec spec = read_case_file(std::string(ROBOMILL_SOURCE_DIR) + "/cases/robot6/pocket_al7075.toml");
+  machining::MachiningSpec ms = machining::read_machining(spec.file);
+  ms.milling->steps_per_revolution = steps_per_revolution;
+  machining::apply_to_case(ms, spec);
+  const Model model = load_case_model(spec);
+  machining::RobotMachining job(ms, spec, model);
+  PocketRun r;
+  r.summary = run_simulation(spec, model, dir.string(), job.inputs(), &job);
+  const test::CsvTable c = test::read_csv(dir / "timeseries.csv");
+  const Eigen::Vector3d origin = ms.milling->pose_origin;  // the workpiece frame is a translation
+  long n = 0;
+  std::vector<Eigen::Vector2d> path;
+  for (size_t row = 0; row < c.rows.size(); ++row) {
+    if (row % 4 == 0) path.emplace_back(c.number(row, "cut_x"), c.number(row, "cut_y"));
+    const double x = 1e3 * (c.number(row, "tcp_x") - origin.x()), y = 1e3 * (c.number(row, "tcp_y") - origin.y());
+    // the entry slot along y = -20 mm, the tool whole in the material and at its feed (it
+    // decelerates in the last 0.23 mm before X15)
+    if (!(x > 3 && x < 13 && std::abs(y + 20) < 0.5)) continue;
+    const Eigen::Vector3d F(c.number(row, "Fx"), c.number(row, "Fy"), c.number(row, "Fz"));
+    r.slot_force += F, ++n;
+  }
+  REQUIRE(n > 500);
+  r.swept = swept_area(path, 0.5 * ms.milling->tool.diameter);
+  r.slot_force /= double(n);
+  const size_t last = c.rows.size() - 1;
+  r.end_x = 1e3 * (c.number(last, "tcp_ref_x") - origin.x());
+  r.end_y = 1e3 * (c.number(last, "tcp_ref_y") - origin.y());
+  for (const auto& [key, value] : job.summary_values())
+    if (key == "removed_volume_m3") r.removed = value;
+  fs::remove_all(dir);
+  return r;
+}
+// Area (m^2) of the box's top face [0, 0.06] x [-0.04, 0] within R of the tool centres `path`
+// (workpiece frame, m), on a 0.05 mm grid: the union of the tool's discs along the path it really
+// took (the robot's path error widens the slot), the reference for the surface model's removal.
+double swept_area(const std::vector<Eigen::Vector2d>& path, double R) {
+  const double h = 5e-5;
+  const int nx = int(0.06 / h), ny = int(0.04 / h);
+  std::vector<char> cut(size_t(nx) * ny, 0);
+  for (const Eigen::Vector2d& c : path) {
+    const int i0 = std::max(0, int((c.x() - R) / h)), i1 = std::min(nx - 1, int((c.x() + R) / h) + 1);
+    const int j0 = std::max(0, int((c.y() + 0.04 - R) / h)), j1 = std::min(ny - 1, int((c.y() + 0.04 + R) / h) + 1);
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
+        const double x = (i + 0.5) * h, y = -0.04 + (j + 0.5) * h;
+        if ((x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y()) <= R * R) cut[size_t(i) * ny + j] = 1;
+      }
+  }
+  return double(std::count(cut.begin(), cut.end(), 1)) * h * h;
+}
+}  // namespace
+
+TEST_CASE("a G-code pocket with the book's coefficients and default settings runs to its end with the book's slot forces",
+          "[machining][robot6][pocket]") {
+  // Reference: Altintas, Manufacturing Automation (2nd ed.), eq. 2.31-2.33: the mean forces of a
+  // full slot (entry 0, exit pi) with N teeth, axial depth a and feed per tooth c, the edge
+  // coefficients per unit axial depth, as the book identifies them:
+  //   Fx = -N a c Krc / 4 - N a Kre / pi   (along the feed, +x)
+  //   Fy =  N a c Ktc / 4 + N a Kte / pi   (normal to it; the tool turns clockwise seen from +z)
+  //   Fz = N a c Kac / pi + N a Kae / 2    (axial, its sign set by the helix)
+  const double N = 3, a = 1e-3, c = 15e-3 / (100.0 * 3);  // 15 mm/s at 6000 rpm, 3 teeth: 0.05 mm
+  const double Ktc = 796e6, Krc = 168.8e6, Kac = 222e6, Kte = 27.7e3, Kre = 30.8e3, Kae = 1.8e3;
+  const Eigen::Vector3d book(-N * a * c * Krc / 4 - N * a * Kre / M_PI, N * a * c * Ktc / 4 + N * a * Kte / M_PI,
+                             N * a * c * Kac / M_PI + N * a * Kae / 2);
+  const PocketRun coarse = run_pocket(40), fine = run_pocket(80);
+  for (const PocketRun* r : {&coarse, &fine}) {
+    INFO("status " << r->summary.status << ": " << r->summary.message);
+    REQUIRE(r->summary.status == "complete");
+    // the whole program ran: the last set point is the notch's end, X40 Y-5
+    CHECK(r->end_x == Approx(40).margin(1e-4));
+    CHECK(r->end_y == Approx(-5).margin(1e-4));
+    CHECK(r->slot_force.x() == Approx(book.x()).epsilon(0.05));
+    CHECK(r->slot_force.y() == Approx(book.y()).epsilon(0.05));
+    CHECK(std::abs(r->slot_force.z()) == Approx(book.z()).epsilon(0.05));
+    // the material removed: everything within R of the tool centre's path, 1 mm deep (geometry;
+    // the tip holds its depth within 20 um, 2 % of it; the rows every 4 steps are 15 um apart)
+    CHECK(r->removed == Approx(r->swept * 1e-3).epsilon(0.005));
+  }
+  for (int i = 0; i < 3; ++i) CHECK(coarse.slot_force[i] == Approx(fine.slot_force[i]).epsilon(0.02));
+}
