@@ -1,6 +1,8 @@
 #include "mechanics.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -45,6 +47,7 @@ class Builder {
       efforts();
     }
     finish();
+    check_mass_matrix();
     mass_times_acceleration();  // last: the nodes of the other functions keep their names
   }
 
@@ -386,7 +389,7 @@ class Builder {
     if (!wrong.empty()) {
       const std::string text = what + " = " + check_values_text(kind, v) + " " + wrong +
                                (names.empty() ? "" : " (from " + names + ")");
-      if (too_large.empty() && (kind == ParameterCheck::nonnegative || kind == ParameterCheck::direction))
+      if (too_large.empty() && kind == ParameterCheck::direction)
         std::fprintf(stderr, "warning: %s:%d: %s\n", spec_.file.c_str(), line, text.c_str());
       else
         fail(line, text);
@@ -412,6 +415,44 @@ class Builder {
     text << e;
     return text.str();
   }
+  // A product as a user writes it, numerator / denominator, factors sorted (run-independent): Km*N/Ra.
+  static std::string readable_text(const ex& e) {
+    if (!GiNaC::is_a<GiNaC::mul>(e) && !(GiNaC::is_a<GiNaC::power>(e) && GiNaC::is_a<GiNaC::numeric>(e.op(1))))
+      return canonical_text(e);
+    std::vector<std::string> num, den;
+    std::string sign;
+    auto factor = [&](const ex& f) {
+      if (GiNaC::is_a<GiNaC::numeric>(f)) {
+        const GiNaC::numeric x = GiNaC::ex_to<GiNaC::numeric>(f);
+        if (x.is_negative()) sign = sign.empty() ? "-" : "";
+        if (!GiNaC::abs(x).is_equal(1)) num.push_back(canonical_text(GiNaC::abs(x)));
+        return;
+      }
+      if (GiNaC::is_a<GiNaC::power>(f) && GiNaC::is_a<GiNaC::numeric>(f.op(1))) {
+        const GiNaC::numeric x = GiNaC::ex_to<GiNaC::numeric>(f.op(1));
+        const std::string base = GiNaC::is_a<GiNaC::symbol>(f.op(0)) ? canonical_text(f.op(0)) : "(" + canonical_text(f.op(0)) + ")";
+        const GiNaC::numeric a = GiNaC::abs(x);
+        const std::string text = a.is_equal(1) ? base : base + "^" + canonical_text(a);
+        (x.is_negative() ? den : num).push_back(text);
+        return;
+      }
+      num.push_back(GiNaC::is_a<GiNaC::add>(f) ? "(" + canonical_text(f) + ")" : canonical_text(f));
+    };
+    if (GiNaC::is_a<GiNaC::mul>(e))
+      for (size_t i = 0; i < e.nops(); ++i) factor(e.op(i));
+    else
+      factor(e);
+    std::sort(num.begin(), num.end());
+    std::sort(den.begin(), den.end());
+    auto join = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (const auto& x : v) s += (s.empty() ? "" : "*") + x;
+      return s;
+    };
+    std::string text = sign + (num.empty() ? "1" : join(num));
+    if (!den.empty()) text += "/" + (den.size() == 1 ? den[0] : "(" + join(den) + ")");
+    return text;
+  }
   // Parameter-only denominators of e (a motor's Ra in Km*(U - Kb*q_dot)/Ra), by their text (GiNaC's
   // operand order may differ between runs; the generated code must not).
   void find_denominators(const ex& e, std::map<std::string, ex>& found) const {
@@ -435,12 +476,21 @@ class Builder {
     };
     for (const auto& b : spec_.bodies) {
       const std::string who = "body '" + b.name + "'";
-      add_check(ParameterCheck::positive, who + " mass", b.mass.line, {parse(b.mass, who)});
+      // 0 is a body of inertia alone (a rotor whose mass is counted in its link): M's positive
+      // definiteness is checked as a whole (check_mass_matrix)
+      add_check(ParameterCheck::nonnegative, who + " mass", b.mass.line, {parse(b.mass, who)});
       std::vector<ex> I;
       for (const auto& x : b.inertia) I.push_back(parse(x, who));
       add_check(ParameterCheck::inertia, who + " inertia", b.inertia[0].line, I);
       denominators(b.mass, who + " mass");
       for (const auto& x : b.inertia) denominators(x, who + " inertia");
+    }
+    for (const auto& c : spec_.coordinates) {
+      const std::string who = "coordinate '" + c.name + "' armature";
+      if (!parameter_only(parse(c.armature, who)))
+        fail(c.armature.line, who + " '" + c.armature.text + "' must be an expression of the parameters (kg m^2, kg for a translation)");
+      add_check(ParameterCheck::nonnegative, who, c.armature.line, {parse(c.armature, who)});
+      denominators(c.armature, who);
     }
     for (const auto& b : spec_.beams) {
       const std::string who = "beam '" + b.name + "'";
@@ -465,6 +515,7 @@ class Builder {
       for (const auto* v : {&e.axis, &e.point, &e.other_point, &e.force, &e.direction})
         for (const auto& t : *v) denominators(t, who);
     }
+    effort_coefficient_checks();  // after the denominators: a zero Ra is told as such, not as an infinite gain
     for (const auto& f : spec_.frames)
       for (const auto& e : chains_[f.name]) {
         for (const auto& a : e.args) add_denominator_checks(a, "frame '" + f.name + "'", f.line, seen);
@@ -476,6 +527,184 @@ class Builder {
                         "frame '" + f.name + "' " + std::string(1, "xyz"[i]) + " displacement " + canonical_text(e.args[i]),
                         f.line, {e.args[i]});
       }
+  }
+
+  // A motor written as an effort, Km N (U - Kb N q_dot) / Ra: its input's coefficient (Km N / Ra)
+  // may not vanish or change sign (the input would drive nothing, or the other way); each term of
+  // the coefficient of a rate or a coordinate (a damping, a stiffness) keeps the defaults' sign
+  // (the other sign is an energy source) and may be 0 (no friction is an idealization), except a
+  // term sharing a parameter with the input's coefficient (the back-EMF Km Kb N^2 / Ra: a motor
+  // with a torque constant has one, Kb = Km in SI units), which may not be 0 either.
+  void effort_coefficient_checks() {
+    std::set<std::string> seen;
+    for (const auto& e : spec_.efforts) {
+      if (e.kind != EffortSpec::generalized_force && e.kind != EffortSpec::torque) continue;
+      const std::string who = "the effort at line " + std::to_string(e.line);
+      const ex value = parse(e.value, who);
+      std::set<int> gain_parameters;
+      for (size_t k = 0; k < eq_.u.size(); ++k) {
+        const ex c = value.diff(eq_.u[k]).expand();
+        if (c.is_zero() || GiNaC::is_a<GiNaC::numeric>(c) || !parameter_only(c)) continue;
+        double at_defaults = 0;
+        if (!evaluate(c, at_defaults, e.value.line) || at_defaults == 0) continue;  // switched off by the defaults: a choice
+        for (size_t i = 0; i < eq_.p.size(); ++i)
+          if (c.has(eq_.p[i])) gain_parameters.insert(int(i));
+        if (seen.insert("gain " + readable_text(c)).second)
+          add_check(ParameterCheck::gain, "the gain " + readable_text(c) + " of input '" + spec_.inputs[k].text + "' in " + who,
+                    e.value.line, {c});
+      }
+      for (int j = 0; j < eq_.n; ++j)
+        for (const bool rate : {true, false}) {
+          const ex c = value.diff(rate ? eq_.qd[size_t(j)] : eq_.q[size_t(j)]).expand();
+          if (c.is_zero() || GiNaC::is_a<GiNaC::numeric>(c) || !parameter_only(c)) continue;
+          std::vector<ex> terms;
+          if (GiNaC::is_a<GiNaC::add>(c))
+            for (size_t i = 0; i < c.nops(); ++i) terms.push_back(c.op(i));
+          else
+            terms.push_back(c);
+          for (const ex& term : terms) {
+            if (GiNaC::is_a<GiNaC::numeric>(term)) continue;
+            bool motor = false;
+            for (int i : gain_parameters) motor = motor || (rate && term.has(eq_.p[size_t(i)]));
+            double at_defaults = 0;
+            if (motor && (!evaluate(term, at_defaults, e.value.line) || at_defaults == 0)) motor = false;
+            const std::string text = readable_text(term);
+            if (!seen.insert((motor ? "emf " : "term ") + text).second) continue;
+            const std::string what = std::string(motor ? "the back-EMF damping " : rate ? "the damping term " : "the stiffness term ") +
+                                     text + " of " + spec_.coordinates[size_t(j)].name + (rate ? "_dot" : "") + " in " + who;
+            add_check(motor ? ParameterCheck::gain : ParameterCheck::sign, what, e.value.line, {term});
+          }
+        }
+    }
+  }
+
+  // M positive definite, checked numerically at the default parameters: at the initial state and
+  // at 4 states about it (the rigid coordinates moved by up to 1 rad or 1 m, pseudo-random but the
+  // same on every run; beam coordinates stay, their deformations being small). A structural test
+  // would have to follow every body's inertia through the kinematics; the numbers do that, and a
+  // singular M at an isolated pose (a gimbal lock) is missed by the samples, not refused by them.
+  void check_mass_matrix() {
+    const int n = eq_.n;
+    std::vector<double> variable_value(g_.variables().size(), 0.0);
+    for (size_t v = 0; v < g_.variables().size(); ++v) {
+      const auto it = numeric_.find(g_.variables()[v].symbol);
+      if (it != numeric_.end()) variable_value[v] = it->second;
+    }
+    std::set<std::string> beam_coordinates;
+    for (const auto& b : spec_.beams) beam_coordinates.insert(b.coordinates.begin(), b.coordinates.end());
+    // the nodes M needs, evaluated in creation order (a node refers to earlier ones only)
+    const auto& nodes = g_.nodes();
+    std::vector<char> needed(nodes.size(), 0);
+    std::vector<ex> pending(eq_.mass_matrix.begin(), eq_.mass_matrix.end());
+    while (!pending.empty()) {
+      const ex e = pending.back();
+      pending.pop_back();
+      if (GiNaC::is_a<GiNaC::symbol>(e)) {
+        const int k = g_.node_of(e);
+        if (k >= 0 && !needed[size_t(k)]) {
+          needed[size_t(k)] = 1;
+          pending.push_back(nodes[size_t(k)].definition);
+        }
+        continue;
+      }
+      for (size_t i = 0; i < e.nops(); ++i) pending.push_back(e.op(i));
+    }
+    std::vector<double> node_value(nodes.size(), 0.0);
+    std::vector<double> M(size_t(n) * n);
+    uint64_t seed = 0x9e3779b97f4a7c15ULL;
+    for (int sample = 0; sample < 5; ++sample) {
+      for (int j = 0; j < n; ++j) {
+        double q = spec_.coordinates[size_t(j)].initial;
+        if (sample > 0 && !beam_coordinates.count(spec_.coordinates[size_t(j)].name)) {
+          seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+          q += 2.0 * (double(seed >> 11) / 9007199254740992.0) - 1.0;
+        }
+        variable_value[size_t(g_.variable_of(eq_.q[size_t(j)]))] = q;
+      }
+      bool ok = true;
+      for (size_t k = 0; k < nodes.size() && ok; ++k)
+        if (needed[k]) ok = numeric_value(nodes[k].definition, variable_value, node_value, node_value[k]);
+      for (size_t i = 0; i < M.size() && ok; ++i) ok = numeric_value(eq_.mass_matrix[i], variable_value, node_value, M[i]);
+      for (double x : M) ok = ok && std::isfinite(x);
+      if (!ok) return;  // an expression this evaluator does not know, or no number: left to the runtime's check
+      bool zero = false;
+      const int j = singular_coordinate(M.data(), n, zero);
+      if (j < 0) continue;
+      std::string at = "at the initial state";
+      if (sample > 0) {
+        at = "at the sampled state (";
+        for (int k = 0; k < n; ++k) {
+          char buf[48];
+          std::snprintf(buf, sizeof buf, "%s%s = %.4g", k ? ", " : "", spec_.coordinates[size_t(k)].name.c_str(),
+                        variable_value[size_t(g_.variable_of(eq_.q[size_t(k)]))]);
+          at += buf;
+        }
+        at += ")";
+      }
+      const std::string& name = spec_.coordinates[size_t(j)].name;
+      fail(spec_.coordinates[size_t(j)].line,
+           "the mass matrix is singular " + at + ": " +
+               (zero ? "coordinate '" + name + "' moves no mass or inertia"
+                     : "coordinate '" + name + "' moves no inertia that the coordinates before it do not") +
+               " (a body of mass 0, or an inertia about another axis?): give the bodies it moves a mass or an "
+               "inertia about its axis, or the coordinate an armature");
+    }
+  }
+  // The value of an expression of the graph from its variables' and earlier nodes' values; false
+  // for what it does not know.
+  bool numeric_value(const ex& e, const std::vector<double>& variables, const std::vector<double>& node_value,
+                     double& out) const {
+    if (GiNaC::is_a<GiNaC::numeric>(e)) {
+      const GiNaC::numeric& x = GiNaC::ex_to<GiNaC::numeric>(e);
+      if (!x.is_real()) return false;
+      out = x.to_double();
+      return true;
+    }
+    if (GiNaC::is_a<GiNaC::symbol>(e)) {
+      if (const int v = g_.variable_of(e); v >= 0) {
+        out = variables[size_t(v)];
+        return true;
+      }
+      if (const int k = g_.node_of(e); k >= 0) {
+        out = node_value[size_t(k)];
+        return true;
+      }
+      return false;
+    }
+    if (GiNaC::is_a<GiNaC::constant>(e)) {
+      return numeric_value(GiNaC::evalf(e), variables, node_value, out);
+    }
+    std::vector<double> args(e.nops());
+    for (size_t i = 0; i < e.nops(); ++i)
+      if (!numeric_value(e.op(i), variables, node_value, args[i])) return false;
+    if (GiNaC::is_a<GiNaC::add>(e)) {
+      out = 0;
+      for (double a : args) out += a;
+      return true;
+    }
+    if (GiNaC::is_a<GiNaC::mul>(e)) {
+      out = 1;
+      for (double a : args) out *= a;
+      return true;
+    }
+    if (GiNaC::is_a<GiNaC::power>(e)) {
+      out = std::pow(args[0], args[1]);
+      return true;
+    }
+    if (GiNaC::is_a<GiNaC::function>(e) && args.size() == 1) {
+      static const std::map<std::string, double (*)(double)> known = {
+          {"sin", [](double x) { return std::sin(x); }},   {"cos", [](double x) { return std::cos(x); }},
+          {"tan", [](double x) { return std::tan(x); }},   {"exp", [](double x) { return std::exp(x); }},
+          {"log", [](double x) { return std::log(x); }},   {"abs", [](double x) { return std::abs(x); }},
+          {"asin", [](double x) { return std::asin(x); }}, {"acos", [](double x) { return std::acos(x); }},
+          {"atan", [](double x) { return std::atan(x); }}, {"sinh", [](double x) { return std::sinh(x); }},
+          {"cosh", [](double x) { return std::cosh(x); }}, {"tanh", [](double x) { return std::tanh(x); }}};
+      const auto it = known.find(GiNaC::ex_to<GiNaC::function>(e).get_name());
+      if (it == known.end()) return false;
+      out = it->second(args[0]);
+      return true;
+    }
+    return false;
   }
 
   void check_coordinate_use() {
@@ -1264,6 +1493,8 @@ class Builder {
     const int n = eq_.n;
     std::vector<ex> mqdd(size_t(n), ex(0));
     if (momenta_.empty() && coordinate_momenta_.empty()) return;
+    const std::vector<ex> armature = armatures();
+    for (int j = 0; j < n; ++j) mqdd[size_t(j)] += armature[size_t(j)] * eq_.qdd[size_t(j)];
     std::map<std::string, std::pair<Vec3, Vec3>> wrench;  // per frame, in its axes, about its origin
     for (const auto& m : momenta_) {
       auto& w = wrench.try_emplace(m.frame, Vec3{0, 0, 0}, Vec3{0, 0, 0}).first->second;
@@ -1371,8 +1602,22 @@ class Builder {
     }
   }
 
+  // Each coordinate's armature (rotor inertia reflected to it): on M's diagonal and in the kinetic
+  // energy; zero (the default) adds nothing to the generated code.
+  std::vector<ex> armatures() {
+    std::vector<ex> a;
+    for (const auto& c : spec_.coordinates) a.push_back(parse(c.armature, "coordinate '" + c.name + "' armature"));
+    return a;
+  }
+
   void finish() {
     const int n = eq_.n;
+    const std::vector<ex> armature = armatures();
+    for (int j = 0; j < n; ++j)
+      if (!armature[size_t(j)].is_zero()) {
+        mass_[size_t(j + n * j)] += armature[size_t(j)];
+        kinetic_ += armature[size_t(j)] * eq_.qd[size_t(j)] * eq_.qd[size_t(j)] / 2;
+      }
     eq_.mass_matrix.assign(n * n, ex(0));
     eq_.forces.assign(n, ex(0));
     for (int j = 0; j < n; ++j) {

@@ -33,7 +33,7 @@ struct FramePose {
 // runtime checks the values a run will use (model defaults, case file, --set, --vary).
 struct ParameterCheck {
   // the codes of robomill/model_abi.h (ROBOMILL_CHECK_...)
-  enum Kind { positive = 1, inertia = 2, nonzero = 3, nonnegative = 4, direction = 5 } kind;
+  enum Kind { positive = 1, inertia = 2, nonzero = 3, nonnegative = 4, direction = 5, gain = 6, sign = 7 } kind;
   std::string what;                // "body 'bob' mass (pendulum.toml:22)"
   int line = 0;                    // where the model file writes it
   std::vector<GiNaC::ex> values;   // one, six for an inertia (xx yy zz xy xz yz)

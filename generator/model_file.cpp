@@ -151,9 +151,14 @@ ModelSpec parse_model_text(const std::string& text, const std::string& file) {
     for (auto&& v : *a) {
       const toml::table& t = *v.as_table();
       int line = Reader::line_of(v);
-      r.known_keys(t, {"name", "initial", "rate"}, "a coordinate");
-      m.coordinates.push_back({r.string(t, "name", "a coordinate", line), r.number(t, "initial", 0),
-                               r.number(t, "rate", 0), line});
+      r.known_keys(t, {"name", "initial", "rate", "armature"}, "a coordinate");
+      CoordinateSpec c;
+      c.name = r.string(t, "name", "a coordinate", line);
+      c.initial = r.number(t, "initial", 0);
+      c.rate = r.number(t, "rate", 0);
+      c.armature = r.expression(t, "armature", "coordinate '" + c.name + "'", line, "0");
+      c.line = line;
+      m.coordinates.push_back(c);
     }
   }
 

@@ -24,6 +24,9 @@ struct ParameterSpec {
 struct CoordinateSpec {
   std::string name;
   double initial = 0, rate = 0;
+  // Rotor inertia reflected to this coordinate (kg m^2; kg for a translation): added to M's
+  // diagonal entry, N^2 J_rotor for a rotor behind a gear of ratio N. An expression of the parameters.
+  Text armature{"0", 0};
   int line = 0;
 };
 

@@ -18,6 +18,7 @@
 
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "core/parameter_checks.hpp"
 #include "generate.hpp"
 
 namespace robomill::gen {
@@ -114,13 +115,29 @@ std::string join(const std::vector<std::string>& chain) {
   return s;
 }
 
+// A TOML basic string: quotes, backslashes and control characters escaped, so that no name of the
+// URDF ends the string or the line.
 std::string quoted(const std::string& s) {
   std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
   }
   return out + "\"";
+}
+// A URDF name inside a TOML comment: on one line (a newline would start a line of TOML).
+std::string comment(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) out += (c < 0x20 || c == 0x7f) ? '?' : static_cast<char>(c);
+  return out;
 }
 
 }  // namespace
@@ -152,6 +169,7 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
   std::map<std::string, std::string> frame_of;  // URDF link -> frame name
   std::ostringstream coordinates, frames, bodies, efforts;
   std::vector<std::string> inputs;
+  std::set<std::string> armature_used;
 
   const urdf::LinkConstSharedPtr root = robot->getRoot();
   // The root link is the robot's base: its frame is the ground frame itself.
@@ -182,7 +200,7 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
           const std::string q = names.make(joint->name);
           const bool prismatic = joint->type == urdf::Joint::PRISMATIC;
           double initial = 0;
-          coordinates << "[[coordinates]]\nname = " << quoted(q) << "  # URDF joint '" << joint->name << "', "
+          coordinates << "[[coordinates]]\nname = " << quoted(q) << "  # URDF joint '" << comment(joint->name) << "', "
                       << (prismatic ? "prismatic (m)" : joint->type == urdf::Joint::CONTINUOUS ? "continuous (rad)" : "revolute (rad)")
                       << "\n";
           if (joint->limits && joint->type != urdf::Joint::CONTINUOUS) {
@@ -194,7 +212,13 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
                         << "], velocity " << number(lim.velocity) << ", effort " << number(lim.effort)
                         << " (kept for the user; the dynamics do not enforce them)\n";
           }
-          coordinates << "initial = " << number(initial) << "\n\n";
+          coordinates << "initial = " << number(initial) << "\n";
+          if (auto it = options.armature.find(joint->name); it != options.armature.end()) {
+            coordinates << "armature = " << number(it->second) << (prismatic ? "  # kg" : "  # kg m^2")
+                        << ", rotor inertia reflected to the joint (--armature)\n";
+            armature_used.insert(joint->name);
+          }
+          coordinates << "\n";
           if (prismatic)
             chain.push_back("disp(" + number(a.x()) + "*" + q + ", " + number(a.y()) + "*" + q + ", " + number(a.z()) + "*" + q + ")");
           else
@@ -209,7 +233,7 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
           if (joint->dynamics && joint->dynamics->friction != 0)
             result.warnings.push_back("joint '" + joint->name + "': Coulomb friction " + number(joint->dynamics->friction) +
                                       " is not imported (not smooth); add it as an effort if you need it");
-          efforts << "[[efforts]]  # actuator of joint '" << joint->name << "'" << (prismatic ? " (N)" : " (N m)") << "\n"
+          efforts << "[[efforts]]  # actuator of joint '" << comment(joint->name) << "'" << (prismatic ? " (N)" : " (N m)") << "\n"
                   << "type = \"generalized_force\"\ncoordinate = " << quoted(q) << "\nvalue = " << quoted(value) << "\n\n";
           ++result.coordinates;
           break;
@@ -219,18 +243,25 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
                           (joint->type == urdf::Joint::FLOATING ? "floating" : joint->type == urdf::Joint::PLANAR ? "planar" : "of unknown type") +
                           ": only revolute, continuous, prismatic and fixed joints can be imported");
       }
-      frames << "[[frames]]\nname = " << quoted(frame) << "  # URDF link '" << child->name << "', joint '" << joint->name << "'\n"
+      frames << "[[frames]]\nname = " << quoted(frame) << "  # URDF link '" << comment(child->name) << "', joint '" << comment(joint->name) << "'\n"
              << "parent = " << quoted(frame_of.at(link->name)) << "\ntransform = " << quoted(join(chain)) << "\n\n";
-      if (child->inertial && child->inertial->mass != 0) {
+      if (child->inertial) {
         const urdf::Inertial& in = *child->inertial;
         const std::string at_link = where("link", child->name);
-        if (!(in.mass > 0) || !std::isfinite(in.mass)) throw UserError(at_link + "link '" + child->name + "' has mass " + number(in.mass) + " kg");
+        // mass 0 (a frame, a sensor) and zero inertia (a point mass: HyQ's trunk_imu) are legal;
+        // the equations' M is checked as a whole when the model generates
+        if (!(in.mass >= 0) || !std::isfinite(in.mass)) throw UserError(at_link + "link '" + child->name + "' has mass " + number(in.mass) + " kg");
         Eigen::Matrix3d I;
         I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
         const Eigen::Matrix3d R = rotation_of(in.origin.rotation);
         const Eigen::Matrix3d Il = R * I * R.transpose();  // central inertia in the link frame's axes
-        if (Il.llt().info() != Eigen::Success || Il.ldlt().vectorD().minCoeff() <= 0)
-          throw UserError(at_link + "link '" + child->name + "': the inertia tensor is not positive definite");
+        const double v[6] = {Il(0, 0), Il(1, 1), Il(2, 2), Il(0, 1), Il(0, 2), Il(1, 2)};
+        const std::string wrong = check_violation(ROBOMILL_CHECK_INERTIA, v, v);
+        if (!wrong.empty()) throw UserError(at_link + "link '" + child->name + "': the inertia tensor " + wrong);
+        if (in.mass == 0 && Il.isZero(0)) {
+          visit(child);
+          continue;
+        }
         const auto& c = in.origin.position;
         bodies << "[[bodies]]\nname = " << quoted(names.make(child->name + "_body")) << "\nframe = " << quoted(frame)
                << "\nmass = " << number(in.mass) << "\ncom = [" << number(c.x) << ", " << number(c.y) << ", " << number(c.z)
@@ -242,14 +273,23 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
     }
   };
   visit(root);
+  for (const auto& [joint, value] : options.armature)
+    if (!armature_used.count(joint)) {
+      std::string moving;
+      for (const auto& [name, j] : robot->joints_)
+        if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS || j->type == urdf::Joint::PRISMATIC)
+          moving += (moving.empty() ? "" : ", ") + name;
+      throw UserError("--armature " + joint + "=" + number(value) + ": '" + joint + "' is not a moving joint of " + path +
+                      " (its revolute, continuous and prismatic joints: " + moving + ")");
+    }
   if (result.coordinates == 0) throw UserError(path + ": the robot has no revolute, continuous or prismatic joint");
   if (result.bodies == 0) throw UserError(path + ": no moving link has a mass: the equations of motion would be empty");
 
   std::ostringstream out;
-  out << "# Imported from the URDF file " << std::filesystem::path(path).filename().string() << " by robomill import-urdf.\n"
+  out << "# Imported from the URDF file " << comment(std::filesystem::path(path).filename().string()) << " by robomill import-urdf.\n"
       << "# Joint origins are disp/rot chains (URDF rpy = rotz(yaw) * roty(pitch) * rotx(roll)); each moving\n"
       << "# joint is a coordinate with a generalized-force input tau_<joint>; the cutting force Fx, Fy, Fz\n"
-      << "# (ground axes) acts at the tool point tcp, the origin of link '" << options.tool_link << "'.\n"
+      << "# (ground axes) acts at the tool point tcp, the origin of link '" << comment(options.tool_link) << "'.\n"
       << "name = " << quoted(result.name) << "\n"
       << "description = " << quoted("robot '" + robot->getName() + "' imported from URDF") << "\n"
       << "gravity = [0, 0, \"-g\"]  # URDF robots stand with z up\n"
@@ -276,6 +316,13 @@ UrdfImport import_urdf_checked(const std::string& path, const UrdfImportOptions&
     generate_model(check.string());
   } catch (const UserError& e) {
     std::filesystem::remove(check);
+    std::string what = e.what();
+    // the robot's own mistake: a joint that moves nothing with inertia (massless links, no armature)
+    if (what.find("the mass matrix is singular") != std::string::npos) {
+      const size_t colon = what.find(": ", check.string().size());
+      throw UserError(path + ": " + what.substr(colon == std::string::npos ? 0 : colon + 2) +
+                      " (the URDF joint of that coordinate; an armature is given by --armature JOINT=VALUE)");
+    }
     throw std::runtime_error(std::string("the imported model does not generate (please report): ") + e.what());
   }
   std::filesystem::remove(check);

@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "core/files.hpp"
+#include "core/run_program.hpp"
 #include "generate.hpp"
 #include "core/sha256.hpp"
 
@@ -51,24 +52,36 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
   write_file_atomically((dir / "include" / "robomill" / "model_abi.h").string(), model_abi_header_text);
   const std::string tmp = result.library + ".tmp" + std::to_string(::getpid());
   const char* cxx = std::getenv("CXX");
-  const std::string compiler = cxx && *cxx ? cxx : ROBOMILL_CXX_COMPILER;
+  // CXX may name a launcher and a compiler ("ccache g++"): words, never shell syntax.
+  const std::vector<std::string> compiler = split_words(cxx && *cxx ? cxx : ROBOMILL_CXX_COMPILER);
+  if (compiler.empty()) throw UserError("CXX names no compiler");
   const std::string log = (dir / "compile.log").string();
-  // Each translation unit to an object in parallel, then one link.
+  // Each translation unit to an object in parallel, then one link; argument vectors, no shell, so
+  // that no path (the cache directory, ROBOMILL_CACHE) is read as shell syntax.
   const auto names = gen::source_file_names(generated);
-  std::vector<std::string> commands, objects;
+  std::vector<std::vector<std::string>> commands;
+  std::vector<std::string> objects;
   for (size_t k = 0; k < names.size(); ++k) {
     const fs::path source = dir / names[k];
     write_file_atomically(source.string(), k == 0 ? generated.code : generated.parts[k - 1]);
     objects.push_back(source.string() + ".o" + std::to_string(::getpid()));
-    commands.push_back(compiler + " -std=c++17 " + (options.optimize ? "-O2" : "-O0") + " -fPIC -c -DROBOMILL_LOADABLE_MODEL -I\"" + (dir / "include").string() +
-                       "\" \"" + source.string() + "\" -o \"" + objects.back() + "\" 2>\"" + log + "." +
-                       std::to_string(k) + "\"");
+    std::vector<std::string> c = compiler;
+    for (const std::string& a : {std::string("-std=c++17"), std::string(options.optimize ? "-O2" : "-O0"),
+                                 std::string("-fPIC"), std::string("-c"), std::string("-DROBOMILL_LOADABLE_MODEL"),
+                                 "-I" + (dir / "include").string(), source.string(), std::string("-o"), objects.back()})
+      c.push_back(a);
+    commands.push_back(c);
   }
-  std::string link = compiler + " -shared -o \"" + tmp + "\"";
-  for (const auto& o : objects) link += " \"" + o + "\"";
-  link += " 2>\"" + log + ".link\"";
+  std::vector<std::string> link = compiler;
+  link.insert(link.end(), {"-shared", "-o", tmp});
+  link.insert(link.end(), objects.begin(), objects.end());
+  auto text = [](const std::vector<std::string>& argv) {
+    std::string s;
+    for (const auto& a : argv) s += (s.empty() ? "" : " ") + a;
+    return s;
+  };
   if (verbose)
-    for (const auto& c : commands) std::cerr << "compiling " << spec.name << ": " << c << "\n";
+    for (const auto& c : commands) std::cerr << "compiling " << spec.name << ": " << text(c) << "\n";
   std::vector<int> status(commands.size(), 0);
   {
     std::atomic<size_t> next{0};
@@ -76,13 +89,14 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
     const size_t jobs = std::min<size_t>(commands.size(), std::max(1u, std::thread::hardware_concurrency()));
     for (size_t w = 0; w < jobs; ++w)
       workers.emplace_back([&] {
-        for (size_t k; (k = next++) < commands.size();) status[k] = std::system(commands[k].c_str());
+        for (size_t k; (k = next++) < commands.size();)
+          status[k] = run_program(commands[k], log + "." + std::to_string(k));
       });
     for (auto& w : workers) w.join();
   }
   bool ok = true;
   for (int st : status) ok = ok && st == 0;
-  ok = ok && std::system(link.c_str()) == 0;
+  ok = ok && run_program(link, log + ".link") == 0;
   {  // one log for the user
     std::ofstream all(log, std::ios::binary);
     for (size_t k = 0; k <= commands.size(); ++k) {

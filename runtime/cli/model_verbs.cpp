@@ -1,5 +1,7 @@
 // Verbs about models: generate, compile, models, inspect.
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +12,7 @@
 #include "cli/options.hpp"
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
+#include "core/parameter_checks.hpp"
 #include "core/registry.hpp"
 #include "core/files.hpp"
 #include "generate.hpp"
@@ -120,7 +123,22 @@ void add_model_verbs(CLI::App& app) {
     cmd->add_option("--tool", opt->tool_link, "the link that carries the tool point (frame 'tcp')")->required();
     cmd->add_option("--name", opt->name, "the model's name (default: the URDF robot's name)");
     cmd->add_option("--out", *out, "model file to write (default: standard output)");
-    cmd->callback([file, opt, out] {
+    auto armature = std::make_shared<std::vector<std::string>>();
+    cmd->add_option("--armature", *armature,
+                    "JOINT=VALUE: rotor inertia reflected to a joint (kg m^2; kg for a prismatic joint), added to M's "
+                    "diagonal entry of its coordinate; repeatable (default: none, URDF has no armature)");
+    cmd->callback([file, opt, out, armature] {
+      for (const std::string& a : *armature) {
+        const size_t eq = a.find('=');
+        if (eq == std::string::npos || eq == 0)
+          throw UserError("--armature " + a + ": give JOINT=VALUE (kg m^2, kg for a prismatic joint)");
+        const std::string joint = a.substr(0, eq), text = a.substr(eq + 1);
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || v < 0 || v > max_parameter_magnitude)
+          throw UserError("--armature " + a + ": the value must be a finite number >= 0 (kg m^2, kg for a prismatic joint)");
+        if (!opt->armature.emplace(joint, v).second) throw UserError("--armature " + a + ": joint '" + joint + "' is given twice");
+      }
       const gen::UrdfImport r = gen::import_urdf_checked(*file, *opt);
       for (const auto& w : r.warnings) std::fprintf(stderr, "%s: warning: %s\n", file->c_str(), w.c_str());
       if (out->empty()) {

@@ -8,6 +8,7 @@
 
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
+#include "core/run_program.hpp"
 #include "core/tools_dir.hpp"
 
 namespace robomill::cli {
@@ -19,12 +20,11 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+// The script runs from an argument vector (no shell): a run directory named $(...) is a name.
 int run_tool_script(const std::string& script, const std::vector<std::string>& args) {
-  std::string cmd = shell_quote(ROBOMILL_PYTHON) + " " + shell_quote(tools_directory() + "/" + script);
-  for (const std::string& a : args) cmd += " " + shell_quote(a);
-  const int status = std::system(cmd.c_str());
-  if (status == -1) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::vector<std::string> argv = {ROBOMILL_PYTHON, tools_directory() + "/" + script};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_program(argv);
 }
 
 void plot(const char* script, const std::string& csv, const std::string& png) {

@@ -132,6 +132,23 @@ void check_parameter_values(const Model& m) {
       throw UserError(set_where(m, all) + ": the parameter values make a constant of model " + m.name +
                       " infinite or not a number (a value too large?)");
     }
+  // bodies of mass 0 (rotors) and semidefinite inertias are legal where M stays positive
+  // definite: checked at the initial state with the values of the run (the generator samples more
+  // states at the defaults)
+  if (m.nq > 0 && m.functions.dynamics) {
+    std::vector<double> M(size_t(m.nq) * m.nq), f(m.nq), u(std::max(m.nu, 1), 0.0);
+    m.functions.dynamics(m.constants.data(), 0.0, m.initial_q.data(), m.initial_qd.data(), u.data(), M.data(), f.data());
+    bool zero = false;
+    const int j = singular_coordinate(M.data(), m.nq, zero);
+    if (j >= 0) {
+      std::vector<int> set;
+      for (int i = 0; i < np; ++i)
+        if (!m.parameter_sources[i].empty()) set.push_back(i);
+      throw UserError((set.empty() ? "model " + m.name + ": its default parameters make" : set_where(m, set) + " makes") + " the mass matrix of model " + m.name +
+                      " singular at the initial state, which must be positive definite: coordinate '" + m.coordinate_names[j] +
+                      (zero ? "' moves no mass or inertia" : "' moves no inertia that the coordinates before it do not"));
+    }
+  }
 }
 
 Data::Data(const Model& m)

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "core/model.hpp"
@@ -271,4 +272,108 @@ TEST_CASE("M qdd without M equals the mass matrix times qdd at 100 random states
   CHECK(with_entry >= 3);
   ::unsetenv("ROBOMILL_CACHE");
   std::filesystem::remove_all(cache);
+}
+
+namespace {
+// A 1-DOF arm about z, gravity -y: a point mass m at distance l, a central inertia Izz, an
+// armature `armature`; `rotor` adds a body of mass 0 on a frame turning at N q about the same
+// axis (a rotor behind a gear of ratio N, on the base) with a disc's inertia [J/2, J/2, J].
+std::string arm_1dof(const std::string& armature, bool rotor) {
+  return std::string("name = \"arm1\"\ngravity = [0, \"-g\", 0]\ninputs = [\"tau\"]\n[parameters]\n"
+                     "m = 2.0\nl = 0.4\nIzz = 0.03\ng = 9.81\nN = 50.0\nJ = 1e-4\nJa = 0.25\n"
+                     "[[coordinates]]\nname = \"q\"\ninitial = 0.0\n") +
+         (armature.empty() ? "" : "armature = \"" + armature + "\"\n") +
+         "[[frames]]\nname = \"arm\"\ntransform = \"rotz(q) * disp(0, -l, 0)\"\n"
+         "[[bodies]]\nname = \"arm\"\nframe = \"arm\"\nmass = \"m\"\ninertia = [0, 0, \"Izz\"]\n" +
+         (rotor ? "[[frames]]\nname = \"rotor\"\ntransform = \"rotz(N*q)\"\n"
+                  "[[bodies]]\nname = \"rotor\"\nframe = \"rotor\"\nmass = 0\ninertia = [\"J/2\", \"J/2\", \"J\"]\n"
+                : "") +
+         "[[efforts]]\ntype = \"generalized_force\"\ncoordinate = \"q\"\nvalue = \"tau\"\n";
+}
+Model compile_text(const std::filesystem::path& dir, const std::string& name, const std::string& text,
+                   gen::Formulation formulation = gen::Formulation::recursive) {
+  const auto file = dir / (name + ".toml");
+  std::ofstream(file) << text;
+  return load_model_library(compile_model_file(file.string(), false, {formulation, false}).library);
+}
+}  // namespace
+
+// Reference: the closed form of a 1-DOF arm, M = m l^2 + Izz + armature, f = -m g l sin q + tau,
+// and its small-oscillation frequency about the hanging pose w^2 = m g l / M; a rotor of inertia J
+// behind a gear of ratio N reflects N^2 J, so a mass-0 rotor body and armature = N^2 J give the
+// same M and f. Both formulations, and the M qdd pass of the Newton residual (no M) against M qdd.
+TEST_CASE("armature: a 1-DOF arm's M = m l^2 + I + armature, its frequency, and a mass-0 rotor body equal to it",
+          "[mechanics][armature]") {
+  const auto dir = test::scratch_dir("armature");
+  ::setenv("ROBOMILL_CACHE", (dir / "cache").c_str(), 1);
+  const double m = 2.0, l = 0.4, Izz = 0.03, g = 9.81, N = 50.0, J = 1e-4, Ja = 0.25;
+  Model plain = compile_text(dir, "plain", arm_1dof("", false));
+  Model armature = compile_text(dir, "armature", arm_1dof("Ja", false));
+  Model armature_bp = compile_text(dir, "armature_bp", arm_1dof("Ja", false), gen::Formulation::body_partials);
+  Model rotor = compile_text(dir, "rotor", arm_1dof("", true));
+  Model reflected = compile_text(dir, "reflected", arm_1dof("N^2*J", false));
+  std::mt19937 rng(7);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd q = test::random_vector(rng, 1, M_PI), qd = test::random_vector(rng, 1, 3.0),
+                          qdd = test::random_vector(rng, 1, 5.0), u = test::random_vector(rng, 1, 2.0);
+    for (Model* model : {&plain, &armature, &armature_bp, &rotor, &reflected}) {
+      const double extra = model == &plain ? 0 : (model == &armature || model == &armature_bp) ? Ja : N * N * J;
+      Data d(*model);
+      compute_dynamics(*model, d, 0, q, qd, u);
+      CHECK(d.mass_matrix(0, 0) == Approx(m * l * l + Izz + extra).epsilon(1e-14));
+      CHECK(d.forces[0] == Approx(-m * g * l * std::sin(q[0]) + u[0]).epsilon(1e-13).margin(1e-13));
+      compute_energy(*model, d, 0, q, qd);
+      CHECK(d.kinetic_energy == Approx(0.5 * (m * l * l + Izz + extra) * qd[0] * qd[0]).epsilon(1e-13));
+      const Eigen::VectorXd Mqdd = d.mass_matrix * qdd;
+      compute_mass_times_acceleration(*model, d, 0, q, qd, qdd, u);
+      CHECK(d.mass_times_acceleration[0] == Approx(Mqdd[0]).epsilon(1e-13));
+      // w^2 = -(df/dq) / M at the hanging pose q = 0
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(1);
+      compute_dynamics(*model, d, 0, zero, zero, zero);
+      compute_jacobians(*model, d, 0, zero, zero, zero, zero);
+      CHECK(-d.dforces_dq(0, 0) / d.mass_matrix(0, 0) == Approx(m * g * l / (m * l * l + Izz + extra)).epsilon(1e-13));
+    }
+  }
+  ::unsetenv("ROBOMILL_CACHE");
+  std::filesystem::remove_all(dir);
+}
+
+// Reference: M positive definite iff Cholesky succeeds. What leaves M singular is refused at the
+// coordinate's line, what only looks like it (a rotor of mass 0 with an inertia about the axis)
+// is accepted; a rotor's inertia about its axis alone breaks the triangle inequality.
+TEST_CASE("mass-0 bodies: accepted where M stays positive definite, refused with FILE:LINE where not",
+          "[mechanics][armature]") {
+  const auto dir = test::scratch_dir("mass_zero");
+  std::filesystem::create_directories(dir / "out");
+  auto generate = [&](const std::string& text) {
+    std::ofstream(dir / "m.toml") << text;
+    return test::run_command(std::string(ROBOMILL_GEN) + " " + (dir / "m.toml").string() + " --out " + (dir / "out").string());
+  };
+  const std::string head = "name = \"m0\"\ngravity = [0, 0, 0]\n[parameters]\nJ = 0.01\n[[coordinates]]\nname = \"q\"\n"
+                           "[[frames]]\nname = \"r\"\ntransform = \"rotz(q)\"\n[[bodies]]\nname = \"r\"\nframe = \"r\"\nmass = 0\n";
+  auto r = generate(head + "inertia = [\"J/2\", \"J/2\", \"J\"]\n");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  r = generate(head + "inertia = [\"J\", \"J\", 0]\n");  // a rod along z: no inertia about its own axis
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("m.toml:5: the mass matrix is singular at the initial state: coordinate 'q' moves no mass or inertia") !=
+        std::string::npos);
+  r = generate(head + "inertia = [0, 0, \"J\"]\n");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("violates the triangle inequality") != std::string::npos);
+  CHECK(r.output.find("armature") != std::string::npos);
+  r = generate(head + "inertia = [\"J\", \"J\", 0]\narmature = 1\n");  // armature belongs to the coordinate
+  CHECK(r.exit_code == 2);
+  r = generate("name = \"m0\"\ngravity = [0, 0, 0]\n[parameters]\nJ = 0.01\n[[coordinates]]\nname = \"q\"\narmature = \"J\"\n"
+               "[[frames]]\nname = \"r\"\ntransform = \"rotz(q)\"\n[[bodies]]\nname = \"r\"\nframe = \"r\"\nmass = 0\n");
+  CHECK(r.exit_code == 0);  // an armature alone makes M positive definite
+  r = generate("name = \"m0\"\ngravity = [0, 0, 0]\n[parameters]\nJ = 0.01\n[[coordinates]]\nname = \"q\"\narmature = \"-J\"\n"
+               "[[frames]]\nname = \"r\"\ntransform = \"rotz(q)\"\n[[bodies]]\nname = \"r\"\nframe = \"r\"\nmass = 1\n");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("m.toml:7: coordinate 'q' armature = -0.01 must not be negative") != std::string::npos);
+  r = generate("name = \"m0\"\ngravity = [0, 0, 0]\n[[coordinates]]\nname = \"q\"\narmature = \"q^2\"\n"
+               "[[frames]]\nname = \"r\"\ntransform = \"rotz(q)\"\n[[bodies]]\nname = \"r\"\nframe = \"r\"\nmass = 1\n");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("must be an expression of the parameters") != std::string::npos);
+  std::filesystem::remove_all(dir);
 }

@@ -80,10 +80,18 @@ TEST_CASE("model file mistakes are reported with file and line", "[model_file]")
   }
   SECTION("negative mass") {
     expect_error(std::string(good_header) + frame + "[[bodies]]\nname = \"b\"\nframe = \"arm\"\nmass = \"-m\"\n", 15,
-                 "body 'b' mass = -2 must be positive (from m = 2");
+                 "body 'b' mass = -2 must not be negative (from m = 2");
   }
   SECTION("inertia not positive definite") {
-    expect_error(std::string(good_header) + frame + body + "inertia = [1, 1, -1]\n", 16, "must be positive definite");
+    expect_error(std::string(good_header) + frame + body + "inertia = [1, 1, -1]\n", 16, "has a negative principal moment -1");
+  }
+  SECTION("inertia against the triangle inequality") {
+    expect_error(std::string(good_header) + frame + body + "inertia = [1, 1, 3]\n", 16,
+                 "violates the triangle inequality: principal moment 3 > 1 + 1");
+  }
+  SECTION("a mass-0 point body: M singular") {
+    expect_error(std::string(good_header) + frame + "[[bodies]]\nname = \"b\"\nframe = \"arm\"\nmass = 0\n", 7,
+                 "the mass matrix is singular at the initial state: coordinate 'q0' moves no mass or inertia");
   }
   SECTION("transform with the wrong number of arguments") {
     expect_error(std::string(good_header) + "[[frames]]\nname = \"arm\"\ntransform = \"rotz(q0) * disp(L, 0)\"\n" + body, 11, "'disp' takes 3 arguments, got 2");

@@ -21,12 +21,14 @@
 #define ROBOMILL_ABI_VERSION 4
 
 /* Kinds of parameter checks: what the model's structure asks of a quantity of the parameters. */
-#define ROBOMILL_CHECK_POSITIVE 1    /* a mass, a beam's length, area, E, G, density, I, J: > 0 */
-#define ROBOMILL_CHECK_INERTIA 2     /* a central inertia (6 values): positive definite or all 0 */
+#define ROBOMILL_CHECK_POSITIVE 1    /* a beam's length, area, E, G, density, I, J: > 0 */
+#define ROBOMILL_CHECK_INERTIA 2     /* a central inertia (6 values): principal moments >= 0 obeying the triangle inequality */
 #define ROBOMILL_CHECK_NONZERO 3     /* a denominator: nonzero, of the sign it has at the defaults */
-#define ROBOMILL_CHECK_NONNEGATIVE 4 /* a stiffness, a damping: negative is legal but warned of */
+#define ROBOMILL_CHECK_NONNEGATIVE 4 /* a mass, an armature, a spring's stiffness or damping: >= 0 */
 #define ROBOMILL_CHECK_DIRECTION 5   /* a frame's displacement: the other sign than at the defaults is legal but warned of */
-/* a check is a warning, not an error, for the kinds NONNEGATIVE and DIRECTION */
+#define ROBOMILL_CHECK_GAIN 6        /* an input's coefficient in an effort (Km N / Ra): nonzero, of the defaults' sign */
+#define ROBOMILL_CHECK_SIGN 7        /* a term of an effort's damping or stiffness: zero or of the defaults' sign */
+/* a check is a warning, not an error, for the kind DIRECTION */
 
 #ifdef __cplusplus
 extern "C" {
