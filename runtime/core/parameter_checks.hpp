@@ -73,7 +73,7 @@ inline std::string check_violation(int kind, const double* v, const double* at_d
       double m[3];
       principal_moments(v, m);
       const double tol = inertia_tolerance * (std::abs(m[0]) + std::abs(m[1]) + std::abs(m[2]));
-      char buf[160];
+      char buf[400];
       if (m[2] < -tol) {
         std::snprintf(buf, sizeof buf, "has a negative principal moment %.6g: it must be positive definite, or semidefinite (a point mass, a thin rod)", m[2]);
         return buf;

@@ -275,7 +275,7 @@ TEST_CASE("M qdd without M equals the mass matrix times qdd at 100 random states
 }
 
 namespace {
-// A 1-DOF arm about z, gravity -y: a point mass m at distance l, a central inertia Izz, an
+// A 1-DOF arm about z, gravity -y: a mass m at distance l, a disc's central inertia (Izz/2, Izz/2, Izz), an
 // armature `armature`; `rotor` adds a body of mass 0 on a frame turning at N q about the same
 // axis (a rotor behind a gear of ratio N, on the base) with a disc's inertia [J/2, J/2, J].
 std::string arm_1dof(const std::string& armature, bool rotor) {
@@ -284,7 +284,7 @@ std::string arm_1dof(const std::string& armature, bool rotor) {
                      "[[coordinates]]\nname = \"q\"\ninitial = 0.0\n") +
          (armature.empty() ? "" : "armature = \"" + armature + "\"\n") +
          "[[frames]]\nname = \"arm\"\ntransform = \"rotz(q) * disp(0, -l, 0)\"\n"
-         "[[bodies]]\nname = \"arm\"\nframe = \"arm\"\nmass = \"m\"\ninertia = [0, 0, \"Izz\"]\n" +
+         "[[bodies]]\nname = \"arm\"\nframe = \"arm\"\nmass = \"m\"\ninertia = [\"Izz/2\", \"Izz/2\", \"Izz\"]\n" +
          (rotor ? "[[frames]]\nname = \"rotor\"\ntransform = \"rotz(N*q)\"\n"
                   "[[bodies]]\nname = \"rotor\"\nframe = \"rotor\"\nmass = 0\ninertia = [\"J/2\", \"J/2\", \"J\"]\n"
                 : "") +

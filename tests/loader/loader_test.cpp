@@ -82,9 +82,12 @@ TEST_CASE("no text of a model file or a path reaches the generated code or a she
                            "[[bodies]]\nname = " + toml_string(body) + "\nframe = " + toml_string(frame) + "\nmass = \"m\"\n"
                            "[[efforts]]\ntype = \"generalized_force\"\ncoordinate = \"theta\"\nvalue = \"torque\"\n";
   // the file's own name and the cache directory: quotes, $(...), backticks, a backslash, a newline
-  const fs::path file = dir / ("model \"q\" $(" + touch + ") `" + touch + "` \\ \n.toml");
+  // (a name holds no '/': these touch a marker relative to the working directory, the scratch one)
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);
+  const fs::path file = dir / "model \"q\" $(touch marker) `touch marker` \\ \n.toml";
   { std::ofstream(file, std::ios::binary) << text; }
-  const fs::path cache = dir / ("cache $(" + touch + ") `" + touch + "` \"x\" 'y' \\");
+  const fs::path cache = dir / "cache $(touch marker) `touch marker` \"x\" 'y' \\";
   ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
   const CompiledModel compiled = compile_model_file(file.string());
   Model model = load_model_library(compiled.library);
@@ -107,5 +110,6 @@ TEST_CASE("no text of a model file or a path reaches the generated code or a she
   compute_dynamics(model, d, 0, model.initial_q, model.initial_qd, Eigen::VectorXd::Zero(1));
   CHECK(d.mass_matrix(0, 0) == Approx(2.0));
   CHECK_FALSE(fs::exists(marker));
+  fs::current_path(cwd);
   fs::remove_all(dir);
 }
