@@ -492,7 +492,7 @@ const char* const output_names[] = {"tip"};
 const char* const frame_names[] = {"elbow", "tip"};
 const int frame_parents[] = {-1, 0};
 
-const int check_kinds[] = {1, 1, 5, 5};
+const int check_kinds[] = {4, 4, 5, 5};
 const char* const check_descriptions[] = {"body 'mass1' mass (double_pendulum.toml:37)", "body 'mass2' mass (double_pendulum.toml:42)", "frame 'elbow' y displacement -1*L1 (double_pendulum.toml:25)", "frame 'tip' y displacement -1*L2 (double_pendulum.toml:29)"};
 const int check_parameter_offsets[] = {0, 1, 2, 3, 4};
 const int check_parameters[] = {3, 4, 0, 1};

@@ -186,7 +186,7 @@ const char* const output_names[] = {"bob"};
 const char* const frame_names[] = {"bob"};
 const int frame_parents[] = {-1};
 
-const int check_kinds[] = {1, 5};
+const int check_kinds[] = {4, 5};
 const char* const check_descriptions[] = {"body 'bob' mass (pendulum.toml:26)", "frame 'bob' y displacement -1*L (pendulum.toml:19)"};
 const int check_parameter_offsets[] = {0, 1, 2};
 const int check_parameters[] = {2, 0};

@@ -262,9 +262,11 @@ void check_values(const double* p, double* v) {
   v[63] = Ra;
   v[64] = Kr;
   v[65] = Cr;
-  v[66] = L1;
-  v[67] = L2;
-  v[68] = L3;
+  v[66] = Km / Ra;
+  v[67] = -Kb * Km / Ra;
+  v[68] = L1;
+  v[69] = L2;
+  v[70] = L3;
 }
 
 void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* M, double* f) {
@@ -825,10 +827,10 @@ const char* const output_names[] = {"tcp"};
 const char* const frame_names[] = {"link1", "link1_end", "link2", "link2_end", "link3", "tcp"};
 const int frame_parents[] = {-1, 0, 1, 2, 3, 4};
 
-const int check_kinds[] = {1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 3, 4, 4, 5, 5, 5};
-const char* const check_descriptions[] = {"body 'link1' mass (planar3r_rigid.toml:90)", "body 'link1' inertia (planar3r_rigid.toml:92)", "body 'link2' mass (planar3r_rigid.toml:96)", "body 'link2' inertia (planar3r_rigid.toml:98)", "body 'link3' mass (planar3r_rigid.toml:102)", "body 'link3' inertia (planar3r_rigid.toml:104)", "body 'case0' mass (planar3r_rigid.toml:109)", "body 'case0' inertia (planar3r_rigid.toml:110)", "body 'shaft0' mass (planar3r_rigid.toml:114)", "body 'shaft0' inertia (planar3r_rigid.toml:115)", "body 'case1' mass (planar3r_rigid.toml:119)", "body 'case1' inertia (planar3r_rigid.toml:120)", "body 'shaft1' mass (planar3r_rigid.toml:124)", "body 'shaft1' inertia (planar3r_rigid.toml:125)", "body 'case2' mass (planar3r_rigid.toml:129)", "body 'case2' inertia (planar3r_rigid.toml:130)", "body 'shaft2' mass (planar3r_rigid.toml:134)", "body 'shaft2' inertia (planar3r_rigid.toml:135)", "the denominator Ra of the effort at line 138 (planar3r_rigid.toml:143)", "the stiffness of the effort at line 164 (planar3r_rigid.toml:170)", "the damping of the effort at line 164 (planar3r_rigid.toml:171)", "frame 'link1_end' x displacement L1 (planar3r_rigid.toml:66)", "frame 'link2_end' x displacement L2 (planar3r_rigid.toml:74)", "frame 'tcp' x displacement L3 (planar3r_rigid.toml:82)"};
-const int check_parameter_offsets[] = {0, 1, 6, 7, 12, 13, 18, 19, 22, 23, 25, 26, 29, 30, 32, 33, 36, 37, 39, 40, 41, 42, 43, 44, 45};
-const int check_parameters[] = {21, 4, 8, 15, 21, 26, 22, 5, 9, 16, 22, 26, 23, 6, 10, 17, 23, 26, 24, 3, 7, 11, 25, 1, 2, 24, 3, 7, 11, 25, 1, 2, 24, 3, 7, 11, 25, 1, 2, 18, 14, 0, 15, 16, 17};
+const int check_kinds[] = {4, 2, 4, 2, 4, 2, 4, 2, 4, 2, 4, 2, 4, 2, 4, 2, 4, 2, 3, 4, 4, 6, 6, 5, 5, 5};
+const char* const check_descriptions[] = {"body 'link1' mass (planar3r_rigid.toml:90)", "body 'link1' inertia (planar3r_rigid.toml:92)", "body 'link2' mass (planar3r_rigid.toml:96)", "body 'link2' inertia (planar3r_rigid.toml:98)", "body 'link3' mass (planar3r_rigid.toml:102)", "body 'link3' inertia (planar3r_rigid.toml:104)", "body 'case0' mass (planar3r_rigid.toml:109)", "body 'case0' inertia (planar3r_rigid.toml:110)", "body 'shaft0' mass (planar3r_rigid.toml:114)", "body 'shaft0' inertia (planar3r_rigid.toml:115)", "body 'case1' mass (planar3r_rigid.toml:119)", "body 'case1' inertia (planar3r_rigid.toml:120)", "body 'shaft1' mass (planar3r_rigid.toml:124)", "body 'shaft1' inertia (planar3r_rigid.toml:125)", "body 'case2' mass (planar3r_rigid.toml:129)", "body 'case2' inertia (planar3r_rigid.toml:130)", "body 'shaft2' mass (planar3r_rigid.toml:134)", "body 'shaft2' inertia (planar3r_rigid.toml:135)", "the denominator Ra of the effort at line 138 (planar3r_rigid.toml:143)", "the stiffness of the effort at line 164 (planar3r_rigid.toml:170)", "the damping of the effort at line 164 (planar3r_rigid.toml:171)", "the gain Km/Ra of input 'U0' in the effort at line 138 (planar3r_rigid.toml:143)", "the back-EMF damping -Kb*Km/Ra of q0_dot in the effort at line 138 (planar3r_rigid.toml:143)", "frame 'link1_end' x displacement L1 (planar3r_rigid.toml:66)", "frame 'link2_end' x displacement L2 (planar3r_rigid.toml:74)", "frame 'tcp' x displacement L3 (planar3r_rigid.toml:82)"};
+const int check_parameter_offsets[] = {0, 1, 6, 7, 12, 13, 18, 19, 22, 23, 25, 26, 29, 30, 32, 33, 36, 37, 39, 40, 41, 42, 44, 47, 48, 49, 50};
+const int check_parameters[] = {21, 4, 8, 15, 21, 26, 22, 5, 9, 16, 22, 26, 23, 6, 10, 17, 23, 26, 24, 3, 7, 11, 25, 1, 2, 24, 3, 7, 11, 25, 1, 2, 24, 3, 7, 11, 25, 1, 2, 18, 14, 0, 13, 18, 12, 13, 18, 15, 16, 17};
 
 
 const robomill_model_desc description = {
@@ -837,7 +839,7 @@ const robomill_model_desc description = {
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     6, frame_names, frame_parents, frames,
-    24, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
+    26, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
     nullptr};
 
 }  // namespace
