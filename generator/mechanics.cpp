@@ -562,6 +562,9 @@ class Builder {
             for (size_t i = 0; i < c.nops(); ++i) terms.push_back(c.op(i));
           else
             terms.push_back(c);
+          // in a run-independent order (GiNaC's operand order follows hash values)
+          std::sort(terms.begin(), terms.end(),
+                    [](const ex& a, const ex& b) { return readable_text(a) < readable_text(b); });
           for (const ex& term : terms) {
             if (GiNaC::is_a<GiNaC::numeric>(term)) continue;
             bool motor = false;
