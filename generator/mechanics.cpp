@@ -545,8 +545,6 @@ class Builder {
       for (size_t k = 0; k < eq_.u.size(); ++k) {
         const ex c = value.diff(eq_.u[k]).expand();
         if (c.is_zero() || GiNaC::is_a<GiNaC::numeric>(c) || !parameter_only(c)) continue;
-        double at_defaults = 0;
-        if (!evaluate(c, at_defaults, e.value.line) || at_defaults == 0) continue;  // switched off by the defaults: a choice
         for (size_t i = 0; i < eq_.p.size(); ++i)
           if (c.has(eq_.p[i])) gain_parameters.insert(int(i));
         if (seen.insert("gain " + readable_text(c)).second)
@@ -569,8 +567,6 @@ class Builder {
             if (GiNaC::is_a<GiNaC::numeric>(term)) continue;
             bool motor = false;
             for (int i : gain_parameters) motor = motor || (rate && term.has(eq_.p[size_t(i)]));
-            double at_defaults = 0;
-            if (motor && (!evaluate(term, at_defaults, e.value.line) || at_defaults == 0)) motor = false;
             const std::string text = readable_text(term);
             if (!seen.insert((motor ? "emf " : "term ") + text).second) continue;
             const std::string what = std::string(motor ? "the back-EMF damping " : rate ? "the damping term " : "the stiffness term ") +
