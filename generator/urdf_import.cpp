@@ -187,6 +187,12 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
       const std::string frame = names.make(child->name);
       frame_of[child->name] = frame;
       std::vector<std::string> chain;
+      {
+        const urdf::Pose& o = joint->parent_to_joint_origin_transform;
+        for (double v : {o.position.x, o.position.y, o.position.z, o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w,
+                         joint->axis.x, joint->axis.y, joint->axis.z})
+          if (!std::isfinite(v)) throw UserError(at + "joint '" + joint->name + "': its origin or axis is not a finite number");
+      }
       pose_chain(joint->parent_to_joint_origin_transform, chain);
       const Eigen::Vector3d axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
       switch (joint->type) {
@@ -227,7 +233,9 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
           inputs.push_back(tau);
           std::string value = tau;
           if (joint->dynamics && joint->dynamics->damping != 0) {
-            if (joint->dynamics->damping < 0) throw UserError(at + "joint '" + joint->name + "' has a negative damping");
+            if (!(joint->dynamics->damping >= 0) || !std::isfinite(joint->dynamics->damping))
+              throw UserError(at + "joint '" + joint->name + "' has a damping of " + number(joint->dynamics->damping) +
+                              " (must be a finite number >= 0)");
             value += " - " + number(joint->dynamics->damping) + "*" + q + "_dot";
           }
           if (joint->dynamics && joint->dynamics->friction != 0)
@@ -251,6 +259,9 @@ UrdfImport import_urdf(const std::string& path, const UrdfImportOptions& options
         // mass 0 (a frame, a sensor) and zero inertia (a point mass: HyQ's trunk_imu) are legal;
         // the equations' M is checked as a whole when the model generates
         if (!(in.mass >= 0) || !std::isfinite(in.mass)) throw UserError(at_link + "link '" + child->name + "' has mass " + number(in.mass) + " kg");
+        for (double v : {in.origin.position.x, in.origin.position.y, in.origin.position.z, in.origin.rotation.x,
+                         in.origin.rotation.y, in.origin.rotation.z, in.origin.rotation.w})
+          if (!std::isfinite(v)) throw UserError(at_link + "link '" + child->name + "': its inertial origin is not a finite number");
         Eigen::Matrix3d I;
         I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
         const Eigen::Matrix3d R = rotation_of(in.origin.rotation);
