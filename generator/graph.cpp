@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <sstream>
 
 namespace robomill::gen {
@@ -402,6 +403,89 @@ ex Graph::acceleration_part(const ex& e) { return along(e, Field::acceleration);
 bool Graph::depends_on_rates(int n) const {
   for (size_t w = 0; w < rate_mask_.size(); ++w)
     if (nodes_[n].depends[w] & rate_mask_[w]) return true;
+  return false;
+}
+
+NumericEvaluator::NumericEvaluator(const Graph& graph, const std::vector<ex>& targets)
+    : graph_(graph), targets_(targets), node_values_(graph.nodes().size(), 0.0) {
+  const auto& nodes = graph.nodes();
+  std::vector<char> needed(nodes.size(), 0);
+  std::vector<ex> pending(targets.begin(), targets.end());
+  while (!pending.empty()) {
+    const ex e = pending.back();
+    pending.pop_back();
+    if (is_a<GiNaC::symbol>(e)) {
+      const int k = graph.node_of(e);
+      if (k >= 0 && !needed[size_t(k)]) {
+        needed[size_t(k)] = 1;
+        pending.push_back(nodes[size_t(k)].definition);
+      }
+      continue;
+    }
+    for (size_t i = 0; i < e.nops(); ++i) pending.push_back(e.op(i));
+  }
+  for (size_t k = 0; k < nodes.size(); ++k)
+    if (needed[k]) needed_.push_back(int(k));
+}
+
+bool NumericEvaluator::evaluate(const std::vector<double>& variable_values, std::vector<double>& target_values) {
+  for (int k : needed_)
+    if (!value(graph_.nodes()[size_t(k)].definition, variable_values, node_values_[size_t(k)])) return false;
+  target_values.resize(targets_.size());
+  for (size_t i = 0; i < targets_.size(); ++i)
+    if (!value(targets_[i], variable_values, target_values[i])) return false;
+  return true;
+}
+
+bool NumericEvaluator::value(const ex& e, const std::vector<double>& variable_values, double& out) const {
+  if (is_a<GiNaC::numeric>(e)) {
+    const GiNaC::numeric& x = ex_to<GiNaC::numeric>(e);
+    if (!x.is_real()) return false;
+    out = x.to_double();
+    return true;
+  }
+  if (is_a<GiNaC::symbol>(e)) {
+    if (const int v = graph_.variable_of(e); v >= 0) {
+      out = variable_values[size_t(v)];
+      return true;
+    }
+    if (const int k = graph_.node_of(e); k >= 0) {
+      out = node_values_[size_t(k)];
+      return true;
+    }
+    return false;
+  }
+  if (is_a<GiNaC::constant>(e)) return value(GiNaC::evalf(e), variable_values, out);
+  std::vector<double> args(e.nops());
+  for (size_t i = 0; i < e.nops(); ++i)
+    if (!value(e.op(i), variable_values, args[i])) return false;
+  if (is_a<GiNaC::add>(e)) {
+    out = 0;
+    for (double a : args) out += a;
+    return true;
+  }
+  if (is_a<GiNaC::mul>(e)) {
+    out = 1;
+    for (double a : args) out *= a;
+    return true;
+  }
+  if (is_a<GiNaC::power>(e)) {
+    out = std::pow(args[0], args[1]);
+    return true;
+  }
+  if (is_a<GiNaC::function>(e) && args.size() == 1) {
+    static const std::map<std::string, double (*)(double)> known = {
+        {"sin", [](double x) { return std::sin(x); }},   {"cos", [](double x) { return std::cos(x); }},
+        {"tan", [](double x) { return std::tan(x); }},   {"exp", [](double x) { return std::exp(x); }},
+        {"log", [](double x) { return std::log(x); }},   {"abs", [](double x) { return std::abs(x); }},
+        {"asin", [](double x) { return std::asin(x); }}, {"acos", [](double x) { return std::acos(x); }},
+        {"atan", [](double x) { return std::atan(x); }}, {"sinh", [](double x) { return std::sinh(x); }},
+        {"cosh", [](double x) { return std::cosh(x); }}, {"tanh", [](double x) { return std::tanh(x); }}};
+    const auto it = known.find(ex_to<GiNaC::function>(e).get_name());
+    if (it == known.end()) return false;
+    out = it->second(args[0]);
+    return true;
+  }
   return false;
 }
 

@@ -98,6 +98,23 @@ class Graph {
   std::vector<uint64_t> parameter_mask_, rate_mask_;
 };
 
+// Expressions of a graph in double precision, for checks at generation (M positive definite): the
+// nodes the targets need, evaluated in creation order (a node refers to earlier ones only).
+class NumericEvaluator {
+ public:
+  NumericEvaluator(const Graph& graph, const std::vector<GiNaC::ex>& targets);
+  // target_values[i] from the variables' values (indexed as Graph::variables()); false for an
+  // expression it does not know (a function other than the elementary ones, a complex number).
+  bool evaluate(const std::vector<double>& variable_values, std::vector<double>& target_values);
+
+ private:
+  bool value(const GiNaC::ex& e, const std::vector<double>& variable_values, double& out) const;
+  const Graph& graph_;
+  std::vector<GiNaC::ex> targets_;
+  std::vector<int> needed_;  // node indices, ascending
+  std::vector<double> node_values_;
+};
+
 // A name made of letters, digits and underscores from any text.
 std::string sanitize(const std::string& text);
 

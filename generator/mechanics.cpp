@@ -591,24 +591,7 @@ class Builder {
     }
     std::set<std::string> beam_coordinates;
     for (const auto& b : spec_.beams) beam_coordinates.insert(b.coordinates.begin(), b.coordinates.end());
-    // the nodes M needs, evaluated in creation order (a node refers to earlier ones only)
-    const auto& nodes = g_.nodes();
-    std::vector<char> needed(nodes.size(), 0);
-    std::vector<ex> pending(eq_.mass_matrix.begin(), eq_.mass_matrix.end());
-    while (!pending.empty()) {
-      const ex e = pending.back();
-      pending.pop_back();
-      if (GiNaC::is_a<GiNaC::symbol>(e)) {
-        const int k = g_.node_of(e);
-        if (k >= 0 && !needed[size_t(k)]) {
-          needed[size_t(k)] = 1;
-          pending.push_back(nodes[size_t(k)].definition);
-        }
-        continue;
-      }
-      for (size_t i = 0; i < e.nops(); ++i) pending.push_back(e.op(i));
-    }
-    std::vector<double> node_value(nodes.size(), 0.0);
+    NumericEvaluator values(g_, eq_.mass_matrix);
     std::vector<double> M(size_t(n) * n);
     uint64_t seed = 0x9e3779b97f4a7c15ULL;
     for (int sample = 0; sample < 5; ++sample) {
@@ -620,10 +603,7 @@ class Builder {
         }
         variable_value[size_t(g_.variable_of(eq_.q[size_t(j)]))] = q;
       }
-      bool ok = true;
-      for (size_t k = 0; k < nodes.size() && ok; ++k)
-        if (needed[k]) ok = numeric_value(nodes[k].definition, variable_value, node_value, node_value[k]);
-      for (size_t i = 0; i < M.size() && ok; ++i) ok = numeric_value(eq_.mass_matrix[i], variable_value, node_value, M[i]);
+      bool ok = values.evaluate(variable_value, M);
       for (double x : M) ok = ok && std::isfinite(x);
       if (!ok) return;  // an expression this evaluator does not know, or no number: left to the runtime's check
       bool zero = false;
@@ -648,62 +628,6 @@ class Builder {
                " (a body of mass 0, or an inertia about another axis?): give the bodies it moves a mass or an "
                "inertia about its axis, or the coordinate an armature");
     }
-  }
-  // The value of an expression of the graph from its variables' and earlier nodes' values; false
-  // for what it does not know.
-  bool numeric_value(const ex& e, const std::vector<double>& variables, const std::vector<double>& node_value,
-                     double& out) const {
-    if (GiNaC::is_a<GiNaC::numeric>(e)) {
-      const GiNaC::numeric& x = GiNaC::ex_to<GiNaC::numeric>(e);
-      if (!x.is_real()) return false;
-      out = x.to_double();
-      return true;
-    }
-    if (GiNaC::is_a<GiNaC::symbol>(e)) {
-      if (const int v = g_.variable_of(e); v >= 0) {
-        out = variables[size_t(v)];
-        return true;
-      }
-      if (const int k = g_.node_of(e); k >= 0) {
-        out = node_value[size_t(k)];
-        return true;
-      }
-      return false;
-    }
-    if (GiNaC::is_a<GiNaC::constant>(e)) {
-      return numeric_value(GiNaC::evalf(e), variables, node_value, out);
-    }
-    std::vector<double> args(e.nops());
-    for (size_t i = 0; i < e.nops(); ++i)
-      if (!numeric_value(e.op(i), variables, node_value, args[i])) return false;
-    if (GiNaC::is_a<GiNaC::add>(e)) {
-      out = 0;
-      for (double a : args) out += a;
-      return true;
-    }
-    if (GiNaC::is_a<GiNaC::mul>(e)) {
-      out = 1;
-      for (double a : args) out *= a;
-      return true;
-    }
-    if (GiNaC::is_a<GiNaC::power>(e)) {
-      out = std::pow(args[0], args[1]);
-      return true;
-    }
-    if (GiNaC::is_a<GiNaC::function>(e) && args.size() == 1) {
-      static const std::map<std::string, double (*)(double)> known = {
-          {"sin", [](double x) { return std::sin(x); }},   {"cos", [](double x) { return std::cos(x); }},
-          {"tan", [](double x) { return std::tan(x); }},   {"exp", [](double x) { return std::exp(x); }},
-          {"log", [](double x) { return std::log(x); }},   {"abs", [](double x) { return std::abs(x); }},
-          {"asin", [](double x) { return std::asin(x); }}, {"acos", [](double x) { return std::acos(x); }},
-          {"atan", [](double x) { return std::atan(x); }}, {"sinh", [](double x) { return std::sinh(x); }},
-          {"cosh", [](double x) { return std::cosh(x); }}, {"tanh", [](double x) { return std::tanh(x); }}};
-      const auto it = known.find(GiNaC::ex_to<GiNaC::function>(e).get_name());
-      if (it == known.end()) return false;
-      out = it->second(args[0]);
-      return true;
-    }
-    return false;
   }
 
   void check_coordinate_use() {
