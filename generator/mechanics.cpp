@@ -612,13 +612,13 @@ class Builder {
       std::string at = "at the initial state";
       if (sample > 0) {
         at = "at the sampled state (";
-        for (int k = 0; k < n; ++k) {
+        for (int k = 0; k < std::min(n, 8); ++k) {
           char buf[48];
           std::snprintf(buf, sizeof buf, "%s%s = %.4g", k ? ", " : "", spec_.coordinates[size_t(k)].name.c_str(),
                         variable_value[size_t(g_.variable_of(eq_.q[size_t(k)]))]);
           at += buf;
         }
-        at += ")";
+        at += n > 8 ? ", ...)" : ")";
       }
       const std::string& name = spec_.coordinates[size_t(j)].name;
       fail(spec_.coordinates[size_t(j)].line,

@@ -364,6 +364,19 @@ TEST_CASE("mass-0 bodies: accepted where M stays positive definite, refused with
   CHECK(r.output.find("armature") != std::string::npos);
   r = generate(head + "inertia = [\"J\", \"J\", 0]\narmature = 1\n");  // armature belongs to the coordinate
   CHECK(r.exit_code == 2);
+  // a rod along z (0 about its axis) turned by q0 about z and q1 about y: M = diag(J sin^2 q1, J),
+  // singular where the rod lies along q0's axis
+  auto rod = [](double q1) {
+    return "name = \"rod\"\ngravity = [0, 0, 0]\n[parameters]\nJ = 0.01\n[[coordinates]]\nname = \"q0\"\n"
+           "[[coordinates]]\nname = \"q1\"\ninitial = " + std::to_string(q1) + "\n[[frames]]\nname = \"r\"\n"
+           "transform = \"rotz(q0) * roty(q1)\"\n[[bodies]]\nname = \"r\"\nframe = \"r\"\nmass = 0\ninertia = [\"J\", \"J\", 0]\n";
+  };
+  r = generate(rod(0.0));
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("m.toml:5: the mass matrix is singular at the initial state: coordinate 'q0' moves no mass or inertia") !=
+        std::string::npos);
+  r = generate(rod(0.5));
+  CHECK(r.exit_code == 0);
   r = generate("name = \"m0\"\ngravity = [0, 0, 0]\n[parameters]\nJ = 0.01\n[[coordinates]]\nname = \"q\"\narmature = \"J\"\n"
                "[[frames]]\nname = \"r\"\ntransform = \"rotz(q)\"\n[[bodies]]\nname = \"r\"\nframe = \"r\"\nmass = 0\n");
   CHECK(r.exit_code == 0);  // an armature alone makes M positive definite
