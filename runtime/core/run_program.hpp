@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,13 @@ inline int wait_program(pid_t pid) {
 
 inline int run_program(const std::vector<std::string>& argv, const std::string& log_file = "",
                        bool stdout_too = false) {
-  return wait_program(start_program(argv, log_file, stdout_too));
+  const pid_t pid = start_program(argv, log_file, stdout_too);
+  if (pid <= 0 && !log_file.empty())  // the log says why, for the user who reads it
+    if (std::FILE* f = std::fopen(log_file.c_str(), "w")) {
+      std::fprintf(f, "cannot start '%s' (not found on PATH, or not executable)\n", argv.empty() ? "" : argv[0].c_str());
+      std::fclose(f);
+    }
+  return wait_program(pid);
 }
 
 // A command given as one string in an environment variable (CXX="ccache g++"): split at spaces
