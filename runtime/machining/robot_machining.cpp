@@ -170,7 +170,7 @@ MachiningSpec read_machining(const std::string& path) {
     if (ctl->get("actuators") && ctl->get("voltages"))
       r.fail(ctl->get("voltages"), "give 'actuators' or 'voltages' (the same key), not both");
     ControllerSpec c;
-    remember(*ctl, "controller", {"joints", "actuators", "voltages", "feedback", "link_lengths", "task",
+    remember(*ctl, "controller", {"joints", "actuators", "voltages", "feedback", "link_lengths", "task", "start_time",
                                   "tool_frame", "gravity_compensation", "inverse_kinematics", "force_compensation", "force"});
     if (spec.lines.count("controller.voltages")) spec.lines["controller.actuators"] = spec.lines["controller.voltages"];
     c.joints = r.names(*ctl, "joints");
@@ -275,7 +275,12 @@ MachiningSpec read_machining(const std::string& path) {
       remember(*traj, "trajectory", {"toolpath"});
       const std::string file = *r.text(*traj, "toolpath");
       c.toolpath = (std::filesystem::path(path).parent_path() / file).lexically_normal().string();
-      if (traj->get("acceleration")) c.toolpath_limits.acceleration = r.positive(*traj, "acceleration", "[trajectory]");
+      if (traj->get("acceleration")) {
+        c.toolpath_limits.acceleration = r.positive(*traj, "acceleration", "[trajectory]");
+        // robots reach 1-30 m/s^2 along a path, the fastest linear-motor machines about 50
+        if (c.toolpath_limits.acceleration > 1000)
+          r.fail(traj->get("acceleration"), "'acceleration' is more than 1000 m/s^2 (100 g; a robot's path reaches 1-30 m/s^2)");
+      }
       if (traj->get("rapid_speed")) c.toolpath_limits.rapid_speed = r.positive(*traj, "rapid_speed", "[trajectory]");
       try {  // read once now so that a bad program stops before anything runs
         c.toolpath_spindle_rpm = control::Toolpath::read(c.toolpath, Eigen::Vector3d::Zero(), c.toolpath_limits).spindle_speed_rpm;
@@ -356,6 +361,8 @@ MachiningSpec read_machining(const std::string& path) {
       s.surface_angle_step = r.positive(*m, "surface_angle_step", "[milling]");
       if (s.surface_angle_step < milling::min_surface_angle_step)
         r.fail(m->get("surface_angle_step"), milling::surface_angle_step_too_small);
+      if (s.surface_angle_step > milling::max_surface_angle_step)
+        r.fail(m->get("surface_angle_step"), milling::surface_angle_step_too_large);
     }
     if (m->get("steps_per_revolution")) {
       const double n = r.positive(*m, "steps_per_revolution", "[milling]");
@@ -407,6 +414,8 @@ MachiningSpec read_machining(const std::string& path) {
         s.max_depth = *v;
       }
       if (m->get("plunge_tolerance")) s.plunge_tolerance = r.positive(*m, "plunge_tolerance", "[milling]");
+      if (s.axial_depth >= size[2])
+        r.fail(m->get("axial_depth"), "'axial_depth' is not less than the box's height lz: the tool would cut through the workpiece");
       // layers of the depth and the tolerance: the programmed depth is a tolerance above a boundary
       if (!m->get("max_disc_thickness")) s.max_disc_thickness = s.axial_depth + s.depth_tolerance;
     } else {
@@ -489,6 +498,13 @@ void apply_to_case(const MachiningSpec& spec, CaseSpec& cs) {
     // told at the spindle speed, which made the step
     const std::string problem = step_count_problem(cs, cs.integrator.step, "one revolution / 'steps_per_revolution'");
     if (!problem.empty()) throw UserError(spec.where("milling.spindle_speed_rpm") + ": " + problem);
+  }
+  // a controller that starts after the run has ended never acts: a unit or a key mistake
+  if (spec.controller && !(spec.controller->start_time < cs.duration)) {
+    char text[200];
+    std::snprintf(text, sizeof text, "the controller's 'start_time' (%g s) is not before the run's end ('duration' %g s)",
+                  spec.controller->start_time, cs.duration);
+    throw UserError(spec.where("controller.start_time") + ": " + text);
   }
   // Each controller sample ends an integration step (an event), so the samples count as steps:
   // bounded as the steps are, before anything is allocated or run.

@@ -241,6 +241,7 @@ MillingCase read_milling_case(const std::string& path) {
     c.surface_angle_step = r.number(*s, "surface_angle_step").value_or(M_PI / 180);
     if (!(c.surface_angle_step > 0)) r.fail(s->get("surface_angle_step"), "'surface_angle_step' must be positive (rad)");
     if (c.surface_angle_step < min_surface_angle_step) r.fail(s->get("surface_angle_step"), surface_angle_step_too_small);
+    if (c.surface_angle_step > max_surface_angle_step) r.fail(s->get("surface_angle_step"), surface_angle_step_too_large);
     c.duration = r.number(*s, "duration").value_or(0.0);
     if (!(c.duration >= 0)) r.fail(s->get("duration"), "'duration' must not be negative (s; 0: from tooth_periods)");
     for (const char* key : {"tooth_periods", "duration"})

@@ -22,6 +22,12 @@ inline const char* const spindle_speed_too_low = "'spindle_speed_rpm' is less th
 // (0.2 arc seconds; the seed's 0.0044 rad) a step's sweep would take 1e5 pieces or more.
 constexpr double min_surface_angle_step = 1e-6;
 inline const char* const surface_angle_step_too_small = "'surface_angle_step' is less than 1e-6 rad (the seed's is 0.0044 rad)";
+// Above 10 degrees a chord of the tooth tip's arc sags by R (1 - cos 5 deg), 0.4 % of the radius:
+// 20 um on a 10 mm tool, several feeds per tooth: the surface would no longer carry the chip.
+constexpr double max_surface_angle_step = M_PI / 18;
+inline const char* const surface_angle_step_too_large =
+    "'surface_angle_step' is more than 0.1745 rad (10 deg): its chords sag by 0.4 % of the tool radius, more than a "
+    "feed per tooth (the seed's is 0.0044 rad)";
 
 struct MillingCase {
   std::string file;

@@ -369,8 +369,8 @@ TEST_CASE("force compensation keeps the paper robot within 10 um of its path wit
   // the step's material was erased (issue 20, item 3), the robot misses about half a step of the
   // cut's force at every sample inside a tooth's engagement (alpha_f = 0.44 of it, once in 4
   // revolutions: about 4 mN of the 112 mN mean), which the compensation adds and the slow servo
-  // integrates into a drift (45 um at 5.25 s). The rows show it: engaged controller-sample rows
-  // with a zero force (below 1e-9 N, where other engaged rows carry 7e-5 N and more). Then only that drift's bound is checked, and the test says so.
+  // integrates into a drift (45 um at 5.25 s). The rows showed it: engaged controller-sample rows
+  // with a zero force (below 1e-6 N, where other engaged rows carry 7e-5 N and more): none now.
   for (const std::string links : {"rigid", "flexible"}) {
     const fs::path dir = test::scratch_dir("force_paper_" + links);
     auto run = [&](const std::string& name) {
@@ -408,14 +408,8 @@ TEST_CASE("force compensation keeps the paper robot within 10 um of its path wit
     REQUIRE(engaged_samples > 50);
     CHECK(force > 0.3);    // N: it did cut
     CHECK(worst > 1e-9);   // and the cut does move it
-    if (zero_force == 0) {
-      CHECK(worst < 10e-6);  // m
-    } else {
-      WARN(links << ": the restart after a controller sample uses the force after the step's material was erased ("
-                 << zero_force << " engaged sample rows with F = 0): checking only that drift's bound, 60 um; "
-                 << worst * 1e6 << " um");
-      CHECK(worst < 60e-6);
-    }
+    CHECK(zero_force == 0);  // every row carries the force of the step integrated
+    CHECK(worst < 10e-6);    // m
     fs::remove_all(dir);
   }
 }

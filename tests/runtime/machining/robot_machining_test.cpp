@@ -276,15 +276,17 @@ TEST_CASE("the paper's cases give their full-Newton solutions", "[machining][reg
       // impulse lost per sample): the volumes moved by +0.9 %, the chatter metrics fell 4.7x (no
       // more 100 Hz kick), the end points by 0.12 mm. Default against full Newton then: milling_rigid
       // 1.2e-9 (volume), 1.0e-7 (chatter metric), 1.8e-7 (multiplier); milling_flexible 6.3e-10,
-      // 4.8e-9, 7.9e-8. The spring cases' verdicts give no multiplier now.
+      // 4.8e-9, 7.9e-8. The spring cases' verdicts give no multiplier now. The multiplier is fitted
+      // to X_k - X_k-q since the verdict takes out the controller's forced period (q = 4 at 8000 rpm
+      // and 100 Hz): default against full Newton 1.4e-6 (rigid) and 4.5e-7 (flexible).
       {"milling_rigid.toml",
        {{"chatter", 0}, {"removed_volume_m3", 7.407911093248971e-09}, {"peak_cutting_force_N", 1.165500831767726},
-        {"chatter_metric", 0.00012070104817892622}, {"chatter_multiplier", 0.8160350211485181}},
-       1.22490528, -0.3033949602, {{"removed_volume_m3", 3e-9}, {"chatter_metric", 1e-6}, {"chatter_multiplier", 1e-6}}},
+        {"chatter_metric", 0.00012070104817892622}, {"chatter_multiplier", 1.0224500924413025}},
+       1.22490528, -0.3033949602, {{"removed_volume_m3", 3e-9}, {"chatter_metric", 1e-6}, {"chatter_multiplier", 5e-6}}},
       {"milling_flexible.toml",
        {{"chatter", 0}, {"removed_volume_m3", 7.407925941382062e-09}, {"peak_cutting_force_N", 1.165501766418779},
-        {"chatter_metric", 0.00012078064289381477}, {"chatter_multiplier", 0.8156973871025461}},
-       1.22490528, -0.3033949884, {{"chatter_metric", 5e-8}, {"chatter_multiplier", 1e-6}}},
+        {"chatter_metric", 0.00012078064289381477}, {"chatter_multiplier", 1.0200090680560887}},
+       1.22490528, -0.3033949884, {{"chatter_metric", 5e-8}, {"chatter_multiplier", 5e-6}}},
       {"milling_spring_rigid.toml",
        {{"chatter", 0}, {"removed_volume_m3", 4.685100966641447e-09}, {"peak_cutting_force_N", 1.1883406383697999}},
        1.224816935, -0.3000000013, {{"removed_volume_m3", 1e-3}}, 2e-8},
@@ -359,8 +361,10 @@ TEST_CASE("the kept Newton matrix lands on the full-Newton solution of the paper
   // restart, so the same absolute round-off is a larger share of it)
   for (size_t i = 0; i < kept.size(); ++i) {
     INFO(kept[i].first);
-    if (kept[i].first == "chatter_metric" || kept[i].first == "chatter_multiplier")
+    if (kept[i].first == "chatter_metric")
       CHECK(kept[i].second == Approx(full[i].second).epsilon(1e-6));
+    else if (kept[i].first == "chatter_multiplier")  // measured 1.4e-6 (fitted to X_k - X_k-4)
+      CHECK(kept[i].second == Approx(full[i].second).epsilon(5e-6));
     else if (kept[i].first == "removed_volume_m3")
       CHECK(kept[i].second == Approx(full[i].second).epsilon(3e-9));
     else if (kept[i].first == "peak_cutting_force_N")
