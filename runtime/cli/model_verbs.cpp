@@ -46,6 +46,7 @@ void add_model_verbs(CLI::App& app) {
     cmd->add_option("model", *file, "model file (TOML)")->required();
     cmd->add_option("--out", *out, "directory for NAME.cpp (default: current directory)");
     cmd->callback([file, out] {
+      if (out->empty()) throw UserError("--out: the output directory's name is empty");
       auto r = gen::generate_model(*file);
       write_file_atomically(*out + "/" + r.name + ".cpp", r.code);
       std::printf("model %s: %d degrees of freedom\n", r.name.c_str(), r.dof);
@@ -127,7 +128,10 @@ void add_model_verbs(CLI::App& app) {
     cmd->add_option("--armature", *armature,
                     "JOINT=VALUE: rotor inertia reflected to a joint (kg m^2; kg for a prismatic joint), added to M's "
                     "diagonal entry of its coordinate; repeatable (default: none, URDF has no armature)");
-    cmd->callback([file, opt, out, armature] {
+    cmd->callback([cmd, file, opt, out, armature] {
+      // given but empty: a slip (the defaults are "not given")
+      if (cmd->count("--out") && out->empty()) throw UserError("--out: the model file's name is empty");
+      if (cmd->count("--name") && opt->name.empty()) throw UserError("--name: the model's name is empty");
       for (const std::string& a : *armature) {
         const size_t eq = a.find('=');
         if (eq == std::string::npos || eq == 0)

@@ -39,7 +39,8 @@ void add_plot_verbs(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   cmd->add_option("run_dir", *run, "a directory written by robomill simulate")->required();
   cmd->add_option("--out", *out, "where the PNGs go (default: the run directory)");
-  cmd->callback([run, out] {
+  cmd->callback([cmd, run, out] {
+    if (cmd->count("--out") && out->empty()) throw UserError("--out: the output directory's name is empty");
     if (!fs::is_regular_file(fs::path(*run) / "timeseries.csv"))
       throw UserError(*run + ": no timeseries.csv here (not a directory written by robomill simulate)");
     const std::string dir = out->empty() ? *run : *out;
