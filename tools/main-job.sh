@@ -85,7 +85,12 @@ for case in line contour; do
   done
   "$python" tools/plot_robot6.py "$out6/${case}.png" "$out6/${case}_rigid" rigid "$out6/${case}_compliant" joint-compliant
 done
+# A user's whole job: a G-code pocket in Al 7075 with the book's coefficients (edge terms too) and
+# the default settings (tests/runtime/machining/pocket_job_test.cpp checks its slot forces).
+build/robomill simulate cases/robot6/pocket_al7075.toml --out "$out6/pocket_al7075"
+build/robomill plot "$out6/pocket_al7075"
 echo "results in $out6/: line.png and contour.png (3-D tool point error, tip depth, cutting force, machined outline)"
+echo "and pocket_al7075/: the G-code pocket in Al 7075 (3 flutes, 1 mm deep, 6000 rpm, 15 mm/s; robomill plot's PNGs)"
 echo "results in $out/: tracking.png (Figs. 11-12), milling.png (Figs. 13-15), milling_spring.png (Figs. 17-19);"
 echo "each run's timeseries.csv, summary.json and, for the milling runs, surface.csv and surface.png (Figs. 20-21);"
 echo "in each run directory, the PNGs of robomill plot (timeseries, tool_point, tracking, cutting_force, ...);"

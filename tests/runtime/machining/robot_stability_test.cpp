@@ -16,26 +16,16 @@
 #include "milling/lobes.hpp"
 #include "simulate/simulation.hpp"
 #include "test_support.hpp"
+#include "loaded_case.hpp"
 #include "../milling/stability_benchmark.hpp"
 
 using namespace robomill;
 namespace fs = std::filesystem;
 
 namespace {
-std::string source(const std::string& path) { return std::string(ROBOMILL_SOURCE_DIR) + "/" + path; }
-
-struct Loaded {
-  CaseSpec spec;
-  machining::MachiningSpec machining;
-  Model model;
-};
-Loaded load(const std::string& case_file) {
-  CaseSpec spec = read_case_file(case_file);
-  machining::MachiningSpec ms = machining::read_machining(case_file);
-  machining::apply_to_case(ms, spec);
-  Model model = load_case_model(spec);
-  return {spec, ms, model};
-}
+using test::source;
+using Loaded = test::LoadedCase;
+Loaded load(const std::string& case_file) { return test::load_case(case_file); }
 
 // The stability pose at a shipped case's initial pose.
 machining::StabilityPose initial_pose(const std::string& case_file) {
