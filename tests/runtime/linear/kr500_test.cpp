@@ -1,0 +1,219 @@
+// The KUKA KR500 models (models/kr500_rigid.toml, models/kr500_joint_compliant.toml) against an
+// independent computation from the published data set (Robot_Model.m, "Version 1", of the
+// GBT-ADL interactive-coupling robotic-milling simulation; docs/kr500.md):
+//   - the tool point's pose against the standard-DH chain A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i),
+//     theta_i = q_i + offset_i, written here from the source's table;
+//   - the gravity torques against sum_i m_i g . dp_ci/dq_j, with dp/dq_j = z_{j-1} x (p - o_{j-1})
+//     from the same chain and the source's centres of gravity;
+//   - the joint-compliant model's first modes with the motor sides clamped against the 7-20 Hz that
+//     heavy milling robots show in modal tests, and the tool-point stiffness (J K^-1 J^T)^-1 from
+//     the joint stiffnesses against a second method (the linearized model's static deflection).
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+
+#include <array>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/model.hpp"
+#include "core/registry.hpp"
+#include "linear/linearize.hpp"
+#include "linear/modes.hpp"
+
+using namespace robomill;
+
+namespace {
+
+// Robot_Model.m, Version 1 (KUKA KR500): standard DH, m and rad.
+constexpr double kPi = 3.14159265358979323846;
+const std::array<double, 6> kD = {0.479, 0, 0, -1.025, 0, -(0.29 + 0.087)};
+const std::array<double, 6> kA = {0.5, 1.3, 0.055, 0, 0, 0};
+const std::array<double, 6> kAlpha = {-kPi / 2, 0, -kPi / 2, kPi / 2, -kPi / 2, kPi};
+const std::array<double, 6> kOffset = {0, -kPi / 2, kPi, 0, 0, kPi};
+constexpr double kBaseHeight = 0.566;
+const std::array<double, 6> kMass = {558, 485, 311, 86, 48, 7};
+const std::array<Eigen::Vector3d, 6> kCog = {Eigen::Vector3d(-0.409, 0.205, 0.035),
+                                             Eigen::Vector3d(-0.847, 0.000, -0.310),
+                                             Eigen::Vector3d(-0.033, -0.010, 0.043),
+                                             Eigen::Vector3d(0.000, 0.266, -0.011),
+                                             Eigen::Vector3d(0.000, -0.038, -0.052),
+                                             Eigen::Vector3d(0.000, 0.000, -0.027)};
+const std::array<double, 6> kJointStiffness = {2.3e6, 8.6e6, 2.8e6, 3.0e6, 0.2e6, 0.9e6};
+constexpr double kG = 9.81;
+
+Eigen::Matrix4d dh(double theta, double d, double a, double alpha) {
+  const double c = std::cos(theta), s = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
+  Eigen::Matrix4d A;
+  A << c, -s * ca, s * sa, a * c,
+       s, c * ca, -c * sa, a * s,
+       0, sa, ca, d,
+       0, 0, 0, 1;
+  return A;
+}
+
+// T[0] the base frame (joint 1's axis is its z), T[i] link frame i.
+std::array<Eigen::Matrix4d, 7> chain(const Eigen::VectorXd& q) {
+  std::array<Eigen::Matrix4d, 7> T;
+  T[0] = Eigen::Matrix4d::Identity();
+  T[0](2, 3) = kBaseHeight;
+  for (int i = 0; i < 6; ++i) T[i + 1] = T[i] * dh(q[i] + kOffset[i], kD[i], kA[i], kAlpha[i]);
+  return T;
+}
+
+// Generalized gravity forces Q_j = sum_{i>=j} m_i g . (z_{j-1} x (p_ci - o_{j-1})), g = (0, 0, -9.81).
+Eigen::VectorXd gravity_forces(const Eigen::VectorXd& q) {
+  const auto T = chain(q);
+  const Eigen::Vector3d g(0, 0, -kG);
+  Eigen::VectorXd Q = Eigen::VectorXd::Zero(6);
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector3d p = T[i + 1].block<3, 3>(0, 0) * kCog[i] + T[i + 1].block<3, 1>(0, 3);
+    for (int j = 0; j <= i; ++j) {
+      const Eigen::Vector3d z = T[j].block<3, 1>(0, 2), o = T[j].block<3, 1>(0, 3);
+      Q[j] += kMass[i] * g.dot(z.cross(p - o));
+    }
+  }
+  return Q;
+}
+
+// The tool point's translational Jacobian from the chain: dp/dq_j = z_{j-1} x (p - o_{j-1}).
+Eigen::Matrix<double, 3, 6> tool_jacobian(const Eigen::VectorXd& q) {
+  const auto T = chain(q);
+  const Eigen::Vector3d p = T[6].block<3, 1>(0, 3);
+  Eigen::Matrix<double, 3, 6> J;
+  for (int j = 0; j < 6; ++j) J.col(j) = T[j].block<3, 1>(0, 2).cross(p - T[j].block<3, 1>(0, 3));
+  return J;
+}
+
+Eigen::VectorXd random_joints(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-kPi, kPi);
+  Eigen::VectorXd q(6);
+  for (int i = 0; i < 6; ++i) q[i] = u(rng);
+  return q;
+}
+
+// The initial pose of both models: tool vertical, tip at (1.7548, 0, 1.1630) m.
+Eigen::VectorXd test_pose() {
+  Eigen::VectorXd q(6);
+  q << 0.0, 0.4, 0.3, 0.0, kPi / 2 - 0.7, 0.0;
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("kr500: tool-point pose equals the published standard-DH chain", "[kr500][shipped]") {
+  std::mt19937 rng(500);
+  for (const char* name : {"kr500_rigid", "kr500_joint_compliant"}) {
+    const Model model = load_model(name);
+    REQUIRE(model.nq == (std::string(name) == "kr500_rigid" ? 6 : 12));
+    Data data(model);
+    const int tcp = model.output_index("tcp");
+    REQUIRE(tcp >= 0);
+    for (int k = 0; k < 8; ++k) {
+      Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq);
+      q.head<6>() = random_joints(rng);
+      if (model.nq == 12) q.tail<6>() = random_joints(rng);  // the motor side moves no frame of the arm
+      compute_outputs(model, data, 0, q, Eigen::VectorXd::Zero(model.nq));
+      const Eigen::Matrix4d T = chain(q.head<6>())[6];
+      CHECK((data.output_position.col(tcp) - T.block<3, 1>(0, 3)).cwiseAbs().maxCoeff() < 1e-12);
+      CHECK((data.output_rotation.block<3, 3>(0, 3 * tcp) - T.block<3, 3>(0, 0)).cwiseAbs().maxCoeff() < 1e-12);
+    }
+  }
+  // The initial pose: the tool's z axis (flange to tip) points straight down.
+  const Model model = load_model("kr500_rigid");
+  CHECK((model.initial_q - test_pose()).cwiseAbs().maxCoeff() < 1e-14);
+  const Eigen::Matrix4d T = chain(test_pose())[6];
+  CHECK(T(2, 2) == Approx(-1.0).epsilon(1e-14));
+  CHECK(T(0, 3) == Approx(1.7548).margin(5e-5));
+  CHECK(T(2, 3) == Approx(1.1630).margin(5e-5));
+}
+
+TEST_CASE("kr500: gravity torques equal the independent sum over the links", "[kr500][shipped]") {
+  // At rest with the inputs zero the motors and the tool force do nothing: M qdd = f is gravity.
+  std::mt19937 rng(21);
+  for (const char* name : {"kr500_rigid", "kr500_joint_compliant"}) {
+    const Model model = load_model(name);
+    Data data(model);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.nq), u = Eigen::VectorXd::Zero(model.nu);
+    for (int k = 0; k < 8; ++k) {
+      Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq);
+      q.head<6>() = k == 0 ? test_pose() : random_joints(rng);
+      if (model.nq == 12) q.tail<6>() = q.head<6>();  // springs unwound
+      compute_dynamics(model, data, 0, q, zero, u);
+      const Eigen::VectorXd Q = gravity_forces(q.head<6>());
+      CHECK((data.forces.head<6>() - Q).norm() <= 1e-9 * Q.norm());
+      if (model.nq == 12) CHECK(data.forces.tail<6>().norm() <= 1e-9 * Q.norm());
+    }
+  }
+  // At the initial pose (docs/kr500.md): joint 2 holds 3.80 kN m, joint 3 0.72 kN m.
+  const Eigen::VectorXd Q = gravity_forces(test_pose());
+  CHECK(Q[1] == Approx(3804.2).margin(0.1));
+  CHECK(Q[2] == Approx(720.2).margin(0.1));
+}
+
+TEST_CASE("kr500: clamped-motor modes and tool-point stiffness from the EMA joint stiffness",
+          "[kr500][linear][shipped]") {
+  Model model = load_model("kr500_joint_compliant");
+  Data data(model);
+  const Eigen::VectorXd q = test_pose();
+  // Motor sides where they hold the links still at q: k (th - q) balances gravity, th = q - Q/k.
+  const Eigen::VectorXd Q = gravity_forces(q);
+  Eigen::VectorXd x(12);
+  x.head<6>() = q;
+  for (int i = 0; i < 6; ++i) x[6 + i] = q[i] - Q[i] / kJointStiffness[i];
+  LinearSystem lin(model, {"th1", "th2", "th3", "th4", "th5", "th6"});
+  linearize(model, data, lin, x, Eigen::VectorXd::Zero(model.nu));
+  CHECK(lin.residual.norm() < 1e-6 * Q.norm());  // an equilibrium indeed
+  CHECK(equilibrium_warnings(model, lin).empty());
+
+  // The joint springs are the stiffness: K = diag(k) plus gravity's (a few per mille of k2 at most).
+  for (int i = 0; i < 6; ++i)
+    CHECK(lin.K(i, i) == Approx(kJointStiffness[i]).epsilon(0.05));
+
+  Modes modes(lin);
+  compute_modes(lin, modes);
+  // Computed at this pose: 7.48, 14.63, 22.81, 58.99, 126.88, 820.13 Hz. Heavy milling robots show
+  // their first modes at 7-20 Hz in modal tests (docs/kr500.md): the first two lie there, the
+  // third is 14 % above (joint 6's 820 Hz is its 0.034 kg m^2 flange and spindle on 0.9e6 N m/rad).
+  const std::array<double, 6> expected = {7.48, 14.63, 22.81, 58.99, 126.88, 820.13};
+  for (int r = 0; r < 6; ++r) CHECK(modes.frequencies_hz(r) == Approx(expected[r]).margin(0.01));
+  for (int r = 0; r < 2; ++r) {
+    CHECK(modes.frequencies_hz(r) > 7.0);
+    CHECK(modes.frequencies_hz(r) < 20.0);
+  }
+
+  // Tool-point stiffness from the joint stiffnesses: C = J K^-1 J^T, its inverse.
+  const Eigen::Matrix<double, 3, 6> J = tool_jacobian(q);
+  Eigen::MatrixXd jt(3, 6);
+  frame_jacobian_translation(model, data, lin, model.output_index("tcp"), jt);
+  CHECK((jt - J).cwiseAbs().maxCoeff() < 1e-12);
+  Eigen::Matrix<double, 6, 6> Kinv = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int i = 0; i < 6; ++i) Kinv(i, i) = 1 / kJointStiffness[i];
+  const Eigen::Matrix3d C = J * Kinv * J.transpose();
+  const Eigen::Matrix3d K_tool = C.inverse();
+  const Eigen::Vector3d directional(1 / C(0, 0), 1 / C(1, 1), 1 / C(2, 2));  // N/m, a force along x, y, z
+  // Computed at this pose (N/um): a force along x 0.886, y 0.732, z 2.610; principal 0.732, 0.822,
+  // 3.392. The published range of robots' tool-point stiffness, 0.5-1 N/um, holds in the cutting
+  // plane (x, y: the tool points down); along the tool (z) the arm is stiffer, its joints 2 and 3
+  // pushing along their arms.
+  const Eigen::Vector3d principal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(K_tool).eigenvalues();
+  INFO("directional stiffness N/um: " << directional.transpose() / 1e6);
+  INFO("principal stiffness N/um: " << principal.transpose() / 1e6);
+  CHECK(directional[0] / 1e6 == Approx(0.886).margin(0.001));
+  CHECK(directional[1] / 1e6 == Approx(0.732).margin(0.001));
+  CHECK(directional[2] / 1e6 == Approx(2.610).margin(0.001));
+  CHECK(principal[2] / 1e6 == Approx(3.392).margin(0.001));
+  for (int i = 0; i < 2; ++i) {
+    CHECK(directional[i] > 0.5e6);
+    CHECK(directional[i] < 1e6);
+    CHECK(principal[i] > 0.5e6);
+    CHECK(principal[i] < 1e6);
+  }
+
+  // Second method: the static deflection of the linearized model (gravity's stiffness included)
+  // under a tool force, J lin.K^-1 J^T, agrees with the joint-stiffness formula to within gravity's share.
+  const Eigen::Matrix3d C_lin = J * lin.K.ldlt().solve(J.transpose());
+  CHECK((C_lin - C).norm() < 0.05 * C.norm());
+}
