@@ -121,6 +121,10 @@ TEST_CASE("kr500: tool-point pose equals the published standard-DH chain", "[kr5
       CHECK((data.output_rotation.block<3, 3>(0, 3 * tcp) - T.block<3, 3>(0, 0)).cwiseAbs().maxCoeff() < 1e-12);
     }
   }
+  // The zero pose: the tool horizontal along +x at (1.902, 0, 2.290) m.
+  const Eigen::Matrix4d T0 = chain(Eigen::VectorXd::Zero(6))[6];
+  CHECK((T0.block<3, 1>(0, 3) - Eigen::Vector3d(1.902, 0, 2.290)).norm() < 1e-12);
+  CHECK(T0(0, 2) == Approx(1.0).epsilon(1e-14));
   // The initial pose: the tool's z axis (flange to tip) points straight down.
   const Model model = load_model("kr500_rigid");
   CHECK((model.initial_q - test_pose()).cwiseAbs().maxCoeff() < 1e-14);
