@@ -20,6 +20,7 @@
 
 #include "core/model.hpp"
 #include "core/registry.hpp"
+#include "linear/frf.hpp"
 #include "linear/linearize.hpp"
 #include "linear/modes.hpp"
 
@@ -217,7 +218,15 @@ TEST_CASE("kr500: clamped-motor modes and tool-point stiffness from the EMA join
   }
 
   // Second method: the static deflection of the linearized model (gravity's stiffness included)
-  // under a tool force, J lin.K^-1 J^T, agrees with the joint-stiffness formula to within gravity's share.
+  // under a tool force, J lin.K^-1 J^T, agrees with the joint-stiffness formula to within gravity's
+  // share (computed: 0.024 % of |C|; x -0.03 %, z +0.003 %).
   const Eigen::Matrix3d C_lin = J * lin.K.ldlt().solve(J.transpose());
-  CHECK((C_lin - C).norm() < 0.05 * C.norm());
+  CHECK((C_lin - C).norm() < 1e-3 * C.norm());
+  CHECK((C_lin - C).norm() > 1e-5 * C.norm());  // gravity's stiffness is in lin.K
+  // The tool-point receptance (`robomill frf`) starts from that compliance: at 0.01 Hz, 1e-3 of C.
+  FrfWorkspace ws(lin, 3);
+  Eigen::MatrixXcd h(3, 3);
+  receptance(lin, jt, 2 * kPi * 0.01, ws, h);
+  CHECK((h.real() - C).norm() < 1e-3 * C.norm());
+  CHECK(1 / C(0, 0) == Approx(0.886e6).epsilon(1e-3));
 }
