@@ -156,6 +156,20 @@ TEST_CASE("kr500: gravity torques equal the independent sum over the links", "[k
   const Eigen::VectorXd Q = gravity_forces(test_pose());
   CHECK(Q[1] == Approx(3804.2).margin(0.1));
   CHECK(Q[2] == Approx(720.2).margin(0.1));
+  // The motors (seed Eq. 8 at rest: torque N Km U / Ra on the joint) hold that with
+  // U = -Ra Q / (N Km): 3.2 V on joint 2 with the estimated drive; then the rigid arm is in equilibrium.
+  const Model model = load_model("kr500_rigid");
+  Data data(model);
+  auto p = [&](const char* name) { return model.parameter_values[model.parameter_index(name)]; };
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(model.nu);
+  for (int i = 0; i < 6; ++i) {
+    const std::string k = i < 3 ? "_main" : "_wrist";
+    u[model.input_index("U" + std::to_string(i + 1))] =
+        -p(("Ra" + k).c_str()) * Q[i] / (p(("N" + std::to_string(i + 1)).c_str()) * p(("Km" + k).c_str()));
+  }
+  CHECK(u[1] == Approx(-3.204).margin(1e-3));
+  compute_dynamics(model, data, 0, test_pose(), Eigen::VectorXd::Zero(6), u);
+  CHECK(data.forces.norm() < 1e-9 * Q.norm());
 }
 
 TEST_CASE("kr500: clamped-motor modes and tool-point stiffness from the EMA joint stiffness",
