@@ -25,7 +25,8 @@ def finish(fig, axes, path, dpi=120):
     of a script never leaves half a picture)."""
     for ax in axes:
         ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
+        # a legend the figure placed itself (outside the data, say) is kept
+        if ax.get_legend() is None and ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
     fig.tight_layout()
     tmp = path + ".tmp.png"
@@ -134,13 +135,125 @@ def revolution_samples(t, rpm):
     return n if n >= 10 else None
 
 
+def tooth_period(t, values, least=5):
+    """The time between tooth passes read off the force itself: the median spacing of the instants
+    it rises from (nearly) zero, as each tooth enters a partial-immersion cut; None with fewer than
+    `least` entries (a slot keeps cutting, no entries to count)."""
+    finite = [abs(v) for v in values if math.isfinite(v)]
+    top = max(finite) if finite else 0.0
+    if not top > 0:
+        return None
+    quiet = 1e-3 * top
+    entries = [t[i] for i in range(1, len(values)) if abs(values[i - 1]) <= quiet < abs(values[i])]
+    if len(entries) < least:
+        return None
+    gaps = sorted(b - a for a, b in zip(entries, entries[1:]))
+    return gaps[len(gaps) // 2]
+
+
 def force_envelope(c, directory):
-    """(t, |F|, label): the peak of |F| per spindle revolution when the rows resolve one, else |F| per row."""
+    """(t, |F|, label): the peak of |F| per spindle revolution when the rows resolve one, else per
+    tooth pass when the force shows them (the case's speed unknown here), else |F| per row."""
     t, force = c["t"], force_magnitude(c)
     window = revolution_samples(t, spindle_speed_rpm(directory))
     if window:
         return (*peaks(t, force, window), "|F|, peak per spindle revolution (N)")
+    period = tooth_period(t, force)
+    window = revolution_samples(t, 60.0 / period if period else None)
+    if window:
+        return (*peaks(t, force, window), "|F|, peak per tooth pass (N)")
     return t, force, "|F| per output row (N)"
+
+
+def steady_window(t, values, period, count=3, at=0.75):
+    """(t0, t1): `count` periods of a steady stretch of the cut, centred `at` of the way from the
+    first nonzero value to the end (past the entry transient); None without a period."""
+    if not period or len(t) < 2:
+        return None
+    cutting = [t[i] for i, v in enumerate(values) if math.isfinite(v) and v != 0]
+    if not cutting:
+        return None
+    centre = cutting[0] + at * (t[-1] - cutting[0])
+    t0 = max(t[0], min(centre - 0.5 * count * period, t[-1] - count * period))
+    return t0, t0 + count * period
+
+
+def zoom_force(ax, runs, count=3):
+    """An inset on the force panel `ax`: |F| per row over `count` tooth passes of a steady stretch,
+    so the single pulses show that the whole-run panel packs into a block. runs: (t, |F|, label)."""
+    period = next((p for p in (tooth_period(t, f) for t, f, _ in runs) if p), None)
+    window = steady_window(runs[0][0], runs[0][1], period, count) if runs else None
+    if not window:
+        return None
+    inset = ax.inset_axes([0.36, 0.1, 0.6, 0.5])
+    for t, f, label in runs:
+        sel = [(a, b) for a, b in zip(t, f) if window[0] <= a <= window[1]]
+        if sel:
+            inset.plot([1e3 * (a - window[0]) for a, _ in sel], [b for _, b in sel], lw=0.9, label=label)
+    inset.set_title(f"|F| per row, {count} tooth passes ({1e3 * period:.2f} ms each) from t = {window[0]:.3f} s",
+                    fontsize=7)
+    inset.set_xlabel("ms", fontsize=7, labelpad=1)
+    inset.tick_params(labelsize=7)
+    inset.grid(alpha=0.3)
+    return inset
+
+
+def coincidence(runs):
+    """max |b - a| of two curves (t, values) over their common span, b interpolated onto a's
+    abscissae, and that as a fraction of a's range: (max_difference, fraction), or None when they
+    do not overlap."""
+    (ta, a), (tb, b) = runs
+    pts = sorted((x, y) for x, y in zip(tb, b) if math.isfinite(x) and math.isfinite(y))
+    if len(pts) < 2:
+        return None
+    xs = [x for x, _ in pts]
+    import bisect
+    worst, span = None, spans(a)
+    for x, y in zip(ta, a):
+        if not (math.isfinite(x) and math.isfinite(y)) or x < xs[0] or x > xs[-1]:
+            continue
+        k = min(max(bisect.bisect_left(xs, x), 1), len(xs) - 1)
+        (x0, y0), (x1, y1) = pts[k - 1], pts[k]
+        yb = y0 if x1 == x0 else y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+        d = abs(yb - y)
+        worst = d if worst is None else max(worst, d)
+    if worst is None:
+        return None
+    return worst, (worst / span if span > 0 else math.inf)
+
+
+def coincidence_note(runs, labels, unit, within=0.01):
+    """A panel title saying how far the second curve is from the first: that they coincide (one
+    hides the other) when it is under `within` of the range, else the largest difference."""
+    found = coincidence(runs)
+    if found is None:
+        return None
+    worst, fraction = found
+    if fraction < within:
+        return f"{labels[1]} and {labels[0]} coincide: {labels[1]} - {labels[0]} within ±{worst:.2g} {unit}"
+    return f"{labels[1]} - {labels[0]}: largest |difference| {worst:.2g} {unit} ({100 * fraction:.0f} % of the range)"
+
+
+def lobe_found(rows):
+    """The lobe to draw from `robomill stability`'s rows of one pose, sorted by speed: runs of
+    consecutive speeds where a boundary was found below the search cap (bifurcation flip or hopf),
+    as lists of (rpm, depth m), and the speeds where none was (bifurcation none: stable up to the
+    cap, which is no boundary) or the tool does not cut. A run breaks at each speed without one,
+    so no line bridges a gap or sits at the cap."""
+    runs, none = [], []
+    current = []
+    for r in sorted(rows, key=lambda r: float(r["spindle_speed_rpm"])):
+        rpm = float(r["spindle_speed_rpm"])
+        if r["bifurcation"] in ("none", "no_cut") or not math.isfinite(float(r["critical_depth_m"])):
+            none.append(rpm)
+            if current:
+                runs.append(current)
+            current = []
+        else:
+            current.append((rpm, float(r["critical_depth_m"])))
+    if current:
+        runs.append(current)
+    return runs, none
 
 
 def error_3d_um(c, tool="tcp"):
