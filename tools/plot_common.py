@@ -135,16 +135,20 @@ def revolution_samples(t, rpm):
     return n if n >= 10 else None
 
 
-def tooth_period(t, values, least=5):
-    """The time between tooth passes read off the force itself: the median spacing of the instants
-    it rises from (nearly) zero, as each tooth enters a partial-immersion cut; None with fewer than
-    `least` entries (a slot keeps cutting, no entries to count)."""
+def tooth_entries(t, values):
+    """The instants a force rises from (nearly) zero: each tooth entering a partial-immersion cut."""
     finite = [abs(v) for v in values if math.isfinite(v)]
     top = max(finite) if finite else 0.0
     if not top > 0:
-        return None
+        return []
     quiet = 1e-3 * top
-    entries = [t[i] for i in range(1, len(values)) if abs(values[i - 1]) <= quiet < abs(values[i])]
+    return [t[i] for i in range(1, len(values)) if abs(values[i - 1]) <= quiet < abs(values[i])]
+
+
+def tooth_period(t, values, least=5):
+    """The time between tooth passes read off the force itself: the median spacing of its entries
+    (tooth_entries); None with fewer than `least` (a slot keeps cutting, no entries to count)."""
+    entries = tooth_entries(t, values)
     if len(entries) < least:
         return None
     gaps = sorted(b - a for a, b in zip(entries, entries[1:]))
@@ -178,24 +182,32 @@ def steady_window(t, values, period, count=3, at=0.75):
     return t0, t0 + count * period
 
 
-def zoom_force(ax, runs, count=3):
-    """An inset on the force panel `ax`: |F| per row over `count` tooth passes of a steady stretch,
-    so the single pulses show that the whole-run panel packs into a block. runs: (t, |F|, label)."""
+def zoom_force(ax, runs, count=3, inset=True, what="|F|"):
+    """`count` tooth passes of a steady stretch of the cut, per output row, so the single pulses show
+    that a whole-run force panel packs into a block: as an inset on the force panel `ax` (under
+    its envelope, where the panel is empty), or drawn into `ax` itself. runs: (t, values, label);
+    the period is read off the first run's force. Returns the axes drawn, or None without a period."""
     period = next((p for p in (tooth_period(t, f) for t, f, _ in runs) if p), None)
     window = steady_window(runs[0][0], runs[0][1], period, count) if runs else None
     if not window:
         return None
-    inset = ax.inset_axes([0.36, 0.1, 0.6, 0.5])
+    # start just before a tooth enters, so the window holds whole pulses
+    entry = next((e for e in tooth_entries(runs[0][0], runs[0][1]) if e >= window[0]), None)
+    if entry is not None and entry + count * period <= runs[0][0][-1]:
+        lead = 0.05 * period
+        window = (entry - lead, entry - lead + count * period)
+    small = 7 if inset else 9
+    zoom = ax.inset_axes([0.36, 0.1, 0.6, 0.5]) if inset else ax
     for t, f, label in runs:
         sel = [(a, b) for a, b in zip(t, f) if window[0] <= a <= window[1]]
         if sel:
-            inset.plot([1e3 * (a - window[0]) for a, _ in sel], [b for _, b in sel], lw=0.9, label=label)
-    inset.set_title(f"|F| per row, {count} tooth passes ({1e3 * period:.2f} ms each) from t = {window[0]:.3f} s",
-                    fontsize=7)
-    inset.set_xlabel("ms", fontsize=7, labelpad=1)
-    inset.tick_params(labelsize=7)
-    inset.grid(alpha=0.3)
-    return inset
+            zoom.plot([1e3 * (a - window[0]) for a, _ in sel], [b for _, b in sel], ".-", ms=2.5, lw=0.9, label=label)
+    zoom.set_title(f"zoom: {what} per output row, {count} tooth passes ({1e3 * period:.2f} ms each) "
+                   f"from t = {window[0]:.3f} s", fontsize=small)
+    zoom.set_xlabel(f"t - {window[0]:.3f} s (ms)", fontsize=small, labelpad=1)
+    zoom.tick_params(labelsize=small)
+    zoom.grid(alpha=0.3)
+    return zoom
 
 
 def coincidence(runs):
@@ -230,7 +242,7 @@ def coincidence_note(runs, labels, unit, within=0.01):
         return None
     worst, fraction = found
     if fraction < within:
-        return f"{labels[1]} and {labels[0]} coincide: {labels[1]} - {labels[0]} within ±{worst:.2g} {unit}"
+        return f"{labels[0]} lies under {labels[1]}: {labels[1]} - {labels[0]} within ±{worst:.2g} {unit}"
     return f"{labels[1]} - {labels[0]}: largest |difference| {worst:.2g} {unit} ({100 * fraction:.0f} % of the range)"
 
 

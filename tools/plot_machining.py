@@ -6,11 +6,15 @@ usage: plot_machining.py OUT.png DIR LABEL [DIR LABEL ...]
 Each DIR holds timeseries.csv (and surface.csv when the run milled) from `robomill simulate`.
 Without a controller (no tcp_ref_* columns) x and y are drawn from their start instead of
 against the set point; without milling only the two tracking panels are drawn.
+With two runs each panel's title says how far the second is from the first (flexible - rigid):
+that they coincide within the largest difference (one curve hides the other) when it is under 1 %
+of the range, else that difference. The force panel has an inset of 3 tooth passes per row.
 """
 import os
 import sys
 
-from plot_common import columns, finish, force_columns, force_envelope, pyplot, tool_frame, wall
+from plot_common import (coincidence_note, columns, finish, force_columns, force_envelope, force_magnitude, pyplot,
+                         tool_frame, wall, zoom_force)
 
 
 def main(out, runs, tool_radius=0.005):
@@ -19,17 +23,23 @@ def main(out, runs, tool_radius=0.005):
     cut = any("cut_x" in c for c, _, _ in data)
     referenced = all("tcp_ref_x" in c for c, _, _ in data)
     # without milling (set-point tracking, Figs. 11-12) only the tracking panels
-    fig, ax = plt.subplots(2 if cut else 1, 2, figsize=(13, 8 if cut else 4.2), squeeze=False)
+    fig, ax = plt.subplots(2 if cut else 1, 2, figsize=(13, 8.4 if cut else 4.6), squeeze=False)
+    curves = {k: [] for k in ("x", "y", "force", "wall")}  # per panel, each run's (abscissa, values)
+    raw = []  # each run's |F| per row, for the zoom
     for c, directory, label in data:
         t, tool = c["t"], tool_frame(c)
         if tool is None:
             sys.exit(f"{directory}: no tool frame (tcp, or a single output frame) in timeseries.csv")
         x0 = c["tcp_ref_x"][0] if referenced else c[tool + "_x"][0]
-        ax[0][0].plot(t, [1e3 * (v - x0) for v in c[tool + "_x"]], label=label)
+        curves["x"].append((t, [1e3 * (v - x0) for v in c[tool + "_x"]]))
+        ax[0][0].plot(*curves["x"][-1], label=label)
         y_ref = c["tcp_ref_y"] if referenced else [c[tool + "_y"][0]] * len(t)
-        ax[0][1].plot(t, [1e6 * (a - b) for a, b in zip(c[tool + "_y"], y_ref)], label=label)
+        curves["y"].append((t, [1e6 * (a - b) for a, b in zip(c[tool + "_y"], y_ref)]))
+        ax[0][1].plot(*curves["y"][-1], label=label)
         if cut and force_columns(c):
             t_f, force, force_label = force_envelope(c, directory)
+            curves["force"].append((t_f, force))
+            raw.append((t, force_magnitude(c), label))
             ax[1][0].plot(t_f, force, lw=0.8, label=label)
             ax[1][0].set_ylabel("cutting force " + force_label)
             if "force_measured" in c:  # a force loop: the sensed force along its direction
@@ -38,7 +48,8 @@ def main(out, runs, tool_radius=0.005):
         if os.path.exists(surface) and "cut_x" in c:
             pts = wall(surface, tool_radius, c["cut_x"][-1] - tool_radius)
             if pts:
-                ax[1][1].plot(*zip(*pts), lw=0.8, label=label)
+                curves["wall"].append(tuple(zip(*pts)))
+                ax[1][1].plot(*curves["wall"][-1], lw=0.8, label=label)
             else:
                 ax[1][1].set_title("no wall at y = -R behind the tool (not the paper's cut)", fontsize=9)
     if referenced:
@@ -48,6 +59,19 @@ def main(out, runs, tool_radius=0.005):
     ax[0][1].set_ylabel("tool point y - set point (um)" if referenced else "tool point y from its start (um)")
     for a in (ax[0][0], ax[0][1]):
         a.set_xlabel("t (s)")
+    if len(data) == 2:  # flexible against rigid: say where one curve hides the other
+        labels = [label for _, _, label in data]
+        panels = [(ax[0][0], "x", "mm"), (ax[0][1], "y", "um")]
+        if cut:
+            panels += [(ax[1][0], "force", "N"), (ax[1][1], "wall", "um")]
+        for a, key, unit in panels:
+            note = coincidence_note(curves[key], labels, unit) if len(curves[key]) == 2 else None
+            if note:
+                a.set_title((a.get_title() + "\n" if a.get_title() else "") + note, fontsize=9)
+    if cut and raw:
+        zoom = zoom_force(ax[1][0], raw)
+        if zoom and len(raw) <= 2:
+            zoom.legend(fontsize=6, loc="upper right")
     if cut:
         ax[1][0].set_xlabel("t (s)")
         ax[1][1].set_xlabel("x, workpiece (mm)")
