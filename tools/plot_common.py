@@ -198,13 +198,18 @@ def zoom_force(ax, runs, count=3, inset=True, what="|F|"):
         window = (entry - lead, entry - lead + count * period)
     small = 7 if inset else 9
     zoom = ax.inset_axes([0.36, 0.1, 0.6, 0.5]) if inset else ax
+    shown = []
     for t, f, label in runs:
         sel = [(a, b) for a, b in zip(t, f) if window[0] <= a <= window[1]]
         if sel:
-            zoom.plot([1e3 * (a - window[0]) for a, _ in sel], [b for _, b in sel], ".-", ms=2.5, lw=0.9, label=label)
-    zoom.set_title(f"zoom: {what} per output row, {count} tooth passes ({1e3 * period:.2f} ms each) "
-                   f"from t = {window[0]:.3f} s", fontsize=small)
+            shown.append(([1e3 * (a - window[0]) for a, _ in sel], [b for _, b in sel]))
+            zoom.plot(*shown[-1], ".-", ms=2.5, lw=0.9, label=label)
+    title = f"zoom: {what} per output row, {count} tooth passes ({1e3 * period:.2f} ms each) from t = {window[0]:.3f} s"
+    note = coincidence_note(shown, [label for _, _, label in runs], "N") if len(shown) == 2 == len(runs) else None
+    zoom.set_title(title + ("; " + note if note else ""), fontsize=small)
     zoom.set_xlabel(f"t - {window[0]:.3f} s (ms)", fontsize=small, labelpad=1)
+    if not inset:
+        zoom.set_ylabel(f"{what} (N)")
     zoom.tick_params(labelsize=small)
     zoom.grid(alpha=0.3)
     return zoom

@@ -8,7 +8,8 @@ Without a controller (no tcp_ref_* columns) x and y are drawn from their start i
 against the set point; without milling only the two tracking panels are drawn.
 With two runs each panel's title says how far the second is from the first (flexible - rigid):
 that they coincide within the largest difference (one curve hides the other) when it is under 1 %
-of the range, else that difference. The force panel has an inset of 3 tooth passes per row.
+of the range, else that difference. Under the panels, |F| per row over 3 tooth passes of a steady
+stretch (the pulses the whole-run envelope hides).
 """
 import os
 import sys
@@ -23,7 +24,14 @@ def main(out, runs, tool_radius=0.005):
     cut = any("cut_x" in c for c, _, _ in data)
     referenced = all("tcp_ref_x" in c for c, _, _ in data)
     # without milling (set-point tracking, Figs. 11-12) only the tracking panels
-    fig, ax = plt.subplots(2 if cut else 1, 2, figsize=(13, 8.4 if cut else 4.6), squeeze=False)
+    if cut:  # the four panels, and under them the force over a few tooth passes, the width of the figure
+        fig = plt.figure(figsize=(13, 11.6))
+        grid = fig.add_gridspec(3, 2, height_ratios=[1, 1, 0.75])
+        ax = [[fig.add_subplot(grid[i, j]) for j in range(2)] for i in range(2)]
+        zoom_ax = fig.add_subplot(grid[2, :])
+    else:
+        fig, ax = plt.subplots(1, 2, figsize=(13, 4.6), squeeze=False)
+        zoom_ax = None
     curves = {k: [] for k in ("x", "y", "force", "wall")}  # per panel, each run's (abscissa, values)
     raw = []  # each run's |F| per row, for the zoom
     for c, directory, label in data:
@@ -68,15 +76,17 @@ def main(out, runs, tool_radius=0.005):
             note = coincidence_note(curves[key], labels, unit) if len(curves[key]) == 2 else None
             if note:
                 a.set_title((a.get_title() + "\n" if a.get_title() else "") + note, fontsize=9)
-    if cut and raw:
-        zoom = zoom_force(ax[1][0], raw)
-        if zoom and len(raw) <= 2:
-            zoom.legend(fontsize=6, loc="upper right")
+    used = [a for row in ax for a in row]
+    if zoom_ax is not None:
+        if raw and zoom_force(zoom_ax, raw, inset=False):
+            used.append(zoom_ax)
+        else:  # no tooth passes to count (a slot keeps cutting): no zoom
+            fig.delaxes(zoom_ax)
     if cut:
         ax[1][0].set_xlabel("t (s)")
         ax[1][1].set_xlabel("x, workpiece (mm)")
         ax[1][1].set_ylabel("machined wall y + R (um)")
-    finish(fig, ax.flat, out, dpi=130)
+    finish(fig, used, out, dpi=130)
 
 
 if __name__ == "__main__":
