@@ -182,12 +182,14 @@ def steady_window(t, values, period, count=3, at=0.75):
     return t0, t0 + count * period
 
 
-def zoom_force(ax, runs, count=3, inset=True, what="|F|"):
+def zoom_force(ax, runs, count=3, inset=True, what="|F|", compare=True):
     """`count` tooth passes of a steady stretch of the cut, per output row, so the single pulses show
     that a whole-run force panel packs into a block: as an inset on the force panel `ax` (under
-    its envelope, where the panel is empty), or drawn into `ax` itself. runs: (t, values, label);
-    the period is read off the first run's force. Returns the axes drawn, or None without a period."""
-    period = next((p for p in (tooth_period(t, f) for t, f, _ in runs) if p), None)
+    its envelope, where the panel is empty), or drawn into `ax` itself. runs: (t, values, label[,
+    plot keywords]);
+    the period is read off the first run's force; with two runs to `compare` the title says how
+    far apart they are (coincidence_note). Returns the axes drawn, or None without a period."""
+    period = next((p for p in (tooth_period(r[0], r[1]) for r in runs) if p), None)
     window = steady_window(runs[0][0], runs[0][1], period, count) if runs else None
     if not window:
         return None
@@ -199,13 +201,13 @@ def zoom_force(ax, runs, count=3, inset=True, what="|F|"):
     small = 7 if inset else 9
     zoom = ax.inset_axes([0.36, 0.1, 0.6, 0.5]) if inset else ax
     shown = []
-    for t, f, label in runs:
+    for t, f, label, *style in runs:
         sel = [(a, b) for a, b in zip(t, f) if window[0] <= a <= window[1]]
         if sel:
             shown.append(([1e3 * (a - window[0]) for a, _ in sel], [b for _, b in sel]))
-            zoom.plot(*shown[-1], ".-", ms=2.5, lw=0.9, label=label)
+            zoom.plot(*shown[-1], ".-", ms=2.5, lw=0.9, label=label, **(style[0] if style else {}))
     title = f"zoom: {what} per output row, {count} tooth passes ({1e3 * period:.2f} ms each) from t = {window[0]:.3f} s"
-    note = coincidence_note(shown, [label for _, _, label in runs], "N") if len(shown) == 2 == len(runs) else None
+    note = coincidence_note(shown, [r[2] for r in runs], "N") if compare and len(shown) == 2 == len(runs) else None
     zoom.set_title(title + ("; " + note if note else ""), fontsize=small)
     zoom.set_xlabel(f"t - {window[0]:.3f} s (ms)", fontsize=small, labelpad=1)
     if not inset:

@@ -15,8 +15,8 @@ import sys
 
 import plot_surface
 import plot_timeseries
-from plot_common import (columns, error_3d_um, finish, force_columns, force_envelope, has_setpoint, milled, pyplot,
-                         spatial, tool_frame)
+from plot_common import (columns, error_3d_um, finish, force_columns, force_envelope, force_magnitude, has_setpoint,
+                         milled, pyplot, spatial, tool_frame, zoom_force)
 
 
 def tool_point(c, tool, out):
@@ -75,7 +75,12 @@ def tool_error_3d(c, tool, out):
 def cutting_force(c, directory, out):
     plt = pyplot()
     t = c["t"]
-    fig, ax = plt.subplots(1, 2, figsize=(13, 4.2))
+    # the components and the envelope over the run; under them the components over 3 tooth passes
+    # of a steady stretch, where the pulses the whole-run panels pack into a block show
+    fig = plt.figure(figsize=(13, 7.4))
+    grid = fig.add_gridspec(2, 2, height_ratios=[1, 0.9])
+    ax = [fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])]
+    zoom_ax = fig.add_subplot(grid[1, :])
     for n in force_columns(c):
         ax[0].plot(t, c[n], lw=0.6, label=n)
     ax[0].set_ylabel("cutting force on the tool (N)")
@@ -84,6 +89,14 @@ def cutting_force(c, directory, out):
     ax[1].set_ylabel(label)
     for a in ax:
         a.set_xlabel("t (s)")
+    magnitude = force_magnitude(c)
+    # the period and window from |F|, drawn in black; the components in the colours of the top panel
+    colours = [line.get_color() for line in ax[0].get_lines()]
+    runs = [(t, magnitude, "|F|", {"color": "k"})] + [(t, c[n], n, {"color": k}) for n, k in zip(force_columns(c), colours)]
+    if zoom_force(zoom_ax, runs, inset=False, what="force", compare=False):
+        ax.append(zoom_ax)
+    else:  # no tooth passes to count (a slot keeps cutting)
+        fig.delaxes(zoom_ax)
     finish(fig, ax, out, dpi=110)
 
 
