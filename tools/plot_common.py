@@ -146,13 +146,30 @@ def tooth_entries(t, values):
 
 
 def tooth_period(t, values, least=5):
-    """The time between tooth passes read off the force itself: the median spacing of its entries
-    (tooth_entries); None with fewer than `least` (a slot keeps cutting, no entries to count)."""
+    """The time between tooth passes read off the force itself, from its entries (tooth_entries):
+    None with fewer than `least` (a slot keeps cutting, no entries to count)."""
     entries = tooth_entries(t, values)
     if len(entries) < least:
         return None
     gaps = sorted(b - a for a, b in zip(entries, entries[1:]))
-    return gaps[len(gaps) // 2]
+    guess = gaps[len(gaps) // 2]
+    if not guess > 0:
+        return None
+    # the entries fall on output rows, so their spacing is off by up to a row (2 % at 13 rows);
+    # the spectrum of the whole force near that frequency resolves it to 1 / (the run's length)
+    try:
+        import numpy as np
+    except ImportError:
+        return guess
+    v = np.nan_to_num(np.asarray(values, dtype=float))
+    dt = (t[-1] - t[0]) / (len(t) - 1)
+    n = 8 * len(v)  # zero padding: a finer grid of frequencies to pick the peak on
+    power = np.abs(np.fft.rfft(v - v.mean(), n))
+    freq = np.fft.rfftfreq(n, dt)
+    near = (freq > 0.8 / guess) & (freq < 1.25 / guess)
+    if not near.any():
+        return guess
+    return 1.0 / freq[near][np.argmax(power[near])]
 
 
 def force_envelope(c, directory):
