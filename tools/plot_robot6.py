@@ -5,17 +5,22 @@ point, the tool tip's depth below the top face, the cutting force, and the machi
 usage: plot_robot6.py OUT.png DIR LABEL [DIR LABEL ...]
 Each DIR holds timeseries.csv and surface.csv from `robomill simulate` of a case with a box
 workpiece (columns tcp_*, tcp_ref_*, cut_x, cut_y, cut_z, Fx, Fy, Fz); the force is drawn as its
-peak per spindle revolution.
+peak per spindle revolution (or tooth pass), and under the panels |F| per row over 3 tooth passes.
 """
 import os
 import sys
 
-from plot_common import columns, error_3d_um, finish, force_envelope, outline, pyplot
+from plot_common import columns, error_3d_um, finish, force_envelope, force_magnitude, outline, pyplot, zoom_force
 
 
 def main(out, runs):
     plt = pyplot()
-    fig, ax = plt.subplots(2, 2, figsize=(13, 8))
+    # the four panels, and under them |F| per row over a few tooth passes, the width of the figure
+    fig = plt.figure(figsize=(13, 11.2))
+    grid = fig.add_gridspec(3, 2, height_ratios=[1, 1, 0.7])
+    ax = [[fig.add_subplot(grid[i, j]) for j in range(2)] for i in range(2)]
+    zoom_ax = fig.add_subplot(grid[2, :])
+    raw = []
     for directory, label in runs:
         c = columns(os.path.join(directory, "timeseries.csv"))
         t = c["t"]
@@ -23,6 +28,7 @@ def main(out, runs):
         ax[0][1].plot(t, [-1e6 * z for z in c["cut_z"]], lw=0.8, label=label)
         t_f, force, force_label = force_envelope(c, directory)
         ax[1][0].plot(t_f, force, lw=0.8, label=label)
+        raw.append((t, force_magnitude(c), label))
         ax[1][0].set_ylabel("cutting force " + force_label)
         surface = os.path.join(directory, "surface.csv")
         if os.path.exists(surface):
@@ -37,7 +43,12 @@ def main(out, runs):
     ax[1][1].set_xlabel("x, workpiece (mm)")
     ax[1][1].set_ylabel("y, workpiece (mm): top layer after the cut")
     ax[1][1].set_aspect("equal", adjustable="datalim")
-    finish(fig, ax.flat, out, dpi=130)
+    used = [a for row in ax for a in row]
+    if zoom_force(zoom_ax, raw, inset=False, compare=False):
+        used.append(zoom_ax)
+    else:  # no tooth passes to count (a slot keeps cutting)
+        fig.delaxes(zoom_ax)
+    finish(fig, used, out, dpi=130)
 
 
 if __name__ == "__main__":
