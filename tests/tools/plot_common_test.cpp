@@ -91,7 +91,7 @@ for amplitude in (2e-3, 0.5):
   std::getline(lines, line);
   // (the ± between them left out: the snippet's stdout encoding is the locale's)
   CHECK(line.rfind("rigid lies under flexible: flexible - rigid within ", 0) == 0);
-  CHECK(line.substr(line.size() - 9) == "0.002 mm");
+  CHECK(line.substr(line.size() - 8) == "0.002 mm");
   std::getline(lines, line);
   CHECK(line == "0.5 0.05");
   std::getline(lines, line);
