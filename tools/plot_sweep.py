@@ -84,7 +84,10 @@ def main(path, out, xkey=None, ykey=None, lobes=None):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     case, held = sweep_case(path)
-    varied = [k for k in rows[0] if k not in FIXED and k not in held]
+    # the keys come first in the CSV, up to the first result column (status); one value is held
+    inputs = list(rows[0])[1:list(rows[0]).index("status")] if "status" in rows[0] else []
+    held.update({k: float(rows[0][k]) for k in inputs if len({r[k] for r in rows}) == 1 and k not in held})
+    varied = [k for k in inputs if k not in held]
     keys = (varied if len(varied) >= 2 else [k for k in rows[0] if k not in FIXED])[:2]
     xkey, ykey = xkey or keys[0], ykey or keys[1]
     (xlabel, fx), (ylabel, fy) = axis(xkey), axis(ykey)
@@ -102,11 +105,16 @@ def main(path, out, xkey=None, ykey=None, lobes=None):
                    facecolors="none", edgecolors="r", label="stopped early")
     if lobes:
         with open(lobes, newline="") as f:
-            found, _ = lobe_found([r for r in csv.DictReader(f) if r["pose"] == "0"])
+            pose = [r for r in csv.DictReader(f) if r["pose"] == "0"]
+        found, _ = lobe_found(pose)
         # where it is stable up to the largest depth asked for there is no boundary to draw
+        caps = [float(r["critical_depth_m"]) for r in pose if r["bifurcation"] == "none"]
+        label = "lobe of the linearized robot (robomill stability)"
+        if caps:
+            label += f";\nno boundary below {1e3 * max(caps):.3g} mm at {len(caps)} of its {len(pose)} speeds"
         for j, run in enumerate(found):
             ax.plot([s for s, _ in run], [fy * d for _, d in run], "-", color="tab:red", lw=1.2,
-                    label="lobe of the linearized robot (robomill stability)" if j == 0 else None)
+                    label=label if j == 0 else None)
     point = case_point(case, xkey, ykey) if case else None
     shown, about = case_title(case)
     if point:
