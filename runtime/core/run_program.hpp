@@ -16,7 +16,7 @@ extern char** environ;
 namespace robomill {
 
 // Starts argv[0] (searched on PATH when it has no '/'), its standard error (and output, when
-// `stdout_too`) appended to `log_file` if that is not empty. Returns the process id, -1 if it
+// `stdout_too`) written to `log_file` (truncated first) if that is not empty. Returns the process id, -1 if it
 // could not be started.
 inline pid_t start_program(const std::vector<std::string>& argv, const std::string& log_file = "",
                            bool stdout_too = false) {
