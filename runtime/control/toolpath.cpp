@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 
 #include "core/error.hpp"
@@ -17,6 +18,52 @@ Eigen::Vector3d ToolpathSegment::point(double s) const {
   const double a = angle0 + f * sweep;
   return Eigen::Vector3d(centre.x() + radius * std::cos(a), centre.y() + radius * std::sin(a),
                          from.z() + f * (to.z() - from.z()));
+}
+
+double ToolpathSegment::distance(const Eigen::Vector3d& p, bool in_plane) const {
+  auto norm = [&](Eigen::Vector3d d) {
+    if (in_plane) d.z() = 0;
+    return d.norm();
+  };
+  if (!arc) {
+    Eigen::Vector3d d = to - from;
+    if (in_plane) d.z() = 0;
+    const double l2 = d.squaredNorm();
+    Eigen::Vector3d q = p - from;
+    if (in_plane) q.z() = 0;
+    const double f = l2 > 0 ? std::clamp(q.dot(d) / l2, 0.0, 1.0) : 0.0;
+    return norm(p - (from + f * (to - from)));
+  }
+  // the angle of p about the centre, as a fraction of the sweep from angle0
+  double a = std::atan2(p.y() - centre.y(), p.x() - centre.x()) - angle0;
+  if (sweep > 0) {
+    a = std::fmod(a, 2 * M_PI);
+    if (a < 0) a += 2 * M_PI;
+  } else {
+    a = std::fmod(a, 2 * M_PI);
+    if (a > 0) a -= 2 * M_PI;
+  }
+  double best = std::min(norm(p - from), norm(p - to));
+  const double f = a / sweep;  // within [0, 1] where p's angle is inside the arc
+  if (f >= 0 && f <= 1) {
+    const double angle = angle0 + f * sweep;
+    const Eigen::Vector3d on(centre.x() + radius * std::cos(angle), centre.y() + radius * std::sin(angle),
+                             from.z() + f * (to.z() - from.z()));
+    best = std::min(best, norm(p - on));
+  }
+  return best;
+}
+
+double Toolpath::distance(const Eigen::Vector3d& p, double elapsed, bool in_plane) const {
+  if (segments_.empty()) return (p - start_).norm();
+  // the move under way at `elapsed` (the first before the motion starts, the last after it ends)
+  const auto after = std::upper_bound(segments_.begin(), segments_.end(), elapsed,
+                                      [](double t, const ToolpathSegment& g) { return t < g.start_time; });
+  const long k = std::max(0L, long(after - segments_.begin()) - 1), n = long(segments_.size());
+  double best = std::numeric_limits<double>::infinity();
+  for (long i = std::max(0L, k - 8); i <= std::min(n - 1, k + 8); ++i)
+    best = std::min(best, segments_[size_t(i)].distance(p, in_plane));
+  return best;
 }
 
 namespace {

@@ -36,6 +36,10 @@ struct ToolpathSegment {
   double duration = 0;     // s
   int line = 0;            // in the program
   Eigen::Vector3d point(double s) const;  // at arc length s from `from`
+  // Distance from p (program frame, m) to the segment; `in_plane`: of their projections on XY.
+  // Exact for lines and for arcs in a plane; on a helix, to the point at p's angle about the
+  // centre (or the nearer end), which is the nearest one where the helix is flat against its radius.
+  double distance(const Eigen::Vector3d& p, bool in_plane = false) const;
   bool reaches_feed() const { return peak_speed >= feed * (1 - 1e-12); }
 };
 
@@ -47,6 +51,11 @@ class Toolpath {
   Eigen::Vector3d position(double elapsed) const;
   double duration() const { return segments_.empty() ? 0 : segments_.back().start_time + segments_.back().duration; }
   const std::vector<ToolpathSegment>& segments() const { return segments_; }
+  // Contour error: the distance from p (program frame, m) to the programmed path near the move the
+  // set point is on `elapsed` s after the motion started (that move and the 8 before and after
+  // it, rapids included: the path where the tool should be then, not a later pass that crosses
+  // it); `in_plane`: on XY.
+  double distance(const Eigen::Vector3d& p, double elapsed, bool in_plane = false) const;
   std::optional<double> spindle_speed_rpm;  // the program's S word, if any
   std::string file;
 

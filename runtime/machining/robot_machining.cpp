@@ -775,6 +775,7 @@ std::vector<std::string> RobotMachining::column_names() const {
   if (process_)
     for (const char* n : {"cut_x", "cut_y", "chip_thickness_max"}) names.push_back(n);
   if (process_ && process_->spatial()) names.push_back("cut_z");
+  if (process_ && trajectory_.toolpath) names.push_back("contour_error");
   return names;
 }
 
@@ -798,6 +799,10 @@ void RobotMachining::column_values(double t, std::vector<double>& v) const {
     const Eigen::Vector3d& c = process_->accepted_centre();  // tool centre, workpiece coordinates
     v.insert(v.end(), {c.x(), c.y(), process_->force_workspace().chip_thickness.maxCoeff()});
     if (process_->spatial()) v.push_back(c.z());  // tool tip above the top face (negative: cutting depth)
+    // the tool centre's distance from the programmed path (the workpiece frame is the program's;
+    // a planar workpiece's on XY), where the set point's lag is not an error
+    if (trajectory_.toolpath)
+      v.push_back(trajectory_.toolpath->distance(c, t - trajectory_.start_time, !process_->spatial()));
   }
 }
 

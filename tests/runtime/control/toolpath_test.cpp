@@ -113,3 +113,29 @@ TEST_CASE("every move's time and top speed are the trapezoid's or the triangle's
   CHECK(tp.duration() == Approx(0.02 / v + v / a + 2 * std::sqrt(2e-4 / a) + M_PI / 2 * 0.005 / v + v / a +
                                 2 * std::sqrt(2e-3 / a)).epsilon(1e-12));
 }
+
+TEST_CASE("the contour error is the distance to the programmed path near the move under way", "[control][toolpath]") {
+  // Reference: plane geometry, by hand. A line X0 -> X10 at Y0, a clockwise quarter circle of 5 mm
+  // about (10, -5) to (15, -5), a counter-clockwise arc about (20, -5) from (15, -5) round to (20, 0) (three quarters of a
+  // turn), all at Z-1.
+  const Toolpath tp = program("G21 G90 G17\nG1 X10 Y0 Z-1 F600\nG2 X15 Y-5 I0 J-5\nG3 X20 Y0 I5 J0\n",
+                              Eigen::Vector3d(0, 0, -1e-3));
+  const double mm = 1e-3;
+  auto at = [&](double x, double y, double z, double elapsed) { return tp.distance(mm * Eigen::Vector3d(x, y, z), elapsed) / mm; };
+  const double end = tp.duration();
+  CHECK(at(5, 0.3, -1, 0.5) == Approx(0.3).margin(1e-12));                    // beside the line
+  CHECK(at(5, 0, -0.6, 0.5) == Approx(0.4).margin(1e-12));                    // above it: z counts
+  CHECK(at(-2, 0, -1, 0.0) == Approx(2).margin(1e-12));                       // before its start
+  const double c = std::sqrt(0.5);
+  CHECK(at(10 + 5.2 * c, -5 + 5.2 * c, -1, 1.2) == Approx(0.2).epsilon(1e-12));  // outside the cw arc
+  CHECK(at(10 + 4.9 * c, -5 + 4.9 * c, -1, 1.2) == Approx(0.1).epsilon(1e-12));  // inside it
+  CHECK(at(20 - 4.7 * c, -5 - 4.7 * c, -1, end) == Approx(0.3).epsilon(1e-12));  // inside the ccw arc
+  // on the far side of the cw arc's circle its nearest point is an end (15, -5), 7.43 mm away; the
+  // ccw arc (three quarters of a turn, through (20, -10)) passes nearer: |(10, -10.5) - (20, -5)| - 5
+  CHECK(at(10, -10.5, -1, 1.2) == Approx(std::hypot(10, 5.5) - 5).epsilon(1e-12));
+  // in the plane: z ignored
+  CHECK(tp.distance(mm * Eigen::Vector3d(5, 0.3, 4), 0.5, true) / mm == Approx(0.3).margin(1e-12));
+  // a helix (Z-1 to Z-2 over half a turn of 5 mm): at the point at p's angle
+  const Toolpath helix = program("G21 G90 G17\nG3 X10 Y0 Z-2 I5 J0 F600\n", Eigen::Vector3d(0, 0, -1e-3));
+  CHECK(helix.distance(mm * Eigen::Vector3d(5, -5.5, -1.5), 0.5) / mm == Approx(0.5).epsilon(1e-9));
+}

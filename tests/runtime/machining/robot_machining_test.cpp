@@ -528,6 +528,22 @@ TEST_CASE("the 6-axis arm follows a G-code contour: set points on the programmed
   }
   CHECK(off_path < 1e-5);  // mm, the CSV's resolution
   CHECK(lag < 3e-4);       // m
+  // contour_error: the tool centre's distance from the same path (the line, the arc, the line at
+  // Z-0.05), computed here from the cut_* columns (workpiece frame)
+  double worst = 0, largest = 0;
+  for (size_t r = 0; r < c.rows.size(); ++r) {
+    const double x = 1e3 * c.number(r, "cut_x"), y = 1e3 * c.number(r, "cut_y"), z = 1e3 * c.number(r, "cut_z");
+    const double line1 = x <= 10 ? std::abs(y) : std::hypot(x - 10, y);
+    const double a = std::atan2(y + 5, x - 10);
+    const double arc = a >= 0 && a <= M_PI / 2 ? std::abs(std::hypot(x - 10, y + 5) - 5)
+                                               : std::min(std::hypot(x - 10, y), std::hypot(x - 15, y + 5));
+    const double line2 = y <= -5 && y >= -10 ? std::abs(x - 15) : std::min(std::hypot(x - 15, y + 5), std::hypot(x - 15, y + 10));
+    const double d = std::hypot(std::min({line1, arc, line2}), z + 0.05);  // mm
+    worst = std::max(worst, std::abs(d - 1e3 * c.number(r, "contour_error")));
+    largest = std::max(largest, d);
+  }
+  CHECK(worst < 1e-6);     // mm
+  CHECK(largest > 1e-3);   // mm: the arm does leave the path (its lag in the corner's exact stop)
   const size_t last = c.rows.size() - 1;
   CHECK(1e3 * (c.number(last, "tcp_ref_x") - origin.x()) == Approx(15).margin(1e-5));
   CHECK(1e3 * (c.number(last, "tcp_ref_y") - origin.y()) == Approx(-10).margin(1e-5));
