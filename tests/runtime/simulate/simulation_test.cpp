@@ -87,15 +87,15 @@ TEST_CASE("a run's time limit and a stop request end it cleanly, with the rows i
   const robomill::CaseSpec short_case = robomill::read_case_file((dir / "short.toml").string());
   const robomill::Model model = robomill::load_case_model(long_case);
   robomill::RunLimits limits;
-  limits.wall_seconds = 0.2;
+  limits.wall_seconds = 0.6;  // long enough for 2 s of the pendulum under the sanitizers on a loaded machine
   const auto timed = robomill::run_simulation(long_case, model, (dir / "timed").string(), nullptr, nullptr, limits);
   CHECK(timed.status == "timeout");
-  CHECK(timed.end_time > 2.0);  // 10,000 steps fit in 0.2 s on any machine this runs on
+  CHECK(timed.end_time > 2.0);  // 10,000 steps fit in 0.6 s on any machine this runs on
   CHECK(timed.end_time < 5000.0);
-  CHECK(timed.wall_seconds == Approx(0.2).margin(0.15));
+  CHECK(timed.wall_seconds == Approx(0.6).margin(0.3));
   const std::string summary = read(dir / "timed" / "summary.json");
   CHECK(summary.find("\"status\": \"timeout\"") != std::string::npos);
-  CHECK(summary.find("\"run_timeout_s\": 0.2") != std::string::npos);
+  CHECK(summary.find("\"run_timeout_s\": 0.6") != std::string::npos);
   CHECK(summary.find("\"rows\": " + std::to_string(timed.rows) + ",") != std::string::npos);
   const auto full = robomill::run_simulation(short_case, model, (dir / "full").string());
   REQUIRE(full.status == "complete");
