@@ -28,7 +28,9 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DROBOMILL_SANITIZE=ON "${laun
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ > "$build/ci.log" 2>&1 || { cat "$build/ci.log"; exit 1; }
 cmake --build "$build" -j"$(nproc)" --target robomill robomill_tests fuzz_inputs >> "$build/ci.log" 2>&1 ||
   { tail -60 "$build/ci.log"; exit 1; }
-excluded='~[.large] ~[plot] ~"cantilever: the first bending frequency*" ~"planar3r_flexible: clamped natural frequencies*"' 
+# the chatter chart's 275 robot runs (two sweeps) exercise the code of the smaller verdict test at
+# ten times the sanitizers' cost: minutes of both cores
+excluded='~[.large] ~[plot] ~"cantilever: the first bending frequency*" ~"planar3r_flexible: clamped natural frequencies*" ~"the main job'"'"'s chatter chart*"' 
 "$build/robomill_tests" "$excluded" --order lex
 # the bad-input suite drives the sanitized CLI
 bash tests/bad_input/run_bad_input.sh "$build/robomill" "$build/robomill-gen" "$PWD" tests/bad_input/cases.tsv
