@@ -76,7 +76,7 @@ void MillingProcess::engage(double depth) {
   // bottom): tip wander that deep below a boundary cuts nothing there (the floor within the
   // tolerance), and a layer is only entered where the plunge check sees it.
   const double db = placement_.depth_limit / tool_.discs;
-  const double tol = std::min(placement_.depth_tolerance, 0.5 * db);
+  const double tol = boundary_tolerance();
   for (int k = 0; k < tool_.discs; ++k) {
     const double skip = k == tool_.discs - 1 ? 0.0 : tol;
     ws_.engagement[size_t(k)] = std::clamp((depth - (placement_.depth_limit - (k + 1) * db) - skip) / (db - skip), 0.0, 1.0);
@@ -154,26 +154,29 @@ void MillingProcess::accept(double t, const Eigen::VectorXd& q, const Eigen::Vec
   accepted_centre_ = c;
 }
 
-bool MillingProcess::over_material(int disc, const Eigen::Vector2d& centre) const {
+bool MillingProcess::material_on_rings(int disc, const Eigen::Vector2d& centre,
+                                       std::initializer_list<double> radii) const {
   if (surface_.contains(disc, centre)) return true;
-  for (int i = 0; i < 16; ++i) {  // the tool's rim, every 22.5 degrees
-    const double a = 2 * M_PI * i / 16;
-    if (surface_.contains(disc, centre + tool_.radius * Eigen::Vector2d(std::cos(a), std::sin(a)))) return true;
+  int ring = 0;
+  for (double r : radii) {  // 16 points a ring, every other ring turned by half a step
+    for (int i = 0; i < 16; ++i) {
+      const double a = 2 * M_PI * (i + 0.5 * (ring % 2)) / 16;
+      if (surface_.contains(disc, centre + r * tool_.radius * Eigen::Vector2d(std::cos(a), std::sin(a)))) return true;
+    }
+    ++ring;
   }
   return false;
+}
+
+bool MillingProcess::over_material(int disc, const Eigen::Vector2d& centre) const {
+  return material_on_rings(disc, centre, {1.0});  // the centre and the tool's rim
 }
 
 bool MillingProcess::end_in_material(int disc, const Eigen::Vector2d& centre) const {
   // Side cutting leaves uncut material under the end face only within a feed per tooth of its
   // rim (the teeth sweep the whole circle once a tooth period); material further in is under the
   // end face, which the 2.5-D cut cannot cut: the centre and rings at 0.4 R and 0.8 R.
-  if (surface_.contains(disc, centre)) return true;
-  for (double r : {0.4, 0.8})
-    for (int i = 0; i < 16; ++i) {
-      const double a = 2 * M_PI * (i + 0.5 * (r > 0.5)) / 16;
-      if (surface_.contains(disc, centre + r * tool_.radius * Eigen::Vector2d(std::cos(a), std::sin(a)))) return true;
-    }
-  return false;
+  return material_on_rings(disc, centre, {0.4, 0.8});
 }
 
 void MillingProcess::check_spatial(double t, const Eigen::Vector3d& c) const {
@@ -202,7 +205,7 @@ void MillingProcess::check_spatial(double t, const Eigen::Vector3d& c) const {
   const int tip_disc = std::clamp(int(std::floor((placement_.depth_limit - depth) / db)), 0, tool_.discs - 1);
   const double into = depth - (placement_.depth_limit - (tip_disc + 1) * db);
   const bool top = tip_disc == tool_.discs - 1;
-  const int probe_disc = !top && into <= std::min(placement_.depth_tolerance, 0.5 * db) ? tip_disc + 1 : tip_disc;
+  const int probe_disc = !top && into <= boundary_tolerance() ? tip_disc + 1 : tip_disc;
   if (end_in_material(probe_disc, c.head<2>())) {
     std::snprintf(text, sizeof text,
                   "at t = %.9g s the tool plunges: its end is %.4g mm deep in uncut material under its end face, "

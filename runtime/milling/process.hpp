@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <initializer_list>
 
 #include "core/model.hpp"
 #include "integrators/inputs.hpp"
@@ -123,6 +124,12 @@ class MillingProcess : public InputProvider {
   bool over_material(int disc, const Eigen::Vector2d& centre) const;
   // Whether material of a disc lies under the end face away from its rim (plunging).
   bool end_in_material(int disc, const Eigen::Vector2d& centre) const;
+  // Material of a disc at `centre` or on rings of these fractions of the radius.
+  bool material_on_rings(int disc, const Eigen::Vector2d& centre, std::initializer_list<double> radii) const;
+  // How far a tip may wander below a layer boundary before that layer counts (at most half a layer).
+  double boundary_tolerance() const {
+    return std::min(placement_.depth_tolerance, 0.5 * placement_.depth_limit / tool_.discs);
+  }
   void check_spatial(double t, const Eigen::Vector3d& centre) const;
   Eigen::Vector3d force_at(double t, const Eigen::Vector3d& centre);  // ground axes
   Eigen::Vector3d accepted_centre_ = Eigen::Vector3d::Zero(), accepted_force_ = Eigen::Vector3d::Zero();
