@@ -25,6 +25,7 @@
 #include "linear/frf.hpp"
 #include "linear/linearize.hpp"
 #include "linear/modes.hpp"
+#include "control/numerical_ik.hpp"
 #include "loader.hpp"
 #include "urdf_import.hpp"
 #include "machining/robot_lobes.hpp"
@@ -163,6 +164,98 @@ class PyModel {
     d["axes"] = axes;
     d["warnings"] = warnings;
     return d;
+  }
+
+  // The generalized forces that hold the model still at q: -f(q, 0, t, u = 0).
+  Eigen::VectorXd holding_forces(const Eigen::VectorXd& q, double t) {
+    check_state(q, nullptr, nullptr, t);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model_.nq);
+    robomill::compute_dynamics(model_, data_, t, q, zero, Eigen::VectorXd::Zero(model_.nu));
+    return -data_.forces;
+  }
+
+  // Static stiffness at an output frame's point, (J K^-1 J^T)^-1 with K the stiffness of the model
+  // linearized at q (gravity's share included) on the coordinates not clamped.
+  Eigen::Matrix3d tool_stiffness(const Eigen::VectorXd& q, const std::string& frame, const std::vector<std::string>& clamp,
+                                 double t) {
+    const int k = model_.output_index(frame);
+    if (k < 0) throw UserError("model " + model_.name + " has no output frame '" + frame + "'" + known(model_.output_names));
+    auto lin = linearized(q, clamp, std::nullopt, t);
+    Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (lin->K + lin->K.transpose()));
+    if (llt.info() != Eigen::Success)
+      throw UserError("tool_stiffness: the stiffness of model " + model_.name +
+                      " at this q is not positive definite on its free coordinates (a joint with no spring: clamp "
+                      "the coordinates a controller or a brake holds, clamp=[...])");
+    Eigen::MatrixXd J(3, lin->size());
+    robomill::frame_jacobian_translation(model_, data_, *lin, k, J);
+    const Eigen::Matrix3d compliance = J * llt.solve(J.transpose());
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(compliance);
+    if (!lu.isInvertible())
+      throw UserError("tool_stiffness: frame '" + frame + "' of model " + model_.name +
+                      " cannot move in every direction at this q (its compliance is singular; a planar model has "
+                      "none out of its plane)");
+    return lu.inverse();
+  }
+
+  // Joint values that put an output frame at a pose, by the damped least-squares IK the cases use.
+  Eigen::VectorXd inverse_kinematics(const std::string& frame, const py::object& pose, const std::optional<Eigen::VectorXd>& q0,
+                                     const std::optional<std::vector<std::string>>& joints,
+                                     const std::optional<std::vector<std::string>>& task, double tolerance, double t) {
+    const int k = model_.output_index(frame);
+    if (k < 0) throw UserError("model " + model_.name + " has no output frame '" + frame + "'" + known(model_.output_names));
+    Eigen::Vector3d p;
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    bool oriented = false;
+    if (py::isinstance<py::dict>(pose)) {
+      const py::dict d = pose.cast<py::dict>();
+      if (!d.contains("position")) throw UserError("inverse_kinematics: a pose dict needs 'position' (3, m)");
+      p = d["position"].cast<Eigen::Vector3d>();
+      if (d.contains("rotation")) R = d["rotation"].cast<Eigen::Matrix3d>(), oriented = true;
+    } else {
+      const Eigen::MatrixXd a = pose.cast<Eigen::MatrixXd>();
+      if (a.rows() == 4 && a.cols() == 4) {
+        p = a.block<3, 1>(0, 3), R = a.block<3, 3>(0, 0), oriented = true;
+      } else if (a.size() == 3) {
+        p = Eigen::Map<const Eigen::Vector3d>(a.data());
+      } else {
+        throw UserError("inverse_kinematics: pose must be a position (3, m), a 4 x 4 homogeneous transform, or "
+                        "{'position', 'rotation'}");
+      }
+    }
+    if (!p.allFinite() || !R.allFinite()) throw UserError("inverse_kinematics: the pose is not finite");
+    if (oriented && ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0))
+      throw UserError("inverse_kinematics: the rotation is not a rotation matrix (R^T R = I, det R = 1 to 1e-6)");
+    if (!(tolerance > 0 && std::isfinite(tolerance))) throw UserError("inverse_kinematics: tolerance must be > 0 m");
+    Eigen::VectorXd q = q0 ? *q0 : model_.initial_q;
+    check_state(q, nullptr, nullptr, t);
+    robomill::control::NumericalIkSettings s;
+    s.frame = k;
+    s.rest = q;
+    s.tolerance = tolerance;
+    const std::vector<std::string> names = joints ? *joints : model_.coordinate_names;
+    for (const auto& n : names) {
+      const auto it = std::find(model_.coordinate_names.begin(), model_.coordinate_names.end(), n);
+      if (it == model_.coordinate_names.end())
+        throw UserError("inverse_kinematics: model " + model_.name + " has no coordinate '" + n + "'" + known(model_.coordinate_names));
+      s.joints.push_back(int(it - model_.coordinate_names.begin()));
+    }
+    s.task = robomill::control::task_rows(task ? *task
+                                               : (oriented ? std::vector<std::string>{"x", "y", "z", "rx", "ry", "rz"}
+                                                           : std::vector<std::string>{"x", "y", "z"}));
+    robomill::control::NumericalIk ik(model_, s);
+    Eigen::VectorXd qj(Eigen::Index(s.joints.size()));
+    for (size_t i = 0; i < s.joints.size(); ++i) qj[Eigen::Index(i)] = q[s.joints[i]];
+    const auto status = ik.solve(t, p, R, qj);
+    if (status != robomill::control::IkStatus::converged) {
+      const char* why = status == robomill::control::IkStatus::unreachable ? "out of reach"
+                        : status == robomill::control::IkStatus::singular  ? "at a singular pose"
+                                                                           : "not converged in 50 iterations";
+      throw UserError("inverse_kinematics: frame '" + frame + "' cannot reach " +
+                      robomill::control::NumericalIk::describe(p, R) + ": " + why + " (residual " +
+                      std::to_string(ik.residual()) + " m)");
+    }
+    for (size_t i = 0; i < s.joints.size(); ++i) q[s.joints[i]] = qj[Eigen::Index(i)];
+    return q;
   }
 
   std::map<std::string, double> parameter_values() const {
@@ -425,36 +518,96 @@ PYBIND11_MODULE(_robomill, m) {
     }
   });
 
-  py::class_<PyModel>(m, "Model", "A model's equations of motion M(q, t) qdd = f(q, qd, t, u), with its own workspace")
-      .def_property_readonly("name", [](const PyModel& p) { return p.model().name; })
-      .def_property_readonly("coordinates", [](const PyModel& p) { return p.model().coordinate_names; })
-      .def_property_readonly("inputs", [](const PyModel& p) { return p.model().input_names; })
-      .def_property_readonly("parameters", [](const PyModel& p) { return p.model().parameter_names; })
-      .def_property_readonly("outputs", [](const PyModel& p) { return p.model().output_names; })
-      .def_property_readonly("parameter_values", &PyModel::parameter_values, "{name: value} now in use")
-      .def_property_readonly("initial_q", [](const PyModel& p) { return Eigen::VectorXd(p.model().initial_q); })
-      .def_property_readonly("initial_qd", [](const PyModel& p) { return Eigen::VectorXd(p.model().initial_qd); })
-      .def_property_readonly("source_hash", [](const PyModel& p) { return p.model().source_hash; })
-      .def_property_readonly("generator_version", [](const PyModel& p) { return p.model().generator_version; })
-      .def("mass_matrix", &PyModel::mass_matrix, py::arg("q"), py::arg("t") = 0.0, "M(q, t), n x n")
+  py::class_<PyModel>(m, "Model", R"(A model's equations of motion M(q, t) qdd = f(q, qd, t, u), with its own workspace.
+
+n = len(coordinates) generalized coordinates q (rad for joint angles, m for lengths and link
+deflections), nu = len(inputs) inputs u (the model file says each one's unit: V for a DC motor, N
+for a force input). Arrays in and out are float64 numpy arrays; a vector has shape (n,), a matrix
+(n, n). SI units throughout. Not shared between threads: load one Model per thread.)")
+      .def_property_readonly("name", [](const PyModel& p) { return p.model().name; }, "the model's name (str)")
+      .def_property_readonly("coordinates", [](const PyModel& p) { return p.model().coordinate_names; },
+                             "names of the n generalized coordinates, in the order of q (list of str)")
+      .def_property_readonly("inputs", [](const PyModel& p) { return p.model().input_names; },
+                             "names of the nu inputs, in the order of u (list of str)")
+      .def_property_readonly("parameters", [](const PyModel& p) { return p.model().parameter_names; },
+                             "names of the parameters set_parameters() can change (list of str)")
+      .def_property_readonly("outputs", [](const PyModel& p) { return p.model().output_names; },
+                             "names of the output frames output(), frf() and tool_stiffness() take (list of str)")
+      .def_property_readonly("parameter_values", &PyModel::parameter_values,
+                             "{name: value} of the parameters now in use (SI units, as in the model file)")
+      .def_property_readonly("initial_q", [](const PyModel& p) { return Eigen::VectorXd(p.model().initial_q); },
+                             "the model file's initial coordinates, shape (n,), rad or m")
+      .def_property_readonly("initial_qd", [](const PyModel& p) { return Eigen::VectorXd(p.model().initial_qd); },
+                             "the model file's initial rates, shape (n,), rad/s or m/s")
+      .def_property_readonly("source_hash", [](const PyModel& p) { return p.model().source_hash; },
+                             "SHA-256 of the model file the code was generated from (hex str)")
+      .def_property_readonly("generator_version", [](const PyModel& p) { return p.model().generator_version; },
+                             "version of the generator that wrote the model's code (str)")
+      .def("mass_matrix", &PyModel::mass_matrix, py::arg("q"), py::arg("t") = 0.0,
+           R"(M(q, t): the mass matrix, shape (n, n), symmetric positive definite (kg m^2 for angles, kg for lengths).
+
+q: shape (n,), rad or m; t: s.)")
       .def("forces", &PyModel::forces, py::arg("q"), py::arg("qd"), py::arg("u") = py::none(), py::arg("t") = 0.0,
-           "f(q, qd, t, u) (u: zeros if None), so that M qdd = f")
+           R"(f(q, qd, t, u): the generalized forces, shape (n,), so that M(q) qdd = f (N m for angles, N for lengths).
+
+f holds everything but the inertia: gravity, springs and dampers, the actuators' law (a DC
+motor's torque N Km (U - Kb N qd) / Ra) and the velocity-product terms -C(q, qd) qd, all with the
+sign of applied forces. So the gravity torques (what the actuators must supply to hold a rigid
+arm still at q) are -f(q, 0) with u = 0: gravity_torques(q).
+q, qd: shape (n,), rad or m and rad/s or m/s; u: shape (nu,), the inputs' units (zeros if None); t: s.)")
+      .def("gravity_torques", &PyModel::holding_forces, py::arg("q"), py::arg("t") = 0.0,
+           R"(The generalized forces that hold the model at rest at q: -f(q, 0, t, u = 0), shape (n,), N m or N.
+
+For a rigid arm these are the gravity torques the joints must supply; where the model has springs
+(a joint-compliant or flexible model) their forces at q are included, as they load the
+actuators too. q: shape (n,), rad or m; t: s.)")
       .def("energy", &PyModel::energy, py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
-           "{'kinetic', 'potential', 'total'} in J")
+           "{'kinetic', 'potential', 'total'}: the energies in J at (q, qd, t); potential holds gravity and springs")
       .def("output", &PyModel::output, py::arg("name"), py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
-           "an output frame: position (3), rotation (3x3, frame axes in ground), velocity (3), angular_velocity (3), "
-           "jacobian (6 x n: rows vx vy vz wx wy wz)")
+           R"(An output frame at (q, qd, t), a dict:
+
+position (3,) m and rotation (3, 3) (the frame's axes in ground, as columns); velocity (3,) m/s and
+angular_velocity (3,) rad/s in ground axes; jacobian (6, n), rows vx vy vz wx wy wz, so that
+[velocity, angular_velocity] = jacobian @ qd.)")
+      .def("inverse_kinematics", &PyModel::inverse_kinematics, py::arg("frame"), py::arg("pose"),
+           py::arg("q0") = py::none(), py::arg("joints") = py::none(), py::arg("task") = py::none(),
+           py::arg("tolerance") = 1e-12, py::arg("t") = 0.0,
+           R"(Coordinates q, shape (n,), that put output frame `frame` at `pose`.
+
+pose: a position (3,) in m (the orientation left free), a 4 x 4 homogeneous transform, or
+{'position': (3,), 'rotation': (3, 3)} as output() gives. Damped least-squares Newton
+(docs/case-file.md, [controller] ik = "numerical"), warm-started from q0 (default initial_q);
+only the coordinates named in `joints` (default all) move, the others keep q0's values. task:
+the rows matched, names out of x y z rx ry rz (default x y z, with rx ry rz when a rotation is
+given). tolerance: m on the residual, orientation rows weighted 1 m/rad. Raises ValueError when
+the pose is out of reach, singular, or not reached in 50 iterations.)")
+      .def("tool_stiffness", &PyModel::tool_stiffness, py::arg("q"), py::arg("frame"),
+           py::arg("clamp") = std::vector<std::string>{}, py::arg("t") = 0.0,
+           R"(Static stiffness at an output frame's point, shape (3, 3), N/m, ground axes x y z.
+
+(J K^-1 J^T)^-1 with K the stiffness of the model linearized at rest at q (its springs and
+gravity's share), J the frame's translational Jacobian, on the coordinates not named in `clamp`
+(clamp the motor angles of a joint-compliant arm to get the stiffness behind locked motors).
+Raises ValueError where K is not positive definite (a joint without a spring: clamp it) or the
+frame cannot move in every direction. Divide by 1e6 for N/um.)")
       .def("modes", &PyModel::modes, py::arg("q") = py::none(), py::arg("clamp") = std::vector<std::string>{},
            py::arg("u") = py::none(), py::arg("t") = 0.0,
-           "undamped modes at rest (qd = 0) about q (default: the initial q), the clamped coordinates held fixed: "
-           "{'frequencies_hz', 'shapes' (retained x modes, mass-normalized), 'retained', 'clamped', "
-           "'residual_force', 'stiffness_asymmetry', 'warnings'}, as `robomill modes`")
+           R"(Undamped modes at rest (qd = 0) about q (default initial_q), the coordinates in `clamp` held fixed, as `robomill modes`.
+
+A dict: frequencies_hz (m,), shapes (retained x m, mass-normalized: shapes.T @ M @ shapes = I),
+retained and clamped (coordinate names), residual_force (retained,), N m or N: f at q, nonzero
+when q is not an equilibrium), stiffness_asymmetry (relative), warnings (list of str). u: shape (nu,).)")
       .def("frf", &PyModel::frf, py::arg("frame"), py::arg("frequencies_hz"), py::arg("q") = py::none(),
            py::arg("clamp") = std::vector<std::string>{}, py::arg("u") = py::none(), py::arg("t") = 0.0,
            py::arg("damping_ratio") = py::none(), py::arg("axes") = "ground",
-           "3 x 3 receptance (m/N) at an output frame per frequency (Hz): {'frequencies_hz', 'receptance' "
-           "(n x 3 x 3 complex; [i, r, c]: displacement r per force c, x y z), 'axes', 'warnings'}, as `robomill frf`")
-      .def("set_parameters", &PyModel::set_parameters, py::arg("values"), "set parameters from {name: value}")
+           R"(The 3 x 3 receptance (m/N) at an output frame, as `robomill frf`.
+
+frequencies_hz: shape (k,), Hz. A dict: frequencies_hz, receptance (k, 3, 3) complex, [i, r, c] the
+displacement along r per unit force along c (x y z); axes "ground" or "tool" (the frame's own
+axes); warnings. damping_ratio: a modal damping ratio added to the model's own damping. q, clamp,
+u and t as in modes().)")
+      .def("set_parameters", &PyModel::set_parameters, py::arg("values"),
+           "set parameters from {name: value} (SI units); the constants are recomputed, nothing is regenerated")
       .def("__repr__", [](const PyModel& p) {
         return "<robomill.Model " + p.model().name + ": " + std::to_string(p.model().nq) + " coordinates, " +
                std::to_string(p.model().nu) + " inputs>";
@@ -462,8 +615,10 @@ PYBIND11_MODULE(_robomill, m) {
 
   m.def(
       "load", [](const std::string& name_or_path) { return PyModel(robomill::load_model(name_or_path)); },
-      py::arg("model"), "a shipped model by name, or a model file (generated and compiled on first use)");
-  m.def("shipped_models", &robomill::shipped_model_names, "the names of the models compiled into robomill");
+      py::arg("model"),
+      "A Model from a shipped model's name (shipped_models()) or a model file's path (str); a model file is "
+      "generated and compiled on first use and cached by its hash, as `robomill compile` does");
+  m.def("shipped_models", &robomill::shipped_model_names, "The names of the models compiled into robomill (list of str), each a name load() takes");
   m.def("_simulate", &simulate_case, py::arg("case"), py::arg("out"));
   m.def("_sweep", &sweep_case, py::arg("case"), py::arg("vary"), py::arg("out"), py::arg("threads"),
         py::arg("summary_only"), py::arg("resume"), py::arg("fresh"), py::arg("run_timeout"));
@@ -472,8 +627,9 @@ PYBIND11_MODULE(_robomill, m) {
         py::arg("depth_steps"), py::arg("threads"));
   m.def(
       "_import_urdf",
-      [](const std::string& file, const std::string& tool, const std::string& name) {
-        const robomill::gen::UrdfImport r = robomill::gen::import_urdf_checked(file, {tool, name});
+      [](const std::string& file, const std::string& tool, const std::string& name,
+         const std::map<std::string, double>& armature) {
+        const robomill::gen::UrdfImport r = robomill::gen::import_urdf_checked(file, {tool, name, armature});
         py::dict d;
         d["name"] = r.name;
         d["toml"] = r.toml;
@@ -482,7 +638,7 @@ PYBIND11_MODULE(_robomill, m) {
         d["warnings"] = r.warnings;
         return d;
       },
-      py::arg("urdf"), py::arg("tool"), py::arg("name"));
+      py::arg("urdf"), py::arg("tool"), py::arg("name"), py::arg("armature"));
   m.def("_mill", &mill_case, py::arg("case"), py::arg("out"));
   m.def("_lobes", &lobes_of_case, py::arg("case"), py::arg("speeds_rpm"), py::arg("depth_max"), py::arg("method"));
   m.attr("abi_version") = ROBOMILL_ABI_VERSION;

@@ -10,20 +10,22 @@ See docs/python.md. Mistakes in the input raise ValueError with the CLI's messag
 where there is one); a simulation that stops early raises SimulationError, which holds what it
 had computed.
 """
-import csv
-import json
-import math
-import os
-import tempfile
-import warnings
+# The helper modules under private names, so that the package's namespace is robomill's own
+# (dir(robomill), tab completion in a notebook).
+import csv as _csv
+import json as _json
+import math as _math
+import os as _os
+import tempfile as _tempfile
+import warnings as _warnings
 
-import numpy as np
+import numpy as _np
 
 from ._robomill import Model, __version__, abi_version, load, shipped_models
 from . import _robomill
 
-__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "mill", "lobes", "stability", "import_urdf", "read_run", "SimulationError",
-           "abi_version", "__version__"]
+__all__ = ["Model", "load", "shipped_models", "simulate", "sweep", "mill", "lobes", "stability", "import_urdf", "read_run",
+           "SimulationError", "abi_version", "__version__"]
 
 
 class SimulationError(RuntimeError):
@@ -39,7 +41,7 @@ class SimulationError(RuntimeError):
 def _read_csv_columns(path):
     """{column: numpy array} of a CSV file with a header; columns that are not all numbers stay strings."""
     with open(path, newline="") as f:
-        rows = list(csv.reader(f))
+        rows = list(_csv.reader(f))
     if not rows:
         return {}
     header, body = rows[0], rows[1:]
@@ -47,9 +49,9 @@ def _read_csv_columns(path):
     for k, name in enumerate(header):
         cells = [r[k] if k < len(r) else "" for r in body]
         try:
-            columns[name] = np.array([float(c) for c in cells], dtype=float)
+            columns[name] = _np.array([float(c) for c in cells], dtype=float)
         except ValueError:
-            columns[name] = np.array(cells, dtype=str)
+            columns[name] = _np.array(cells, dtype=str)
     return columns
 
 
@@ -57,11 +59,11 @@ def read_run(run_dir):
     """(series, summary) of a run directory written by `robomill simulate` or simulate():
     timeseries.csv as {column: numpy array}, summary.json as a dict (with 'surface', the columns
     of surface.csv, when the run cut a surface)."""
-    series = _read_csv_columns(os.path.join(run_dir, "timeseries.csv"))
-    with open(os.path.join(run_dir, "summary.json")) as f:
-        summary = json.load(f)
-    surface = os.path.join(run_dir, "surface.csv")
-    if os.path.exists(surface):
+    series = _read_csv_columns(_os.path.join(run_dir, "timeseries.csv"))
+    with open(_os.path.join(run_dir, "summary.json")) as f:
+        summary = _json.load(f)
+    surface = _os.path.join(run_dir, "surface.csv")
+    if _os.path.exists(surface):
         summary["surface"] = _read_csv_columns(surface)
     return series, summary
 
@@ -78,16 +80,16 @@ def simulate(case, out=None):
 
 def _run_case(runner, what, case, out):
     """runner(case, dir) writes a run directory and returns its status; (series, summary) read back."""
-    case = os.fspath(case)
+    case = _os.fspath(case)
     if out is None:
-        with tempfile.TemporaryDirectory(prefix="robomill-") as tmp:
+        with _tempfile.TemporaryDirectory(prefix="robomill-") as tmp:
             return _run_case(runner, what, case, tmp)
-    out = os.fspath(out)
+    out = _os.fspath(out)
     state = runner(case, out)
     series, summary = read_run(out)
     if state["status"] == "interrupted":
         time = series.get("t_s", series.get("t", []))
-        end = summary.get("end_time", time[-1] if len(time) else math.nan)
+        end = summary.get("end_time", time[-1] if len(time) else _math.nan)
         raise KeyboardInterrupt("%s interrupted at t = %g s" % (what, end))
     if state["status"] != "complete":
         raise SimulationError("%s: %s stopped early (%s): %s" % (case, what, state["status"], state["message"]),
@@ -133,10 +135,10 @@ def sweep(case, vary, out, threads=2, summary_only=False, resume=False, fresh=Fa
         axes = [vary]
     else:
         axes = list(vary)
-    out = os.fspath(out)
-    counts = _robomill._sweep(os.fspath(case), axes, out, int(threads), bool(summary_only), bool(resume),
+    out = _os.fspath(out)
+    counts = _robomill._sweep(_os.fspath(case), axes, out, int(threads), bool(summary_only), bool(resume),
                               bool(fresh), float(run_timeout))
-    table = _read_csv_columns(os.path.join(out, "sweep.csv"))
+    table = _read_csv_columns(_os.path.join(out, "sweep.csv"))
     if counts.pop("interrupted"):
         raise KeyboardInterrupt("sweep interrupted: %d of %d runs complete, %d interrupted at their current step, "
                                 "in %s/sweep.csv; the same call goes on"
@@ -158,16 +160,16 @@ def lobes(case, speeds_rpm, depth_max, method="sdm"):
     depths_m and spectral_radius (speeds x depths); in the time domain metric, multiplier and runs.
     Ctrl-C stops between blocks of speeds and raises KeyboardInterrupt, whose .lobes holds the
     speeds done."""
-    speeds = np.atleast_1d(np.asarray(speeds_rpm, dtype=float))
+    speeds = _np.atleast_1d(_np.asarray(speeds_rpm, dtype=float))
     if speeds.ndim != 1:
         raise ValueError("lobes: speeds_rpm must be a list of spindle speeds (rpm)")
-    result = _robomill._lobes(os.fspath(case), speeds.tolist(), float(depth_max), str(method))
-    result["bifurcation"] = np.array(result["bifurcation"], dtype=str)
+    result = _robomill._lobes(_os.fspath(case), speeds.tolist(), float(depth_max), str(method))
+    result["bifurcation"] = _np.array(result["bifurcation"], dtype=str)
     for key in ("metric", "multiplier"):
         if key in result:
-            result[key] = np.array(result[key], dtype=float)
+            result[key] = _np.array(result[key], dtype=float)
     if "runs" in result:
-        result["runs"] = np.array(result["runs"], dtype=int)
+        result["runs"] = _np.array(result["runs"], dtype=int)
     if result.pop("status") == "interrupted":
         error = KeyboardInterrupt("lobes interrupted after %d of %d speeds" % (len(result["spindle_speed_rpm"]), len(speeds)))
         error.lobes = result
@@ -188,28 +190,35 @@ def stability(case, speeds_rpm, depth_max, along_path=0, method="sdm", controlle
     pose does not cut), bifurcation ("hopf", "flip", "none", "no_cut"), critical_depth_at_rpm_m,
     bifurcation_at_rpm and loop_eigenvalues (the closed loop without cutting, 1/s). The
     computation is not interrupted by Ctrl-C until it ends."""
-    speeds = np.atleast_1d(np.asarray(speeds_rpm, dtype=float))
+    speeds = _np.atleast_1d(_np.asarray(speeds_rpm, dtype=float))
     if speeds.ndim != 1:
         raise ValueError("stability: speeds_rpm must be a list of spindle speeds (rpm)")
-    result = _robomill._stability(os.fspath(case), speeds.tolist(), float(depth_max), int(along_path), str(method),
+    result = _robomill._stability(_os.fspath(case), speeds.tolist(), float(depth_max), int(along_path), str(method),
                                   str(controller), float(at_rpm), int(intervals), int(depth_steps), int(threads))
     for pose in result["poses"]:
-        pose["bifurcation"] = np.array(pose["bifurcation"], dtype=str)
+        pose["bifurcation"] = _np.array(pose["bifurcation"], dtype=str)
     return result
 
 
-def import_urdf(urdf, tool, out=None, name=None):
+def import_urdf(urdf, tool, out=None, name=None, armature=None):
     """A model file (Eq.-6 transform chains) from a URDF robot, as `robomill import-urdf URDF --tool
-    TOOL [--out OUT]` writes it: the text has been through the generator. Returns a dict: name,
-    toml (the model file's text), coordinates, bodies, warnings (what the URDF holds that the model
-    does not). With `out` the file is written there (load it with robomill.load(out))."""
-    result = _robomill._import_urdf(os.fspath(urdf), str(tool), "" if name is None else str(name))
+    TOOL [--out OUT] [--armature JOINT=VALUE ...]` writes it: the text has been through the
+    generator.
+
+    tool: the URDF link whose frame carries the tool point `tcp`; name: the model's name (default
+    the URDF robot's); armature: {URDF joint name: rotor inertia reflected to the joint, kg m^2
+    (kg for a prismatic joint)}, added to its coordinate's diagonal of M (URDF has no such
+    element). Returns a dict: name, toml (the model file's text), coordinates (int, one per moving
+    joint), bodies (int, links with mass), warnings (what the URDF holds that the model does not).
+    With `out` the file is written there (load it with robomill.load(out))."""
+    armature = {str(k): float(v) for k, v in (armature or {}).items()}
+    result = _robomill._import_urdf(_os.fspath(urdf), str(tool), "" if name is None else str(name), armature)
     for warning in result["warnings"]:
-        warnings.warn("%s: %s" % (os.fspath(urdf), warning))
+        _warnings.warn("%s: %s" % (_os.fspath(urdf), warning))
     if out is not None:
-        out = os.fspath(out)
-        tmp = out + ".tmp-%d" % os.getpid()
+        out = _os.fspath(out)
+        tmp = out + ".tmp-%d" % _os.getpid()
         with open(tmp, "w") as f:
             f.write(result["toml"])
-        os.replace(tmp, out)
+        _os.replace(tmp, out)
     return result

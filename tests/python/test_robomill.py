@@ -550,3 +550,103 @@ def test_docs_python_md_runs(tmp_path, monkeypatch):
         if "work" in namespace:  # the page's scratch directory
             import shutil
             shutil.rmtree(namespace["work"], ignore_errors=True)
+
+
+# ---------------------------------------------------------------- a notebook user's reading
+
+def test_namespace_holds_robomill_only_and_everything_has_a_docstring():
+    # dir(robomill) is robomill's own: no helper modules under their usual names.
+    public = [n for n in dir(robomill) if not n.startswith("_")]
+    for helper in ("np", "os", "json", "csv", "math", "tempfile", "warnings"):
+        assert helper not in public
+    assert set(public) == set(robomill.__all__) - {"__version__"}
+    # Every function and class, and every method and property of Model, says what it is beyond
+    # pybind11's bare signature line.
+    def text_of(obj):
+        lines = [l for l in (obj.__doc__ or "").splitlines() if l.strip()]
+        return [l for l in lines if not re.match(r"^\w+\(.*\)( -> .*)?$", l.strip())]
+    for name in robomill.__all__:
+        obj = getattr(robomill, name)
+        if callable(obj):
+            assert text_of(obj), name
+    for name, member in vars(robomill.Model).items():
+        if name.startswith("_"):
+            continue
+        assert text_of(member), "Model." + name
+    # units and shapes where a user looks first
+    assert "-f(q, 0)" in robomill.Model.forces.__doc__
+    assert "(n, n)" in robomill.Model.mass_matrix.__doc__ and "N/m" in robomill.Model.tool_stiffness.__doc__
+
+
+def test_gravity_torques_are_the_gradient_of_the_potential_energy():
+    # Reference 1: the pendulum's closed form, m g L sin(q). Reference 2 (any rigid arm): the
+    # torques that hold a conservative system still are dV/dq, here by central differences of
+    # energy()'s potential (gravity only: planar3r_rigid has no springs).
+    p = robomill.load("pendulum")
+    mass, g, L = (p.parameter_values[k] for k in ("m", "g", "L"))
+    for q in (-2.0, 0.4, 1.3):
+        assert p.gravity_torques([q]) == pytest.approx([mass * g * L * math.sin(q)], rel=1e-13)
+    arm = robomill.load("planar3r_rigid")
+    q = np.array([-0.72, 1.57, -2.42])
+    h = 1e-6
+    grad = np.zeros(3)
+    for i in range(3):
+        dq = np.zeros(3)
+        dq[i] = h
+        grad[i] = (arm.energy(q + dq, np.zeros(3))["potential"] - arm.energy(q - dq, np.zeros(3))["potential"]) / (2 * h)
+    assert arm.gravity_torques(q) == pytest.approx(grad, rel=1e-7, abs=1e-7)
+    assert arm.gravity_torques(q) == pytest.approx(-arm.forces(q, np.zeros(3)), abs=0)
+
+
+def test_tool_stiffness_is_the_joint_springs_seen_through_the_jacobian():
+    # Reference: (J diag(k)^-1 J^T)^-1 from the EMA joint stiffnesses k_i of models/kr500_joint_compliant.toml
+    # and the link-side Jacobian (motor sides clamped); the linearized stiffness adds gravity's
+    # share, a few per mille of the springs (tests/runtime/linear/kr500_test.cpp), hence 2 %.
+    m = robomill.load(os.path.join(SOURCE, "models", "kr500_joint_compliant.toml"))
+    motors = ["th%d" % i for i in range(1, 7)]
+    q = m.initial_q
+    K_tool = m.tool_stiffness(q, "tcp", clamp=motors)
+    assert K_tool.shape == (3, 3)
+    k = np.array([m.parameter_values["k%d" % i] for i in range(1, 7)])
+    J = m.output("tcp", q, np.zeros(len(q)))["jacobian"][:3, :6]
+    expected = np.linalg.inv(J @ np.diag(1 / k) @ J.T)
+    assert np.linalg.norm(K_tool - expected) < 0.02 * np.linalg.norm(expected)
+    assert np.allclose(K_tool, K_tool.T, rtol=0, atol=1e-6 * np.abs(K_tool).max())
+    # A rigid arm has no springs: the joints must be held by something, which it says.
+    with pytest.raises(ValueError, match="not positive definite"):
+        robomill.load("planar3r_rigid").tool_stiffness([-0.72, 1.57, -2.42], "tcp")
+
+
+def test_inverse_kinematics_reaches_the_pose_forward_kinematics_gives():
+    # Reference: forward kinematics (output()) at a known q; the IK starts elsewhere.
+    arm = robomill.load("m20ia_rigid")
+    n = len(arm.coordinates)
+    q_ref = arm.initial_q + np.linspace(0.1, -0.15, n)
+    pose = arm.output("tcp", q_ref, np.zeros(n))
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = pose["rotation"], pose["position"]
+    for target in (T, {"position": pose["position"], "rotation": pose["rotation"]}):
+        q = arm.inverse_kinematics("tcp", target, q0=arm.initial_q)
+        reached = arm.output("tcp", q, np.zeros(n))
+        assert reached["position"] == pytest.approx(pose["position"], abs=1e-10)
+        assert reached["rotation"] == pytest.approx(pose["rotation"], abs=1e-9)
+    # position only: the orientation is free, the position is met
+    q = arm.inverse_kinematics("tcp", pose["position"] + np.array([0.01, 0.0, -0.02]))
+    assert arm.output("tcp", q, np.zeros(n))["position"] == pytest.approx(pose["position"] + [0.01, 0, -0.02], abs=1e-10)
+    with pytest.raises(ValueError, match="cannot reach"):
+        arm.inverse_kinematics("tcp", np.array([50.0, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="not a rotation matrix"):
+        arm.inverse_kinematics("tcp", {"position": pose["position"], "rotation": 2 * np.eye(3)})
+
+
+def test_imported_armature_adds_to_the_mass_matrix_diagonal(tmp_path):
+    # Reference: the cart-pendulum's closed form above, with the armature on the pendulum's joint.
+    urdf = os.path.join(SOURCE, "tests", "data", "urdf", "cart_pendulum.urdf")
+    robomill.import_urdf(urdf, "bob", out=tmp_path / "p.toml")
+    plain = robomill.load(str(tmp_path / "p.toml"))
+    robomill.import_urdf(urdf, "bob", out=tmp_path / "a.toml", name="cart_pendulum_armature", armature={"swing": 0.05})
+    armed = robomill.load(str(tmp_path / "a.toml"))
+    q = [0.1, 0.7]
+    assert armed.mass_matrix(q) - plain.mass_matrix(q) == pytest.approx(np.diag([0.0, 0.05]), abs=1e-14)
+    with pytest.raises(ValueError):
+        robomill.import_urdf(urdf, "bob", armature={"no_such_joint": 0.1})
