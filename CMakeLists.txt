@@ -139,7 +139,20 @@ file(GLOB LOADER_SOURCES CONFIGURE_DEPENDS loader/*.cpp)
 add_library(robomill_loader STATIC ${LOADER_SOURCES})
 target_include_directories(robomill_loader PUBLIC loader)
 target_link_libraries(robomill_loader PUBLIC robomill_generator robomill_runtime)
-target_compile_definitions(robomill_loader PRIVATE ROBOMILL_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
+# The generator's own sources, hashed, are part of a compiled model's cache key: a generator that
+# writes other code (same version, edited sources) never picks up a library an older one wrote.
+file(GLOB generator_key_files CONFIGURE_DEPENDS generator/*.cpp generator/*.hpp)
+list(SORT generator_key_files)
+set(generator_key_text "")
+foreach(f ${generator_key_files})
+  file(READ ${f} text)
+  string(APPEND generator_key_text "${text}")
+endforeach()
+string(SHA256 ROBOMILL_GENERATOR_HASH "${generator_key_text}")
+string(SUBSTRING ${ROBOMILL_GENERATOR_HASH} 0 8 ROBOMILL_GENERATOR_HASH)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${generator_key_files})
+target_compile_definitions(robomill_loader PRIVATE ROBOMILL_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+  ROBOMILL_GENERATOR_HASH="${ROBOMILL_GENERATOR_HASH}")
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS runtime/cli/*.cpp)
 add_executable(robomill ${CLI_SOURCES})

@@ -32,10 +32,12 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
                                    : std::string("-") + gen::jacobian_method_name(options.jacobians) + "-jacobians");
   // The interface is part of the key, by its version and the hash of its header's text: a library
   // built against another interface (another build's edit of the same version) is never picked up.
+  // So is the generator, by the hash of its sources: one that writes other equations (a fix, a new
+  // formulation) regenerates rather than loading what an older one wrote.
   const std::string abi_hash = sha256_hex(model_abi_header_text).substr(0, 8);
   const fs::path dir = fs::path(model_cache_directory()) /
                        (spec.name + "-" + hash.substr(0, 16) + "-abi" + std::to_string(ROBOMILL_ABI_VERSION) + "-" +
-                        abi_hash + variant);
+                        abi_hash + "-gen" + ROBOMILL_GENERATOR_HASH + variant);
   CompiledModel result;
   result.library = (dir / (spec.name + ".so")).string();
   if (fs::exists(result.library)) {

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <regex>
 #include <fstream>
 #include <unistd.h>
 
@@ -23,6 +24,8 @@ TEST_CASE("a model file compiled on first use equals the shipped model", "[regis
   const CompiledModel first = compile_model_file(file);
   REQUIRE_FALSE(first.cached);
   REQUIRE(compile_model_file(file).cached);
+  // The key names the generator that wrote the library (the hash of its sources), not only the model.
+  REQUIRE(std::regex_search(first.library, std::regex("-gen[0-9a-f]{8}")));
   Model loaded = load_model(file), shipped = load_model("double_pendulum");
   REQUIRE(loaded.source_hash == shipped.source_hash);
   Data a(loaded), b(shipped);
