@@ -261,22 +261,28 @@ SweepPlan plan_sweep(const std::string& case_file, const std::vector<Axis>& axes
     toml::table t = root;
     const std::vector<double> values = run_values(axes_j, r);
     for (size_t k = 0; k < axes.size(); ++k) set_key(t, axes[k].key, values[k], case_file);
-    if (settings.summary_only) {
-      const double duration = t["duration"].value<double>().value_or(1.0);
-      t.insert_or_assign("output_step", duration);
-    }
-    std::ostringstream body;
-    body << "# run " << r << " of the sweep of " << fs::path(case_file).filename().string() << "\n" << t << "\n";
-    plan.texts[r] = body.str();
-    plan.hashes[r] = sha256_hex(plan.texts[r]);
-    const fs::path file = staging / (run_name(r) + ".toml");
-    write_file_atomically(file.string(), plan.texts[r]);
-    try {
-      plan.specs[r] = read_case_file(file.string());
-      plan.machining_specs[r] = machining::read_machining(plan.specs[r].file);
-      machining::apply_to_case(plan.machining_specs[r], plan.specs[r]);
-    } catch (const UserError& e) {
-      throw UserError(for_run(e.what(), file, r, axes, values, case_file), e.exit_code);
+    // --summary-only: one output row, at the run's end. The end is the case's duration once every
+    // default is applied (a G-code case without one lasts its program's time and 0.2 s), so the case
+    // is read first and its duration and output step set from what it read.
+    for (int pass = settings.summary_only ? 0 : 1; pass < 2; ++pass) {
+      if (pass == 1 && settings.summary_only) {
+        // both written, so that they read back equal however the text rounds them
+        t.insert_or_assign("duration", plan.specs[r].duration);
+        t.insert_or_assign("output_step", plan.specs[r].duration);
+      }
+      std::ostringstream body;
+      body << "# run " << r << " of the sweep of " << fs::path(case_file).filename().string() << "\n" << t << "\n";
+      plan.texts[r] = body.str();
+      plan.hashes[r] = sha256_hex(plan.texts[r]);
+      const fs::path file = staging / (run_name(r) + ".toml");
+      write_file_atomically(file.string(), plan.texts[r]);
+      try {
+        plan.specs[r] = read_case_file(file.string());
+        plan.machining_specs[r] = machining::read_machining(plan.specs[r].file);
+        machining::apply_to_case(plan.machining_specs[r], plan.specs[r]);
+      } catch (const UserError& e) {
+        throw UserError(for_run(e.what(), file, r, axes, values, case_file), e.exit_code);
+      }
     }
   }
   plan.manifest["run_case_hashes"] = plan.hashes;

@@ -249,3 +249,30 @@ TEST_CASE("a sweep of a G-code case finds the program named relative to the case
   CHECK(volume(dir / "out" / "runs" / "0000" / "summary.json") == volume(dir / "alone" / "summary.json"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("--summary-only on a G-code case without a duration runs to the program's end", "[batch]") {
+  // The omitted duration is the program's time and 0.2 s (docs/case-file.md); the one output row of
+  // --summary-only must be at that end, not at a default. Reference: the case run alone, whose end
+  // time and removed volume the summary-only run must equal.
+  const fs::path dir = robomill::test::scratch_dir("sweep_summary_only_gcode");
+  const std::string pocket = std::string(ROBOMILL_SOURCE_DIR) + "/cases/robot6/pocket_al7075.toml";
+  REQUIRE(robomill::test::read_text(pocket).find("\nduration") == std::string::npos);
+  auto alone = run_command(cli() + " simulate " + pocket + " --quiet --out " + (dir / "alone").string());
+  INFO(alone.output);
+  REQUIRE(alone.exit_code == 0);
+  auto r = run_command(cli() + " sweep " + pocket + " --vary milling.axial_depth=1e-3 --summary-only --quiet --out " +
+                       (dir / "out").string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto number = [](const fs::path& summary, const std::string& key) {
+    const std::string text = robomill::test::read_text(summary.string());
+    const size_t at = text.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return std::stod(text.substr(at + key.size() + 4));
+  };
+  const fs::path run = dir / "out" / "runs" / "0000" / "summary.json";
+  CHECK(number(run, "end_time") == Approx(number(dir / "alone" / "summary.json", "end_time")).margin(1e-9));
+  CHECK(number(run, "end_time") > 6.1);
+  CHECK(number(run, "removed_volume_m3") == Approx(number(dir / "alone" / "summary.json", "removed_volume_m3")).epsilon(1e-12));
+  fs::remove_all(dir);
+}
