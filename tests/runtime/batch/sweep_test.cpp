@@ -250,7 +250,7 @@ TEST_CASE("a sweep of a G-code case finds the program named relative to the case
   fs::remove_all(dir);
 }
 
-TEST_CASE("--summary-only on a G-code case without a duration runs to the program's end", "[batch]") {
+TEST_CASE("a summary-only sweep of a G-code case without a duration runs to the program's end", "[batch]") {
   // The omitted duration is the program's time and 0.2 s (docs/case-file.md); the one output row of
   // --summary-only must be at that end, not at a default. Reference: the case run alone, whose end
   // time and removed volume the summary-only run must equal.
