@@ -35,8 +35,7 @@ done
   "$out/milling_force_control_flexible" "force loop, flexible"
 # The flexible robot's link modes with its joints held (docs/python.md quotes the lowest four)
 build/robomill modes planar3r_flexible --clamp q0,q1,q2 > "$out/modes_links_clamped.json"
-# The paper's claims beside these runs' numbers (and Appendix C's time constants from M)
-"$python" tools/paper_report.py "$out" cases/paper build/robomill
+# (the paper's claims beside these runs: report.md, in the issue-23 block below)
 # The paper's outlook: a stability chart of the robot (rigid links, with the spring), axial depth
 # against spindle speed, each run judged by the chatter verdict; 30 steps per revolution at every
 # speed.
@@ -71,6 +70,31 @@ for m in "fdm 40" "fdm 160" "sdm 320"; do
   build/robomill stability cases/paper/milling_spring_rigid.toml --speeds 4000:7500:8 --depth-max 4e-3 --quiet \
     --method "$1" --intervals "$2" --out "$out/lobes_vs_time_domain/lobes_$1_$2"
 done
+# ---- begin: the paper read both ways (issue 23; tools/paper_report.py) ---------------------------
+# Appendix C's gains read literally, N m/rad (U = PID Ra / Km), with Appendix D's feed: the same
+# six cases in cases/paper/literal/ (about 45 s).
+for case in tracking milling milling_spring; do
+  for links in rigid flexible; do
+    build/robomill simulate "cases/paper/literal/${case}_${links}.toml" --out "$out/literal/${case}_${links}" --quiet
+    build/robomill plot "$out/literal/${case}_${links}"
+  done
+  "$python" tools/plot_machining.py "$out/literal/${case}.png" "$out/literal/${case}_rigid" rigid \
+    "$out/literal/${case}_flexible" flexible
+done
+# Fig. 19 at several steps per revolution, rigid and flexible, to 2.8 s (0.75 s of full cut; about
+# 35 s): where the force statistics converge.
+"$python" tools/paper_convergence.py build/robomill "$out/fig19_convergence" 30,45,60,90,120,180 \
+  cases/paper/milling_spring_rigid.toml cases/paper/milling_spring_flexible.toml --duration 2.8
+# the flexible robot's modes with its joints free (the clamped ones are above), and the lobes of
+# the robot without the spring (the paper's outlook; the spring case's are in stability/)
+build/robomill modes planar3r_flexible > "$out/modes_free.json"
+build/robomill stability cases/paper/milling_rigid.toml --speeds 4000:16000:121 --depth-max 3e-3 --quiet \
+  --out "$out/stability_no_spring"
+# The paper's claims beside these runs' numbers (and Appendix C's time constants from M), then
+# the report checked against the run files (exit 1 on any number that differs)
+"$python" tools/paper_report.py "$out" cases/paper build/robomill
+"$python" tools/paper_report.py "$out" cases/paper build/robomill --check "$out/report.md"
+# ---- end: the paper read both ways --------------------------------------------------------------
 # Any robot, in space: the 6-axis arm (models/m20ia_*.toml) mills the Appendix D line and a G-code
 # pocket corner with the tool vertical, numerical inverse kinematics and gravity compensation,
 # rigid and with compliant joints.
