@@ -85,6 +85,8 @@ done
 # 35 s): where the force statistics converge.
 "$python" tools/paper_convergence.py build/robomill "$out/fig19_convergence" 30,45,60,90,120,180 \
   cases/paper/milling_spring_rigid.toml cases/paper/milling_spring_flexible.toml --duration 2.8
+# the force loop run until it settles (14 s on a longer workpiece; about 8 s)
+build/robomill simulate cases/paper/milling_force_control_long_rigid.toml --out "$out/milling_force_control_long_rigid" --quiet
 # the flexible robot's modes with its joints free (the clamped ones are above), and the lobes of
 # the robot without the spring (the paper's outlook; the spring case's are in stability/)
 build/robomill modes planar3r_flexible > "$out/modes_free.json"
