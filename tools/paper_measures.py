@@ -158,21 +158,6 @@ def path_deviation(run, reference):
     return worst, at
 
 
-def force_rise(run, rpm, t0, factor=1.25, base=100):
-    """The force 'rising' of Fig. 13: the first revolution whose mean |F| exceeds `factor` times the
-    mean over the first `base` revolutions of the full cut, as (time, the largest peak |F| over the
-    ten revolutions from there); (nan, nan) if none does."""
-    revs = revolutions(run, rpm, t0)
-    if len(revs) <= base:
-        return math.nan, math.nan
-    ref = mean([m for _, m, _ in revs[:base]])
-    period = 60.0 / rpm
-    for k, (_, m, _) in enumerate(revs[base:], base):
-        if m > factor * ref:
-            return t0 + k * period, max(p for p, _, _ in revs[k:k + 10])
-    return math.nan, math.nan
-
-
 # --- the model ------------------------------------------------------------------------------
 
 def inspect(robomill, model, q=None, sets=()):

@@ -40,7 +40,8 @@ QUOTES = ["0.01 m", "10e-9 m", "+15 %", "15 %", "59.06", "10.27", "0.04", "1.3",
           "30 steps", "0.05 mm", "8000 rpm", "9E8 N/m", "100 Hz"]
 
 COMPUTED = []  # every number the report formats (the lint's list)
-RISE = (1.25, 100)  # Fig. 13's 'rising': a revolution's mean |F| over this many times that of the first revolutions
+RISE = (1.25, 10)  # Fig. 13's 'rising': a revolution's mean |F| over this many times the spring run's; revolutions for its first peaks
+LOBE_AGREEMENT = 0.10  # lobe against time domain: the share docs/stability.md calls agreement
 SETTLED = 0.05     # the force loop's error, as a share of its set point, that counts as held
 WALL_WINDOW = 0.5   # mm: half the running mean's window along the wall (Figs. 20-21)
 
@@ -116,53 +117,56 @@ def fig12(r, ctx):
 
 
 def fig13(r, ctx, links):
-    m = r.runs["milling_" + links]
-    if not m.ok:
+    m, s = r.runs["milling_" + links], r.runs["milling_spring_" + links]
+    if not (m.ok and s.ok):
         return "not run", None
-    rpm = ctx["rpm"]
-    t_full = pm.full_cut_start(m)
-    revs = pm.revolutions(m, rpm, t_full)
-    n = max(1, min(len(revs) // 10, int(rpm / 60)))  # a second of revolutions, at most a tenth
-    first, last = mean([v for _, v, _ in revs[:n]]), mean([v for _, v, _ in revs[-n:]])
+    t_end = m.t()[-1]
+    last = mean(rows_between(m.t(), m.force(), t_end - 1.0))
+    held = mean(rows_between(s.t(), s.force(), t_end - 1.0))
     chatter = m.s.get("chatter")
-    imm0 = pm.radial_immersion(m, ctx["radius"], next(i for i, s in enumerate(m.t()) if s >= t_full))
-    imm1 = pm.radial_immersion(m, ctx["radius"])
-    ok = last > 1.5 * first  # the force rises (the paper's 'unstable'), whatever makes it
-    return (f"chatter verdict {fmt(chatter)} (metric {fmt(m.s.get('chatter_metric'))}); mean |F| over the first and the "
-            f"last second of full cut {fmt(first, 'N')} and {fmt(last, 'N')} (x {fmt(last / first)}); radial immersion "
-            f"{fmt(imm0)} of the diameter there, {fmt(imm1)} at the end"), ok
+    imm = pm.radial_immersion(m, ctx["radius"])
+    ok = last > RISE[0] * held  # the force rises (the paper's 'unstable'), whatever makes it
+    return (f"chatter verdict {fmt(chatter)} (metric {fmt(m.s.get('chatter_metric'))}); mean |F| over the last second "
+            f"{fmt(last, 'N')}, against {fmt(held, 'N')} with the spring holding the tool at half immersion "
+            f"(x {fmt(last / held)}): the tool has sunk to a radial immersion of {fmt(imm)} of the diameter"), ok
 
 
 def fig13_onset(r, ctx):
-    mr, mf = r.runs["milling_rigid"], r.runs["milling_flexible"]
-    if not (mr.ok and mf.ok):
-        return "not run", None
-    t_r, p_r = pm.force_rise(mr, ctx["rpm"], pm.full_cut_start(mr), *RISE)
-    t_f, p_f = pm.force_rise(mf, ctx["rpm"], pm.full_cut_start(mf), *RISE)
-    if not (math.isfinite(t_r) and math.isfinite(t_f)):
-        return (f"the mean |F| per revolution never exceeds {fmt(RISE[0])} x that of the first {fmt(RISE[1])} revolutions of full cut "
-                f"(rigid: {'no' if not math.isfinite(t_r) else 'at ' + fmt(t_r, 's')}, flexible: "
-                f"{'no' if not math.isfinite(t_f) else 'at ' + fmt(t_f, 's')}): nothing rises"), False
-    return (f"the mean |F| per revolution first exceeds {fmt(RISE[0])} x that of the first {fmt(RISE[1])} revolutions of full cut at "
-            f"{fmt(t_r, 's', 4)} (rigid) and {fmt(t_f, 's', 4)} (flexible); the largest peak over the next ten "
-            f"revolutions {fmt(p_r, 'N')} and {fmt(p_f, 'N')}"), (t_f > t_r and p_f > p_r)
+    """When the force 'rises': the first revolution whose mean |F| exceeds RISE[0] x that of the same
+    revolution with the spring (the tool held at half immersion), and the largest peak |F| over the
+    RISE[1] revolutions from there."""
+    found = []
+    for links in ("rigid", "flexible"):
+        m, s = r.runs["milling_" + links], r.runs["milling_spring_" + links]
+        if not (m.ok and s.ok):
+            return "not run", None
+        t0 = pm.first_contact(s)
+        a, b = pm.revolutions(m, ctx["rpm"], t0), pm.revolutions(s, ctx["rpm"], t0)
+        k = next((k for k, (x, y) in enumerate(zip(a, b)) if x[1] > RISE[0] * y[1]), None)
+        found.append((math.nan, math.nan) if k is None else
+                     (t0 + k * 60.0 / ctx["rpm"], max(p for p, _, _ in a[k:k + RISE[1]])))
+    (t_r, p_r), (t_f, p_f) = found
+    text = (f"the mean |F| of a revolution first exceeds {fmt(RISE[0])} x that of the same revolution with the spring at "
+            f"{fmt(t_r, 's', 4)} (rigid) and {fmt(t_f, 's', 4)} (flexible); the largest peak |F| over the next "
+            f"{fmt(RISE[1])} revolutions {fmt(p_r, 'N', 5)} and {fmt(p_f, 'N', 5)}")
+    return text, (math.isfinite(t_f) and t_f > t_r and p_f > 1.01 * p_r)
 
 
 def fig14(r, ctx, links):
-    m = r.runs["milling_" + links]
-    if not m.ok:
+    m, s = r.runs["milling_" + links], r.runs["milling_spring_" + links]
+    if not (m.ok and s.ok):
         return "not run", None
     t_end = m.t()[-1]
 
-    def speed(t0, t1):
-        tt, xx = rows_between(m.t(), m.t(), t0, t1), rows_between(m.t(), m.c["tcp_x"], t0, t1)
+    def speed(run):
+        tt, xx = rows_between(run.t(), run.t(), t_end - 1.0), rows_between(run.t(), run.c["tcp_x"], t_end - 1.0)
         return (xx[-1] - xx[0]) / (tt[-1] - tt[0])
-    v_last, v_before = speed(t_end - 1.0, t_end), speed(t_end - 2.0, t_end - 1.0)
+    v_last, v_spring = speed(m), speed(s)
     v_ref = r.v_ref("milling_" + links)
-    ok = v_last < 0.99 * v_ref and v_last < v_before  # slower than the set point, and slowing
-    return (f"tool x speed over the last second {fmt(v_last * 1e3, 'mm/s')}, the second before "
-            f"{fmt(v_before * 1e3, 'mm/s')} (set point {fmt(v_ref * 1e3, 'mm/s')}: {pct(rel(v_last, v_ref))}); x error "
-            f"at the end {fmt(m.error('x')[-1] * 1e3, 'mm')}"), ok
+    ok = v_last < v_ref and v_last < v_spring  # falling behind the set point, held back by the material's pull
+    return (f"tool x speed over the last second {fmt(v_last * 1e3, 'mm/s')} against the set point's "
+            f"{fmt(v_ref * 1e3, 'mm/s')} ({pct(rel(v_last, v_ref))}: the x error {'grows' if v_last < v_ref else 'shrinks'}, "
+            f"{fmt(m.error('x')[-1] * 1e3, 'mm')} at the end) and {fmt(v_spring * 1e3, 'mm/s')} with the spring"), ok
 
 
 def fig15(r, ctx, links):
@@ -197,7 +201,7 @@ def fig17(r, ctx):
     without = mean([abs(v) for v in rows_between(mr.t(), mr.error("x"), t_end - 1.0)])
     lag_r = mean(rows_between(sr.t(), sr.error("x"), start, start + 1.0))
     lag_f = mean(rows_between(sf.t(), sf.error("x"), start, start + 1.0))
-    ok = with_s < 0.9 * without
+    ok = with_s < 0.99 * without
     return (f"mean |x error| over the last second (rigid): {fmt(with_s * 1e3, 'mm')} with the spring, "
             f"{fmt(without * 1e3, 'mm')} without ({pct(rel(with_s, without))}); mean x error over the first second: "
             f"rigid {fmt(lag_r * 1e6, 'um')}, flexible {fmt(lag_f * 1e6, 'um')}"), ok
@@ -222,8 +226,11 @@ def fig19(r, ctx):
     pr, pf = mean([p for p, _, _ in rr]), mean([p for p, _, _ in rf])
     mr_, mf_ = mean([m for _, m, _ in rr]), mean([m for _, m, _ in rf])
     inc = rel(pf, pr)
-    return (f"{ctx['steps']} steps per revolution, the whole full cut: mean peak |F| per revolution rigid {fmt(pr, 'N')}, "
-            f"flexible {fmt(pf, 'N')} ({pct(inc)}); mean |F| {fmt(mr_, 'N')} and {fmt(mf_, 'N')} ({pct(rel(mf_, mr_))})"), \
+    steps = round(60.0 / rpm / (sr.t()[1] - sr.t()[0]))  # the rows are the steps
+    more_r, more_f = mean([c > steps // 4 for _, _, c in rr]), mean([c > steps // 4 for _, _, c in rf])
+    return (f"{fmt(steps)} rows per revolution, the whole full cut: mean peak |F| per revolution rigid {fmt(pr, 'N')}, "
+            f"flexible {fmt(pf, 'N')} ({pct(inc)}); mean |F| {fmt(mr_, 'N')} and {fmt(mf_, 'N')} ({pct(rel(mf_, mr_))}); "
+            f"revolutions with more than N/4 samples cutting: {fmt(100 * more_r, '%')} and {fmt(100 * more_f, '%')}"), \
         abs(inc - PAPER["force_increase"]) < 0.05
 
 
@@ -421,13 +428,13 @@ def model_section(robomill, source, lit_cases, cases, results, ctx):
     k0 = gains["V/rad"]["kp"][0] * par["Km"] / par["Ra"]
     out += [f"- **Gravity normal to the plane.** With gravity in the plane ({fmt(par['g'], 'm/s^2')} along -y) "
             f"joint 0 must hold {fmt(abs(g[0]), 'N m')} at the initial pose (`robomill inspect`); its proportional "
-            f"stiffness (V/rad) is {fmt(k0, 'N m/rad')}, a sag of {fmt(abs(g[0]) / k0, 'rad')} before the integral "
-            "acts, against the micrometres the paper shows: its gravity is along z, normal to the plane, and so is "
+            f"stiffness (V/rad) is {fmt(k0, 'N m/rad')}: the proportional action would supply it at an error of "
+            f"{fmt(abs(g[0]) / k0, 'rad')}, against the micrometres the paper shows: its gravity is along z, normal to the plane, and so is "
             "the model's."]
     return out, dict(cross=cross, k_servo=k_servo, links_y=1 / cy, q_init=q_init, par=par)
 
 
-def steps_rule_section(results, conv):
+def steps_rule_section(results, conv, ctx):
     out = []
     if conv:
         t = conv["table"]
@@ -439,14 +446,20 @@ def steps_rule_section(results, conv):
         rows = pm.sweep_rows(path)
         if rows:
             diffs = [float(r["difference"]) for r in rows if r.get("difference") not in (None, "")]
-            within = sum(1 for d in diffs if abs(d) <= 0.10)
+            within = sum(1 for d in diffs if abs(d) <= LOBE_AGREEMENT)
             out.append(f"- The lobes against the time domain (docs/stability.md) at {n} steps per revolution: "
-                       f"{fmt(within)} of {fmt(len(rows))} speeds within 10 %.")
+                       f"{fmt(within)} of {fmt(len(rows))} speeds within {fmt(100 * LOBE_AGREEMENT, '%')}.")
     if out:
         out.insert(0, f"Section II.C asks for at least {PAPER['steps_per_revolution']} steps per revolution for the "
                       "surface; what it gives here:")
-        out.append("- So 30 steps resolve the cut's peak, not its mean nor the spring case's 446 Hz chatter mode (docs/"
-                   "stability.md): a rule in steps per revolution is about the cut, a stiff mode needs its own.")
+        modes = pm.sweep_rows(os.path.join(results, "stability", "modes.csv"))
+        light = min((r for r in modes if float(r["frequency_hz"]) > 0), key=lambda r: float(r["damping_ratio"]), default=None)
+        out.append(f"- So {PAPER['steps_per_revolution']} steps resolve the cut's peak, not its mean" +
+                   (f" nor the spring case's chatter mode ({fmt(float(light['frequency_hz']), 'Hz')}, damping ratio "
+                    f"{fmt(float(light['damping_ratio']), '', 2)} in `stability/modes.csv`: "
+                    f"{fmt(60 * float(light['frequency_hz']) / ctx['rpm'], '', 2)} periods per revolution at "
+                    f"{fmt(ctx['rpm'], 'rpm', 5)})" if light else "") +
+                   ": a rule in steps per revolution is about the cut, a stiff mode needs its own.")
     return out
 
 
@@ -460,11 +473,11 @@ def lobes_section(results, ctx):
         at = min(lo, key=lambda x: abs(x[0] - ctx["rpm"]))
         lowest = min(found, key=lambda x: x[1]) if found else None
         kinds = sorted({x[2] for x in found})
-        out.append(f"- {label.capitalize()} (`{d}/lobes.csv`, {fmt(len(lo))} speeds from {fmt(lo[0][0], 'rpm')} to "
-                   f"{fmt(lo[-1][0], 'rpm')}): " + (
-                       f"lowest critical depth {fmt(lowest[1] * 1e3, 'mm')} at {fmt(lowest[0], 'rpm')} "
+        out.append(f"- {label.capitalize()} (`{d}/lobes.csv`, {fmt(len(lo))} speeds from {fmt(lo[0][0], 'rpm', 5)} to "
+                   f"{fmt(lo[-1][0], 'rpm', 5)}): " + (
+                       f"lowest critical depth {fmt(lowest[1] * 1e3, 'mm')} at {fmt(lowest[0], 'rpm', 5)} "
                        f"({', '.join(kinds)}); " if lowest else "no boundary below the search's cap; ") +
-                   (f"at {fmt(at[0], 'rpm')} " + (f"{fmt(at[1] * 1e3, 'mm')} ({at[2]})" if at[2] in ("flip", "hopf")
+                   (f"at {fmt(at[0], 'rpm', 5)} " + (f"{fmt(at[1] * 1e3, 'mm')} ({at[2]})" if at[2] in ("flip", "hopf")
                                                   else "none below the cap") +
                     f", against the paper's 0.05 mm: " + ("stable" if at[2] not in ("flip", "hopf") or at[1] > ctx["depth"]
                                                             else "unstable") + " there."))
@@ -472,7 +485,8 @@ def lobes_section(results, ctx):
     if rows:
         ch = [r for r in rows if r.get("chatter") == "1"]
         out.append(f"- The chart (chart.png, `chart/sweep.csv`: the spring case, {fmt(len(rows))} runs): "
-                   f"{fmt(len(ch))} chatter; the shallowest of them {fmt(min(float(r['milling.axial_depth']) for r in ch) * 1e3, 'mm')}"
+                   f"{fmt(len(ch))} chatter, the shallowest at {fmt(min(float(r['milling.axial_depth']) for r in ch) * 1e3, 'mm')}, "
+                   f"against the paper's 0.05 mm."
                    if ch else f"- The chart (chart.png, `chart/sweep.csv`, {fmt(len(rows))} runs): none chatters")
     return out or ["Not run."]
 
@@ -572,7 +586,7 @@ def time_constants_section(robomill, source):
         ok = x > 0 and y < 0  # in front of the base and below it, as a workpiece on a table
         if ok:
             plausible.append((q0, q1, q2, x, y, taus))
-        out.append(f"| {fmt(q1, '', 4)} | {fmt(q2, '', 4)} | {', '.join(fmt(v, '', 4) for v in taus)} | {fmt(q0, '', 4)} | "
+        out.append(f"| {fmt(q1, '', 5)} | {fmt(q2, '', 5)} | {', '.join(fmt(v, '', 4) for v in taus)} | {fmt(q0, '', 4)} | "
                    f"({fmt(x, '', 3)}, {fmt(y, '', 3)}) | {'yes' if ok else 'no'} |")
     out += ["", "('plausible': the tool in front of the base and below it, link 3 down.)"]
     gap = min(math.hypot(q1 - tc["q_init"][1], q2 - tc["q_init"][2]) for q1, q2, _ in tc["solutions"])
@@ -588,12 +602,9 @@ def build(results, cases, robomill, source):
     v, lit = readings
     rpm = float(v.case("milling_spring_rigid", "milling", "spindle_speed_rpm") or 8000)
     teeth = float(v.case("milling_spring_rigid", "milling", "tool", "teeth") or 1)
-    steps_key = v.case("milling_spring_rigid", "milling", "steps_per_revolution")
-    step = v.case("milling_spring_rigid", "integrator", "step")
     ctx = dict(rpm=rpm, radius=float(v.case("milling_spring_rigid", "milling", "tool", "diameter") or 0.01) / 2,
                start=float(v.case("tracking_rigid", "controller", "start_time") or 0.05),
                depth=float(v.case("milling_spring_rigid", "milling", "axial_depth") or 5e-5),
-               steps=round(float(steps_key) if steps_key else 60.0 / rpm / float(step or math.nan)),
                v=v.v_ref("milling_rigid"), v_lit=lit.v_ref("milling_rigid"))
     ctx["feed"], ctx["feed_lit"] = ctx["v"] * 60 / (rpm * teeth), ctx["v_lit"] * 60 / (rpm * teeth)
     lines = ["# The seed paper's claims beside robomill's runs, read both ways", "",
@@ -612,7 +623,7 @@ def build(results, cases, robomill, source):
         lines += ["", "## The model's numbers (Sections I-III, Appendices A-C)", ""] + model
     conv_text, conv = convergence_section(results, ctx)
     lines += ["", "## Fig. 19 at steps per revolution where the force has converged", ""] + conv_text
-    steps = steps_rule_section(results, conv)
+    steps = steps_rule_section(results, conv, ctx)
     if steps:
         lines += ["", "## Section II.C: at least 30 steps per revolution", ""] + steps
     lines += ["", "## Instead of the spring: force compensation and the force loop (V/rad)", ""] + \

@@ -1,6 +1,7 @@
 // tools/paper_report.py on small run directories: its numbers come from the run files.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -43,9 +44,49 @@ TEST_CASE("the paper report computes the force amplitude ratio from the runs' ti
   REQUIRE(r.exit_code == 0);
   const std::string report = robomill::test::read_text(dir / "report.md");
   INFO(report);
-  CHECK(report.find("rigid 1 N, flexible 1.15 N: +15 %") != std::string::npos);
+  CHECK(report.find("mean peak |F| per revolution rigid 1 N, flexible 1.15 N (+15 %)") != std::string::npos);
   CHECK(report.find("largest |y error| while cutting 3e-09 m") != std::string::npos);
-  CHECK(report.find("Figs. 11-12: tracking without machining | - | not run") != std::string::npos);
+  CHECK(report.find("same after some seconds | not run | not run | not run |") != std::string::npos);
+
+  // Reference: the run files themselves. --check computes the report again from them: the report
+  // as written passes; with one number changed (1.15 N -> 1.16 N) it fails and names the line.
+  const std::string check = std::string("'") + ROBOMILL_PYTHON + "' '" + ROBOMILL_SOURCE_DIR + "/tools/paper_report.py' '" +
+                            dir.string() + "' '" + cases.string() + "' - --check '" + (dir / "report.md").string() + "'";
+  const auto same = robomill::test::run_command(check);
+  INFO(same.output);
+  CHECK(same.exit_code == 0);
+  CHECK(same.output.find("every line matches the run files") != std::string::npos);
+  std::string tampered = report;
+  const size_t at = tampered.find("flexible 1.15 N");
+  REQUIRE(at != std::string::npos);
+  tampered.replace(at, 15, "flexible 1.16 N");
+  std::ofstream(dir / "report.md") << tampered;
+  const auto differs = robomill::test::run_command(check);
+  INFO(differs.output);
+  CHECK(differs.exit_code == 1);
+  const int line = static_cast<int>(std::count(tampered.begin(), tampered.begin() + at, '\n')) + 1;
+  CHECK(differs.output.find("report.md: line " + std::to_string(line) + " differs from the run files") != std::string::npos);
+  CHECK(differs.output.find("flexible 1.16 N") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the paper report's lint finds a number typed into its text", "[tools][report]") {
+  // Reference: the rule itself (every number in the report computed, quoted from the paper or a
+  // reference). A sentence with a typed-in bandwidth fails; computed numbers, the paper's quotes
+  // and references such as "Fig. 13" or "joints 0, 1, 2" pass.
+  const std::string script =
+      "import sys; sys.path.insert(0, sys.argv[1]); import paper_report as p\n"
+      "ok = 'Fig. 13 at 8000 rpm: ' + p.fmt(0.128, 'Hz') + ' (joints 0, 1, 2), the paper\\'s 0.01 m'\n"
+      "bad = 'the servo bandwidth is about 1 Hz (Fig. 11)'\n"
+      "print('ok', p.lint(ok)); print('bad', p.lint(bad))\n";
+  const fs::path dir = robomill::test::scratch_dir("paper_report_lint");
+  std::ofstream(dir / "lint.py") << script;
+  const auto r = robomill::test::run_command(std::string("'") + ROBOMILL_PYTHON + "' '" + (dir / "lint.py").string() +
+                                             "' '" + ROBOMILL_SOURCE_DIR + "/tools'");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("ok []") != std::string::npos);
+  CHECK(r.output.find("bad [(1, '1')]") != std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -84,7 +125,7 @@ TEST_CASE("the paper report's joint time constants equal J Ra / (Km Kb) from the
     double q1 = 0, q2 = 0;
     if (std::sscanf(report.c_str() + at, "\n| %lf | %lf |", &q1, &q2) != 2) break;
     const Eigen::Vector3d tau = taus(Eigen::Vector3d(0.0, q1, q2));
-    CHECK(tau[0] == Approx(59.06).epsilon(1e-3));  // q printed to 1e-4 rad
+    CHECK(tau[0] == Approx(59.06).epsilon(1e-3));  // q printed to 5 digits
     CHECK(tau[1] == Approx(10.27).epsilon(1e-3));
     ++poses;
   }
