@@ -85,6 +85,10 @@ done
 # 35 s): where the force statistics converge.
 "$python" tools/paper_convergence.py build/robomill "$out/fig19_convergence" 30,45,60,90,120,180 \
   cases/paper/milling_spring_rigid.toml cases/paper/milling_spring_flexible.toml --duration 2.8
+# the rigid milling cases at the pose where Appendix C's time constants come out (about 10 s)
+for case in milling_rigid milling_spring_rigid literal_milling_rigid literal_milling_spring_rigid; do
+  build/robomill simulate "cases/paper/pose/${case}.toml" --out "$out/pose/${case}" --quiet
+done
 # the force loop run until it settles (14 s on a longer workpiece; about 8 s)
 build/robomill simulate cases/paper/milling_force_control_long_rigid.toml --out "$out/milling_force_control_long_rigid" --quiet
 # the flexible robot's modes with its joints free (the clamped ones are above), and the lobes of

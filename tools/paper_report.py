@@ -632,7 +632,53 @@ def build(results, cases, robomill, source):
     if robomill != "-":
         tc_text, _ = time_constants_section(robomill, source)
         lines += ["", "## Appendix C: joint time constants", ""] + tc_text
+        lines += ["", "### The cases at the plausible pose", ""] + pose_section(results, cases, robomill, ctx)
     return "\n".join(lines) + "\n"
+
+
+def pose_section(results, cases, robomill, ctx):
+    """The rigid milling cases again at the plausible time-constant pose (cases/paper/pose/)."""
+    pose_dir = os.path.join(cases, "pose")
+    q = pm.case_value(pose_dir, "milling_rigid.toml", "initial")
+    if not q or not os.path.isdir(os.path.join(results, "pose")):
+        return ["Not run (pose/)."]
+    q = [float(q[f"q{j}"]) for j in range(3)]
+    ins = pm.inspect(robomill, "planar3r_rigid", q)
+    spec = pm.model_spec(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."), "planar3r_rigid")
+    par = {k: float(v) for k, v in spec["parameters"].items()}
+    taus = [ins["mass_matrix"][j][j] * par["Ra"] / (par["Km"] * par["Kb"]) for j in range(3)]
+    x, y = ins["outputs"]["tcp"]["position"][:2]
+    out = [f"`cases/paper/pose/`: the rigid milling cases, without and with the spring, under both readings, at q = "
+           f"({', '.join(fmt(v, '', 5) for v in q)}) rad, the tool point at ({fmt(x, '', 4)}, {fmt(y, '', 4)}) m, where "
+           f"tau = {', '.join(fmt(v, '', 4) for v in taus)} s; the workpiece and the spring's rest moved with the tool.", "",
+           "| reading | pose | y error at the end (mm) | x error at the end (mm) | x speed, last second (mm/s) | "
+           "mean |F|, last second, without / with the spring (N) | radial immersion at the end |", "|---|---|---|---|---|---|---|"]
+    ratios = []
+    for label, here, there in (("V/rad", results, os.path.join(results, "pose")),
+                               ("N m/rad", os.path.join(results, "literal"), os.path.join(results, "pose"))):
+        prefix = "" if label == "V/rad" else "literal_"
+        for pose, m, sp in (("initial", Run(os.path.join(here, "milling_rigid")), Run(os.path.join(here, "milling_spring_rigid"))),
+                            ("time constants", Run(os.path.join(there, prefix + "milling_rigid")),
+                             Run(os.path.join(there, prefix + "milling_spring_rigid")))):
+            if not (m.ok and sp.ok):
+                out.append(f"| {label} | {pose} | not run | | | | |")
+                continue
+            t_end = m.t()[-1]
+            tt, xx = rows_between(m.t(), m.t(), t_end - 1.0), rows_between(m.t(), m.c["tcp_x"], t_end - 1.0)
+            out.append(f"| {label} | {pose} | {fmt(m.error('y')[-1] * 1e3)} | {fmt(m.error('x')[-1] * 1e3)} | "
+                       f"{fmt((xx[-1] - xx[0]) / (tt[-1] - tt[0]) * 1e3)} | "
+                       f"{fmt(mean(rows_between(m.t(), m.force(), t_end - 1.0)))} / "
+                       f"{fmt(mean(rows_between(sp.t(), sp.force(), t_end - 1.0)))} | {fmt(pm.radial_immersion(m, ctx['radius']))} |")
+            ratios.append((m.error("y")[-1], m.error("x")[-1]))
+    if len(ratios) == 4:
+        out += ["", "At this pose the y error at the end is " + " and ".join(
+            f"{fmt(ratios[k + 1][0] / ratios[k][0], '', 2)} x ({name})" for k, name in ((0, "V/rad"), (2, "N m/rad"))) +
+            " that at the cases' initial pose, the x error " + " and ".join(
+            f"{fmt(ratios[k + 1][1] / ratios[k][1], '', 2)} x" for k in (0, 2)) +
+            f"; the literal reading's y deviation is {fmt(abs(ratios[2][0]) * 1e3, 'mm')} at the initial pose and "
+            f"{fmt(abs(ratios[3][0]) * 1e3, 'mm')} at this one, against the paper's 0.01 m: the drift of Figs. 14-15 "
+            "depends on the pose (the inertias and the Jacobian) as well as on the gains' units."]
+    return out
 
 
 REFERENCE = re.compile(r"(?:Figs?\.|Sections?|Eqs?\.|Appendix|issue)\s*[\dIVX.]+(?:\s*[-–]\s*\d+)?(?:\s*(?:and|,)\s*\d+)*"
