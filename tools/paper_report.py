@@ -287,6 +287,11 @@ CLAIMS = [
 ]
 
 
+def compares(claim):
+    """A claim about the difference between the flexible robot and the rigid one."""
+    return any(k in claim for k in ("the flexible", "flexibility", "flexible links"))
+
+
 def which(ok_v, ok_n):
     if ok_v is None or ok_n is None:
         return "not run"
@@ -615,9 +620,19 @@ def build(results, cases, robomill, source):
              "The rigid and flexible curves of each picture coincide where this table says the difference is small: "
              "the pictures mark it (plot_machining.py).", "",
              "| claim | paper | V/rad (cases/paper) | N m/rad (cases/paper/literal) | reproduced by |", "|---|---|---|---|---|"]
+    verdicts = []
     for claim, paper, f in CLAIMS:
         (tv, ov), (tn, on) = f(v, ctx), f(lit, ctx)
+        verdicts.append(which(ov, on))
         lines.append(f"| {claim} | {paper} | {tv} | {tn} | {which(ov, on)} |")
+    lines += ["", f"Of these {fmt(len(CLAIMS))} rows, " + ", ".join(
+        f"{fmt(verdicts.count(k))} are reproduced by {k}" if k not in ("neither", "not run") else
+        f"{fmt(verdicts.count(k))} by {k}" if k == "neither" else f"{fmt(verdicts.count(k))} are not run"
+        for k in ("N m/rad (literal)", "V/rad", "both", "neither", "not run") if verdicts.count(k)) +
+        "." + (" Every row reproduced by neither reading is a difference the paper sees between the flexible robot "
+               "and the rigid one: here the two coincide (the links' stiffness and first modes, below, are far "
+               "from the servo loop's)." if all(compares(c) for (c, _, _), w in zip(CLAIMS, verdicts) if w == "neither")
+               else "")]
     if robomill != "-":
         model, facts = model_section(robomill, source, lit_cases, cases, results, ctx)
         lines += ["", "## The model's numbers (Sections I-III, Appendices A-C)", ""] + model
