@@ -283,7 +283,8 @@ CLAIMS = [
     ("Fig. 19: the first-contact peak is higher for the flexible robot", "higher for flexible", fig19_entry),
     ("Figs. 20-21 (without the spring): the flexible links deteriorate the surface finish a little",
      "flexible slightly worse", lambda r, c: walls(r, c, False)),
-    ("Figs. 20-21 (with the spring): the same", "flexible slightly worse", lambda r, c: walls(r, c, True)),
+    ("Figs. 20-21 (with the spring): the flexible links deteriorate the finish", "flexible slightly worse",
+     lambda r, c: walls(r, c, True)),
 ]
 
 
