@@ -435,8 +435,9 @@ def model_section(robomill, source, lit_cases, cases, results, ctx):
     out += [f"- **Gravity normal to the plane.** With gravity in the plane ({fmt(par['g'], 'm/s^2')} along -y) "
             f"joint 0 must hold {fmt(abs(g[0]), 'N m')} at the initial pose (`robomill inspect`); its proportional "
             f"stiffness (V/rad) is {fmt(k0, 'N m/rad')}: the proportional action would supply it at an error of "
-            f"{fmt(abs(g[0]) / k0, 'rad')}, against the micrometres the paper shows: its gravity is along z, normal to the plane, and so is "
-            "the model's."]
+            f"{fmt(abs(g[0]) / k0, 'rad')} ({fmt(abs(g[0]) / k0 / (2 * math.pi), 'turns', 2)}), a robot that cannot hold "
+            "its pose, while the paper's robots track their set point: its gravity must be along z, normal to the "
+            "plane, as the model's is."]
     return out, dict(cross=cross, k_servo=k_servo, links_y=1 / cy, q_init=q_init, par=par)
 
 
@@ -649,6 +650,9 @@ def build(results, cases, robomill, source):
         tc_text, _ = time_constants_section(robomill, source)
         lines += ["", "## Appendix C: joint time constants", ""] + tc_text
         lines += ["", "### The cases at the plausible pose", ""] + pose_section(results, cases, robomill, ctx)
+    # a magnitude's bars inside a table cell would split the cell: escaped there
+    lines = [re.sub(r"\|([^|\s][^|]*?[^|\s]|F)\|(?=[\s,.;:)])", r"\|\1\|", line) if line.startswith("| ") else line
+             for line in lines]
     return "\n".join(lines) + "\n"
 
 

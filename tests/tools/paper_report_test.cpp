@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 TEST_CASE("the paper report computes the force amplitude ratio from the runs' time series", "[tools][report]") {
   // Reference: analytic. Two spring runs whose force is |F| = A |sin(pi t / T)|, T one spindle
   // revolution (8000 rpm), A = 1 N (rigid) and 1.15 N (flexible): the peak per revolution is A,
-  // so the report must give +15 % for Fig. 19; the y error (a constant 3e-9 m) is its largest.
+  // so the report must give +15 % for Fig. 19; the y error (a constant 3e-9 m) is its largest (the
+  // bars of a magnitude escaped in a table cell).
   const fs::path dir = robomill::test::scratch_dir("paper_report");
   const fs::path cases = dir / "cases";
   fs::create_directories(cases);
@@ -44,8 +45,8 @@ TEST_CASE("the paper report computes the force amplitude ratio from the runs' ti
   REQUIRE(r.exit_code == 0);
   const std::string report = robomill::test::read_text(dir / "report.md");
   INFO(report);
-  CHECK(report.find("mean peak |F| per revolution rigid 1 N, flexible 1.15 N (+15 %)") != std::string::npos);
-  CHECK(report.find("largest |y error| while cutting 3e-09 m") != std::string::npos);
+  CHECK(report.find("mean peak \\|F\\| per revolution rigid 1 N, flexible 1.15 N (+15 %)") != std::string::npos);
+  CHECK(report.find("largest \\|y error\\| while cutting 3e-09 m") != std::string::npos);
   CHECK(report.find("same after some seconds | not run | not run | not run |") != std::string::npos);
 
   // Reference: the run files themselves. --check computes the report again from them: the report
