@@ -215,8 +215,8 @@ def task_stiffness(jacobian, joint_stiffness):
     return tr / 2 - disc, tr / 2 + disc, k[1][1]
 
 
-def modes(robomill, model, clamp=None):
-    cmd = [robomill, "modes", model, "--frame", "tcp"]
+def modes(robomill, model, clamp=None, frame="tcp"):
+    cmd = [robomill, "modes", model, "--frame", frame]
     if clamp:
         cmd += ["--clamp", clamp]
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
