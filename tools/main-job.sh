@@ -100,8 +100,10 @@ build/robomill stability cases/paper/milling_rigid.toml --speeds 4000:16000:121 
 # the report checked against the run files (exit 1 on any number that differs)
 "$python" tools/paper_report.py "$out" cases/paper build/robomill
 "$python" tools/paper_report.py "$out" cases/paper build/robomill --check "$out/report.md"
-# docs/stability.md's table against the lobes_vs_time_domain runs above (exit 1 on a row that differs)
+# docs/stability.md's table, and the README's, against the lobes_vs_time_domain runs above (exit 1
+# on a row that differs)
 "$python" tools/stability_doc_table.py "$out/lobes_vs_time_domain" --check docs/stability.md
+"$python" tools/stability_doc_table.py "$out/lobes_vs_time_domain" --check README.md --transposed
 # ---- end: the paper read both ways --------------------------------------------------------------
 # Any robot, in space: the 6-axis arm (models/m20ia_*.toml) mills the Appendix D line and a G-code
 # pocket corner with the tool vertical, numerical inverse kinematics and gravity compensation,

@@ -3,9 +3,10 @@
 and 120 steps per revolution, and at 4000 rpm with the controller at 90 Hz) from the main job's
 comparison.csv files (tools/lobes_vs_time_domain.py).
 
-usage: stability_doc_table.py COMPARISON_DIR [--check DOC.md]
+usage: stability_doc_table.py COMPARISON_DIR [--check DOC.md] [--transposed]
 COMPARISON_DIR holds steps_30/, steps_120/ and, when run, steps_30_90hz/, steps_120_90hz/.
-Prints the table; with --check, exits 1 (naming the rows) when DOC.md's table differs from it."""
+Prints the table; with --check, exits 1 (naming the rows) when DOC.md's table differs from it.
+--transposed: the README's form, one column per speed (lobe and the two differences)."""
 import csv
 import os
 import sys
@@ -61,17 +62,34 @@ def table(base):
     return lines
 
 
+def transposed(base):
+    runs = {n: read(os.path.join(base, f"steps_{n}", "comparison.csv")) for n in ("30", "120")}
+    if not runs["30"] or not runs["120"]:
+        sys.exit(f"{base}: no steps_30/comparison.csv or steps_120/comparison.csv")
+    speeds = sorted(runs["30"])
+
+    def cell(r):
+        return diff(r) if r["stable_m"] and r["chatter_m"] else span(r)
+    return ["| rpm | " + " | ".join(f"{v:g}" for v in speeds) + " |", "|---|" + "---|" * len(speeds),
+            "| lobe (mm) | " + " | ".join(mm(runs["30"][v]["lobe_m"]) for v in speeds) + " |",
+            "| time domain, 30 steps/rev (the chart's) | " + " | ".join(cell(runs["30"][v]) for v in speeds) + " |",
+            "| time domain, 120 steps/rev | " + " | ".join(cell(runs["120"][v]) for v in speeds) + " |"]
+
+
 def main(argv):
+    form = table
+    if "--transposed" in argv:
+        form, argv = transposed, [a for a in argv if a != "--transposed"]
     if len(argv) not in (2, 4) or (len(argv) == 4 and argv[2] != "--check"):
         sys.exit(__doc__)
-    want = table(argv[1])
+    want = form(argv[1])
     if len(argv) == 2:
         print("\n".join(want))
         return
     doc = open(argv[3]).read().splitlines()
-    if HEADER not in doc:
-        sys.exit(f"{argv[3]}: no table headed '{HEADER}'")
-    at = doc.index(HEADER)
+    if want[0] not in doc:
+        sys.exit(f"{argv[3]}: no table headed '{want[0]}'")
+    at = doc.index(want[0])
     given = doc[at:at + len(want)]
     bad = [(at + k + 1, g, w) for k, (g, w) in enumerate(zip(given, want)) if g != w]
     if len(given) < len(want) or (at + len(want) < len(doc) and doc[at + len(want)].startswith("|")):

@@ -40,5 +40,11 @@ TEST_CASE("the stability doc's table is written from the comparison files and a 
   INFO(differs.output);
   CHECK(differs.exit_code == 1);
   CHECK(differs.output.find("doc.md:7: the table differs from the main job's runs") != std::string::npos);
+  // the README's form: one column per speed
+  const auto columns = robomill::test::run_command(tool + " --transposed");
+  INFO(columns.output);
+  CHECK(columns.exit_code == 0);
+  CHECK(columns.output.find("| time domain, 30 steps/rev (the chart's) | −1.25 % | below 1.700 |") != std::string::npos);
+  CHECK(columns.output.find("| time domain, 120 steps/rev | +1.25 % | −1.25 % |") != std::string::npos);
   fs::remove_all(dir);
 }
