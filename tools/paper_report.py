@@ -230,7 +230,8 @@ def fig19(r, ctx):
     more_r, more_f = mean([c > steps // 4 for _, _, c in rr]), mean([c > steps // 4 for _, _, c in rf])
     return (f"{fmt(steps)} rows per revolution, the whole full cut: mean peak |F| per revolution rigid {fmt(pr, 'N')}, "
             f"flexible {fmt(pf, 'N')} ({pct(inc)}); mean |F| {fmt(mr_, 'N')} and {fmt(mf_, 'N')} ({pct(rel(mf_, mr_))}); "
-            f"revolutions with more than N/4 samples cutting: {fmt(100 * more_r, '%')} and {fmt(100 * more_f, '%')}"), \
+            f"revolutions with more than N/4 samples cutting: {fmt(100 * more_r, '%')} and {fmt(100 * more_f, '%')}; "
+            f"the two tool points at most {fmt(pm.path_deviation(sf, sr)[0] * 1e6, 'um')} apart"), \
         abs(inc - PAPER["force_increase"]) < 0.05
 
 
