@@ -338,14 +338,22 @@ def convergence_section(results, ctx):
     # convergence: each statistic against the finest run
     coarse = table[0]
     worst_diff = max(abs(rel(r["mean_f"], r["mean_r"])) for r in table[-2:])
+    prev = table[-2]
+
+    def extrapolated(key):  # mean(N) = m + c / N through the two finest runs
+        return (fine["n"] * fine[key] - prev["n"] * prev[key]) / (fine["n"] - prev["n"])
+    inf_r, inf_f = extrapolated("mean_r"), extrapolated("mean_f")
     n_p = PAPER["steps_per_revolution"]
     peak_bound = 1 - math.cos(2 * math.pi / n_p)  # the largest sample below the peak at the exit
     mean_bound = 2 * math.pi / n_p               # one sample at the exit's force against the mean F_max / (2 pi)
     out += ["", f"Against the finest run, the {coarse['n']}-step mean |F| is {pct(rel(coarse['mean_r'], fine['mean_r']))} "
             f"(rigid) and its peak {pct(rel(coarse['peak_r'], fine['peak_r']))}: the mean converges slowly, as the "
-            "rectangle rule does across the force's jump to zero at the exit, the peak fast. Where the statistics have "
-            f"converged (the two finest, {fmt(table[-2]['n'])} and {fmt(fine['n'])} steps) the flexible robot's mean "
-            f"force is within {fmt(100 * worst_diff, '%', 2)} of the rigid one's: the links change the force by nothing "
+            "rectangle rule does across the force's jump to zero at the exit (an error in 1/N), the peak fast. From "
+            f"{fmt(prev['n'])} to {fmt(fine['n'])} steps the peak changes by {pct(rel(fine['peak_r'], prev['peak_r']), 2)} "
+            f"and the mean by {pct(rel(fine['mean_r'], prev['mean_r']), 2)}; extrapolated in 1/N the mean is "
+            f"{fmt(inf_r, 'N', 4)} (rigid) and {fmt(inf_f, 'N', 4)} (flexible), {pct(rel(inf_f, inf_r), 2)} apart, and at "
+            f"both of the finest runs the two robots are within {fmt(100 * worst_diff, '%', 2)}: the links change the "
+            "force by nothing "
             f"the runs resolve. At {fmt(n_p)} steps a sample more or less in a revolution moves the mean by up to "
             f"about 2 pi / N = {fmt(100 * mean_bound, '%')} and the peak by at most 1 - cos(2 pi / N) = "
             f"{fmt(100 * peak_bound, '%', 2)}: the paper's +15 % could be this artefact if it is a mean force, not if it "
