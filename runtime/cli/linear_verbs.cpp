@@ -3,7 +3,10 @@
 //   robomill frf MODEL --frame tcp [--q ...] [--clamp ...] --freq a:b:n [--axes ground|tool]
 //                [--damping-ratio Z] [--out DIR]
 //   robomill modes ... [--frame tcp [--tool-axis z]]: each mode's tool point motion, in or out of
-//                the cutting plane (normal to the tool axis)
+//                the cutting plane (normal to the tool axis), and the frame point's static stiffness
+//   robomill modes CASE.toml [--along-path N --out DIR] [--controller ...]: a robot case held at its
+//                set point, clamped and closed loop (runtime/cli/robot_modes_verbs.cpp)
+//   robomill frf CASE.toml --freq a:b:n [--controller ...]: the closed loop's tool-point receptance
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +17,8 @@
 #include <sstream>
 
 #include "cli/options.hpp"
+#include "cli/robot_modes_verbs.hpp"
+#include "machining/robot_modes.hpp"
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
 #include "core/registry.hpp"
@@ -61,6 +66,14 @@ json named(const Model& model, const std::vector<int>& index, const Eigen::Vecto
   json j = json::object();
   for (size_t k = 0; k < index.size(); ++k) j[model.coordinate_names[index[k]]] = v(k);
   return j;
+}
+
+// With a case, the case sets the model, its parameters and the pose: the model's options are refused.
+void refuse_model_options(CLI::App* cmd, const std::string& verb) {
+  for (const char* flag : {"--q", "--qd", "--t", "--input", "--set", "--clamp", "--frame", "--tool-axis", "--damping-ratio"})
+    if (const CLI::Option* given = cmd->get_option_no_throw(flag); given && given->count() > 0)
+      throw UserError(std::string(flag) + ": robomill " + verb +
+                      " of a case takes the pose, the parameters and the tool frame from the case (give a model for " + flag + ")");
 }
 
 struct FrequencyGrid {
@@ -116,16 +129,73 @@ Eigen::Vector3d axis_vector(const std::string& text, const std::string& option) 
   return Eigen::Vector3d::Unit(name[0] - 'x') * (minus ? -1.0 : 1.0);
 }
 
+// DIR/frf.csv (the x, y block first, then the z row and column) and DIR/frf.png.
+void write_frf(const Eigen::VectorXd& f_hz, const std::vector<Eigen::Matrix3cd>& H, const std::string& out,
+               const std::string& title) {
+  int singular = 0;
+  for (const auto& h : H) singular += h.allFinite() ? 0 : 1;
+  if (singular > 0)
+    std::cerr << "warning: the dynamic stiffness is singular at " << singular
+              << " frequencies (an undamped natural frequency on the grid, or a free rigid-body "
+                 "coordinate at 0 Hz: clamp it); those rows are not finite\n";
+
+  std::ostringstream csv;
+  // the x, y block first (the planar columns), then the z row and column
+  csv << "frequency_hz,re_xx,im_xx,re_xy,im_xy,re_yx,im_yx,re_yy,im_yy,re_xz,im_xz,re_yz,im_yz,re_zx,im_zx,re_zy,im_zy,re_zz,im_zz\n";
+  const int order[9][2] = {{0, 0}, {0, 1}, {1, 0}, {1, 1}, {0, 2}, {1, 2}, {2, 0}, {2, 1}, {2, 2}};
+  char cell[64];
+  for (int i = 0; i < int(f_hz.size()); ++i) {
+    std::snprintf(cell, sizeof cell, "%.10g", f_hz(i));
+    csv << cell;
+    for (const auto& rc : order) {
+      const std::complex<double> h = H[size_t(i)](rc[0], rc[1]);
+      std::snprintf(cell, sizeof cell, ",%.10e,%.10e", h.real(), h.imag());
+      csv << cell;
+    }
+    csv << "\n";
+  }
+  prepare_run_directory(out, false);  // exit 2 naming it if it cannot be made or written
+  const std::string csv_path = (fs::path(out) / "frf.csv").string();
+  const std::string png_path = (fs::path(out) / "frf.png").string();
+  write_file_atomically(csv_path, csv.str());
+  std::printf("wrote %s (%d frequencies, %g to %g Hz, %s)\n", csv_path.c_str(), int(f_hz.size()), f_hz(0),
+              f_hz(f_hz.size() - 1), title.c_str());
+
+  // The plot is a convenience: its failure is a warning, the CSV is the result.
+  if (run_tool_script("plot_frf.py", {csv_path, png_path, title}) != 0)
+    std::cerr << "warning: could not draw " << png_path << " (tools/plot_frf.py failed)\n";
+  else
+    std::printf("wrote %s\n", png_path.c_str());
+}
+
 void add_modes_verb(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "modes", "Undamped natural frequencies (Hz) and mass-normalized mode shapes at rest, as JSON");
   auto opt = std::make_shared<LinearOptions>();
   auto frame = std::make_shared<std::string>();
   auto axis = std::make_shared<std::string>("z");
+  auto case_opt = std::make_shared<CaseModesOptions>();
   add_linear_options(cmd, *opt);
   cmd->add_option("--frame", *frame, "output frame (the tool): each mode's motion there, in or out of the cutting plane");
   cmd->add_option("--tool-axis", *axis, "the frame's axis along the tool (x, y, z, -x, -y, -z; default z)");
-  cmd->callback([opt, frame, axis] {
+  cmd->add_option("--along-path", case_opt->along_path, "a case: the first modes at N set points along its path (DIR/modes_along_path.*)");
+  cmd->add_option("--first", case_opt->first, "a case along its path: how many modes per pose (default 3)");
+  cmd->add_option("--controller", case_opt->controller, "a case: the PID in the closed loop, continuous (default), sampled or none");
+  cmd->add_option("--out", case_opt->out, "a case along its path: the output directory (default results/modes)");
+  cmd->callback([cmd, opt, frame, axis, case_opt] {
+    const bool case_only = cmd->count("--along-path") || cmd->count("--first") || cmd->count("--controller") || cmd->count("--out");
+    if (is_case_file(opt->state.model)) {
+      refuse_model_options(cmd, "modes");
+      case_opt->case_file = opt->state.model;
+      case_opt->along_path_given = cmd->count("--along-path") > 0;
+      if (!case_opt->along_path_given && (cmd->count("--first") || cmd->count("--out")))
+        throw UserError("--first and --out go with --along-path");
+      run_case_modes(*case_opt);
+      return;
+    }
+    if (case_only)
+      throw UserError("--along-path, --first, --controller and --out need a robot case file, not a model ('" +
+                      opt->state.model + "')");
     Linearized r = linearize_from_options(*opt);
     const Model& model = r.model;
     const LinearSystem& lin = *r.lin;
@@ -165,6 +235,13 @@ void add_modes_verb(CLI::App& app) {
                                          {"cutting_plane_fraction", in_plane},
                                          {"cutting_plane", total == 0 ? "none" : in_plane >= 0.5 ? "in" : "out"}});
       }
+      // the frame point's static stiffness: (J K⁻¹ Jᵀ)⁻¹ with the linearized K (gravity's part
+      // included); null when K is singular (a coordinate nothing holds)
+      const Eigen::FullPivLU<Eigen::MatrixXd> k_lu(lin.K);
+      j["tool_point_stiffness"] =
+          k_lu.isInvertible() ? stiffness_json(J * k_lu.solve(J.transpose())) : nlohmann::ordered_json(nullptr);
+      if (!k_lu.isInvertible())
+        warnings.push_back("the stiffness matrix is singular (a coordinate nothing holds): no tool-point stiffness");
     }
     j["residual_force"] = named(model, lin.retained, lin.residual);
     j["stiffness_asymmetry"] = modes.stiffness_asymmetry;
@@ -183,17 +260,34 @@ void add_frf_verb(CLI::App& app) {
   auto out = std::make_shared<std::string>("results");
   auto axes = std::make_shared<std::string>("ground");
   auto zeta = std::make_shared<double>(std::nan(""));
+  auto controller = std::make_shared<std::string>("continuous");
   add_linear_options(cmd, *opt);
-  cmd->add_option("--frame", *frame, "output frame where the force acts and the motion is read")
-      ->required();
+  cmd->add_option("--frame", *frame, "output frame where the force acts and the motion is read (a model; required)");
+  cmd->add_option("--controller", *controller, "a case: the PID in the closed loop, continuous (default), sampled or none");
   cmd->add_option("--freq", *grid, "frequency grid a:b:n (Hz, n points, linear)")->required();
   cmd->add_option("--axes", *axes, "axes of the 3 x 3 receptance: ground (default) or tool (the frame's)");
   cmd->add_option("--damping-ratio", *zeta, "modal damping ratio added to every mode (for models without damping)");
   cmd->add_option("--out", *out, "output directory (default: results)");
-  cmd->callback([cmd, opt, frame, grid, out, axes, zeta] {
+  cmd->callback([cmd, opt, frame, grid, out, axes, zeta, controller] {
     const FrequencyGrid g = parse_grid(*grid);
     if (cmd->count("--damping-ratio") && !(*zeta >= 0 && *zeta < 1)) throw UserError("--damping-ratio must be in [0, 1)");
     if (*axes != "ground" && *axes != "tool") throw UserError("--axes '" + *axes + "': give ground or tool");
+    const Eigen::VectorXd f_hz =
+        g.n == 1 ? Eigen::VectorXd(Eigen::VectorXd::Constant(1, g.a)) : Eigen::VectorXd(Eigen::VectorXd::LinSpaced(g.n, g.a, g.b));
+    std::vector<Eigen::Matrix3cd> H(size_t(g.n));
+    if (is_case_file(opt->state.model)) {  // the closed loop at the case's initial pose
+      refuse_model_options(cmd, "frf");
+      Eigen::Matrix3d R;
+      std::string name;
+      machining::ClosedLoop loop = case_closed_loop(opt->state.model, *controller, R, name);
+      if (*axes == "tool") loop.C_point = R.transpose() * loop.C_point, loop.B_force = loop.B_force * R;
+      machining::LoopFrfWorkspace ws(loop);
+      for (int i = 0; i < g.n; ++i) machining::loop_receptance(loop, 2 * M_PI * f_hz(i), ws, H[size_t(i)]);
+      write_frf(f_hz, H, *out, name + ", tool point, closed loop (" + *controller + "), " + *axes + " axes");
+      return;
+    }
+    if (cmd->count("--controller")) throw UserError("--controller needs a robot case file, not a model");
+    if (frame->empty()) throw UserError("--frame is required with a model: the output frame where the force acts");
     Linearized r = linearize_from_options(*opt);
     const Model& model = r.model;
     LinearSystem& lin = *r.lin;
@@ -210,50 +304,13 @@ void add_frf_verb(CLI::App& app) {
     // tool axes: H_tool = R^T H R with R the frame's rotation at the linearized pose
     const Eigen::Matrix3d R = r.data->output_rotation.block<3, 3>(0, 3 * k);
     if (*axes == "tool") J = R.transpose() * J;
-    const Eigen::VectorXd f_hz =
-        g.n == 1 ? Eigen::VectorXd(Eigen::VectorXd::Constant(1, g.a)) : Eigen::VectorXd(Eigen::VectorXd::LinSpaced(g.n, g.a, g.b));
     FrfWorkspace ws(lin, 3);
-    std::vector<Eigen::Matrix3cd> H(size_t(g.n));
     for (int i = 0; i < g.n; ++i) {
       receptance(lin, J, 2 * M_PI * f_hz(i), ws, ws.h);
       H[size_t(i)] = ws.h;
     }
 
-    int singular = 0;
-    for (const auto& h : H) singular += h.allFinite() ? 0 : 1;
-    if (singular > 0)
-      std::cerr << "warning: K + iωC − ω²M is singular at " << singular
-                << " frequencies (an undamped natural frequency on the grid, or a free rigid-body "
-                   "coordinate at 0 Hz: clamp it); those rows are not finite\n";
-
-    std::ostringstream csv;
-    // the x, y block first (the planar columns), then the z row and column
-    csv << "frequency_hz,re_xx,im_xx,re_xy,im_xy,re_yx,im_yx,re_yy,im_yy,re_xz,im_xz,re_yz,im_yz,re_zx,im_zx,re_zy,im_zy,re_zz,im_zz\n";
-    const int order[9][2] = {{0, 0}, {0, 1}, {1, 0}, {1, 1}, {0, 2}, {1, 2}, {2, 0}, {2, 1}, {2, 2}};
-    char cell[64];
-    for (int i = 0; i < g.n; ++i) {
-      std::snprintf(cell, sizeof cell, "%.10g", f_hz(i));
-      csv << cell;
-      for (const auto& rc : order) {
-        const std::complex<double> h = H[size_t(i)](rc[0], rc[1]);
-        std::snprintf(cell, sizeof cell, ",%.10e,%.10e", h.real(), h.imag());
-        csv << cell;
-      }
-      csv << "\n";
-    }
-    prepare_run_directory(*out, false);  // exit 2 naming it if it cannot be made or written
-    const std::string csv_path = (fs::path(*out) / "frf.csv").string();
-    const std::string png_path = (fs::path(*out) / "frf.png").string();
-    write_file_atomically(csv_path, csv.str());
-    std::printf("wrote %s (%d frequencies, %g to %g Hz, frame %s of %s, %s axes)\n", csv_path.c_str(), g.n,
-                g.a, g.b, frame->c_str(), model.name.c_str(), axes->c_str());
-
-    // The plot is a convenience: its failure is a warning, the CSV is the result.
-    const std::string title = model.name + ", frame " + *frame;
-    if (run_tool_script("plot_frf.py", {csv_path, png_path, title}) != 0)
-      std::cerr << "warning: could not draw " << png_path << " (tools/plot_frf.py failed)\n";
-    else
-      std::printf("wrote %s\n", png_path.c_str());
+    write_frf(f_hz, H, *out, model.name + ", frame " + *frame + ", " + *axes + " axes");
   });
 }
 
