@@ -66,6 +66,8 @@ void run_case_modes(const CaseModesOptions& o) {
     json j;
     j["time_s"] = p.time;
     j["setpoint_m"] = vector_json(p.setpoint);
+    j["q"] = json::object();  // the static state linearized about (the motors winding the springs)
+    for (size_t i = 0; i < r.coordinates.size(); ++i) j["q"][r.coordinates[i]] = p.q[Eigen::Index(i)];
     j["clamped"] = {{"coordinates", r.clamped}};
     j["clamped"]["frequencies_hz"] = json::array();
     j["clamped"]["tool_direction"] = json::array();

@@ -88,6 +88,7 @@ RobotModes robot_modes(const std::string& case_file, int along_path, const LoopS
 
   RobotModes r;
   r.model = model.name;
+  r.coordinates = model.coordinate_names;
   // The clamped modes hold what the controller measures when that is not the joints themselves
   // (the motor sides behind joint springs); with the joints measured, clamping leaves no motion.
   const ControllerSpec& c = *spec.controller;

@@ -56,6 +56,7 @@ struct PoseModes {
 
 struct RobotModes {
   std::string model;
+  std::vector<std::string> coordinates;  // the model's, in the order of PoseModes::q
   std::vector<std::string> clamped;  // the coordinates held for the clamped modes
   std::vector<PoseModes> poses;
 };

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 #include "test_support.hpp"
 
@@ -150,4 +151,70 @@ TEST_CASE("cli modes: each mode of the 6-axis arm in or out of the cutting plane
   CHECK(in_plane >= 1);
   CHECK(out_plane >= 1);
   fs::remove_all(dir);
+}
+
+TEST_CASE("cli modes/frf: a robot case, clamped and closed loop, along its path (KR500)", "[linear][cli][kr500]") {
+  // References: the tool-point stiffness of the model form (J K⁻¹ Jᵀ)⁻¹ with the motor sides
+  // clamped equals the closed loop's (the PI loops hold the motor angles at rest), and the closed
+  // loop's receptance at 0.01 Hz is that static compliance; the along-path files hold the library's
+  // poses (tests/runtime/machining/robot_modes_test.cpp checks their numbers).
+  const fs::path dir = scratch("kr500_case");
+  const std::string side = std::string(ROBOMILL_SOURCE_DIR) + "/cases/kr500/side_mill_al7075.toml";
+  REQUIRE(run("modes '" + side + "'", dir / "case.json") == 0);
+  std::ifstream in(dir / "case.json");
+  const auto j = nlohmann::json::parse(in);
+  const auto& kl = j["closed_loop"]["tool_point_stiffness"];
+  const auto& kc = j["clamped"]["tool_point_stiffness"];
+  CHECK(kl["directional_n_per_um"][0].get<double>() == Approx(0.886).margin(0.001));
+  CHECK(kl["directional_n_per_um"][1].get<double>() == Approx(0.732).margin(0.001));
+  CHECK(kl["directional_n_per_um"][2].get<double>() == Approx(2.610).margin(0.001));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      CHECK(kl["matrix_n_per_um"][r][c].get<double>() == Approx(kc["matrix_n_per_um"][r][c].get<double>()).margin(1e-6));
+  CHECK(j["clamped"]["frequencies_hz"][0].get<double>() == Approx(7.48).margin(0.01));
+  CHECK(j["closed_loop"]["modes"][0]["frequency_hz"].get<double>() == Approx(7.30).margin(0.01));
+
+  // The model form with the motor sides clamped, at the same static pose (the motors winding the
+  // springs): the same stiffness matrix.
+  std::string q;
+  for (const char* name : {"q1", "q2", "q3", "q4", "q5", "q6", "th1", "th2", "th3", "th4", "th5", "th6"}) {
+    char cell[40];
+    std::snprintf(cell, sizeof cell, "%s%.17g", q.empty() ? "" : ",", j["q"][name].get<double>());
+    q += cell;
+  }
+  REQUIRE(run("modes kr500_joint_compliant --clamp th1,th2,th3,th4,th5,th6 --frame tcp --q " + q, dir / "model.json") == 0);
+  std::ifstream in_model(dir / "model.json");
+  const auto jm = nlohmann::json::parse(in_model);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      CHECK(jm["tool_point_stiffness"]["matrix_n_per_um"][r][c].get<double>() ==
+            Approx(kc["matrix_n_per_um"][r][c].get<double>()).margin(1e-6));
+
+  // frf of the case: the closed loop; at 0.01 Hz its real part is the static compliance.
+  REQUIRE(run("frf '" + side + "' --freq 0.01:40:400 --out '" + (dir / "frf").string() + "'", dir / "frf.txt") == 0);
+  std::string header;
+  const auto rows = read_csv(dir / "frf" / "frf.csv", header);
+  REQUIRE(rows.size() == 400);
+  // against the static compliance from the stiffness matrix (its inverse), to 0.1 %
+  Eigen::Matrix3d K;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K(r, c) = kl["matrix_n_per_um"][r][c].get<double>() * 1e6;
+  const Eigen::Matrix3d C = K.inverse();
+  CHECK(rows[0][1] == Approx(C(0, 0)).epsilon(1e-3));
+  CHECK(rows[0][7] == Approx(C(1, 1)).epsilon(1e-3));
+  CHECK(rows[0][17] == Approx(C(2, 2)).epsilon(1e-3));
+  CHECK(fs::exists(dir / "frf" / "frf.png"));
+
+  // Along the path: CSV, JSON and the plot.
+  const std::string reach = std::string(ROBOMILL_SOURCE_DIR) + "/cases/kr500/reach_pass_al7075.toml";
+  REQUIRE(run("modes '" + reach + "' --along-path 3 --out '" + (dir / "along").string() + "'", dir / "along.txt") == 0);
+  const auto along = read_csv(dir / "along" / "modes_along_path.csv", header);
+  REQUIRE(along.size() == 3);
+  CHECK(header.rfind("pose,time_s,x_m,y_m,z_m,clamped_1_hz,clamped_2_hz,clamped_3_hz,loop_1_hz,loop_1_damping_ratio", 0) == 0);
+  CHECK(along[0][5] == Approx(7.48).margin(0.01));
+  CHECK(along[2][5] == Approx(10.25).margin(0.01));
+  std::ifstream in_along(dir / "along" / "modes_along_path.json");
+  const auto ja = nlohmann::json::parse(in_along);
+  CHECK(ja["shift_percent"]["clamped"][0].get<double>() == Approx(100 * (along[2][5] - along[0][5]) / along[0][5]).epsilon(1e-9));
+  CHECK(fs::exists(dir / "along" / "modes_along_path.png"));
 }

@@ -1,0 +1,124 @@
+// The KUKA KR500's aluminium cuts (cases/kr500/, docs/kr500.md): a 20 mm 2-flute end mill at 7200
+// rpm, 0.1 mm per tooth, ae 5 mm down-milling in Al 7075-T6, 1 mm deep (stable) and 6 mm deep
+// (chatters). The reference is the linearized closed loop's lobe along the path (`robomill
+// stability --along-path 5`, SDM); each whole case is run in the time domain (the nonlinear model,
+// its 1 kHz PIDs, the cut through the surface model) and its chatter verdict must agree with the
+// lobe; the chattering run's vibration must be at the closed loop's mode the lobe's Hopf
+// bifurcation belongs to (22.9 Hz, machining/robot_modes.hpp).
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <string>
+
+#include "machining/robot_lobes.hpp"
+#include "machining/robot_machining.hpp"
+#include "machining/robot_modes.hpp"
+#include "simulate/simulation.hpp"
+#include "test_support.hpp"
+
+using namespace robomill;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CutRun {
+  double chatter = -1, confidence = 0, peak_force = 0;
+  double dominant_hz = 0;  // the tool point's largest vibration (x, after the entry), 5-60 Hz
+  bool complete = false;
+};
+
+CutRun run_cut(const std::string& file, const std::string& tag) {
+  const fs::path dir = test::scratch_dir("kr500_" + tag);
+  CaseSpec spec = read_case_file(file);
+  const machining::MachiningSpec ms = machining::read_machining(file);
+  machining::apply_to_case(ms, spec);
+  const Model model = load_case_model(spec);
+  machining::RobotMachining job(ms, spec, model);
+  CutRun r;
+  const SimulationSummary s = run_simulation(spec, model, dir.string(), job.inputs(), &job);
+  r.complete = s.status == "complete";
+  for (const auto& [key, value] : job.summary_values()) {
+    if (key == "chatter") r.chatter = value;
+    if (key == "chatter_confidence") r.confidence = value;
+    if (key == "peak_cutting_force_N") r.peak_force = value;
+  }
+  // The tool point's deviation from its set point along x from 1 s on (the cut under way): the
+  // frequency of its largest Fourier component between 5 and 60 Hz (0.1 Hz steps, Hann window).
+  const test::CsvTable c = test::read_csv(dir / "timeseries.csv");
+  std::vector<double> t, e;
+  for (size_t row = 0; row < c.rows.size(); ++row)
+    if (c.number(row, "t") >= 1.0) t.push_back(c.number(row, "t")), e.push_back(c.number(row, "tcp_x") - c.number(row, "tcp_ref_x"));
+  double mean = 0;
+  for (double v : e) mean += v / double(e.size());
+  double best = 0;
+  for (double f = 5; f <= 60; f += 0.1) {
+    std::complex<double> a = 0;
+    for (size_t k = 0; k < e.size(); ++k) {
+      const double w = 0.5 - 0.5 * std::cos(2 * M_PI * double(k) / double(e.size() - 1));
+      a += w * (e[k] - mean) * std::polar(1.0, -2 * M_PI * f * t[k]);
+    }
+    if (std::abs(a) > best) best = std::abs(a), r.dominant_hz = f;
+  }
+  return r;
+}
+
+double lobe_at_speed(const std::string& file, double& highest, std::string& kind) {
+  machining::RobotLobesSettings s;
+  s.spindle_speed_rpm = {7200};
+  s.depth_max = 0.02;
+  s.along_path = 5;
+  const machining::RobotLobes r = machining::robot_lobes(file, s);
+  double lowest = INFINITY;
+  highest = 0;
+  for (size_t k = 0; k < r.poses.size(); ++k) {
+    if (!r.poses[k].cutting) continue;
+    lowest = std::min(lowest, r.at_speed[k].depth);
+    highest = std::max(highest, r.at_speed[k].depth);
+    kind = r.at_speed[k].kind;
+  }
+  return lowest;
+}
+
+}  // namespace
+
+TEST_CASE("kr500 cuts: the time domain confirms the lobe along the path, stable at 1 mm and chatter at 6 mm",
+          "[kr500][machining][chatter]") {
+  const std::string dir = std::string(ROBOMILL_SOURCE_DIR) + "/cases/kr500/";
+  // The lobe: the same for both cases (the same pose, tool and immersion), computed 3.80 mm at the
+  // path's start to 3.92 mm at its end (60 mm along +x), a Hopf bifurcation.
+  double highest = 0;
+  std::string kind;
+  const double lowest = lobe_at_speed(dir + "side_mill_al7075.toml", highest, kind);
+  CHECK(kind == "hopf");
+  CHECK(lowest == Approx(3.80e-3).margin(0.02e-3));
+  CHECK(highest == Approx(3.92e-3).margin(0.02e-3));
+  double highest_deep = 0;
+  const double lowest_deep = lobe_at_speed(dir + "side_mill_deep_al7075.toml", highest_deep, kind);
+  CHECK(lowest_deep == Approx(lowest).epsilon(1e-3));
+
+  // Stable: 1 mm, a quarter of the lobe. Peak force of a real cut's class (computed 117 N; the
+  // book's coefficients give 97 N of tangential force at the 0.087 mm thickest chip).
+  const CutRun stable = run_cut(dir + "side_mill_al7075.toml", "stable");
+  REQUIRE(stable.complete);
+  CHECK(1e-3 < lowest);
+  CHECK(stable.chatter == 0);
+  CHECK(stable.confidence > 0.9);
+  CHECK(stable.peak_force > 100);
+  CHECK(stable.peak_force < 150);
+
+  // Chatter: 6 mm, 1.5 times the lobe at its highest; the vibration at the closed loop's third
+  // mode (22.9 Hz, mostly along x, the feed), one of the arm's low-frequency modes.
+  const CutRun deep = run_cut(dir + "side_mill_deep_al7075.toml", "deep");
+  REQUIRE(deep.complete);
+  CHECK(6e-3 > 1.5 * highest_deep);
+  CHECK(deep.chatter == 1);
+  CHECK(deep.confidence > 0.9);
+  const machining::RobotModes m = machining::robot_modes(dir + "side_mill_deep_al7075.toml", 0, {});
+  const double mode3 = machining::first_structural_modes(m.poses[0].loop, 3).at(2).frequency_hz;
+  INFO("chatter at " << deep.dominant_hz << " Hz, closed-loop mode 3 at " << mode3 << " Hz");
+  CHECK(deep.dominant_hz == Approx(mode3).epsilon(0.1));
+}
