@@ -27,7 +27,7 @@ namespace {
 
 struct CutRun {
   double chatter = -1, confidence = 0, peak_force = 0;
-  double dominant_hz = 0;  // the tool point's largest vibration (x, after the entry), 5-60 Hz
+  double dominant_hz = 0;  // the tool point's largest vibration (x, in the cut), 5-60 Hz
   bool complete = false;
 };
 
@@ -46,12 +46,12 @@ CutRun run_cut(const std::string& file, const std::string& tag) {
     if (key == "chatter_confidence") r.confidence = value;
     if (key == "peak_cutting_force_N") r.peak_force = value;
   }
-  // The tool point's deviation from its set point along x from 1 s on (the cut under way): the
+  // The tool point's deviation from its set point along x from 1.3 s on (the cut under way from 1.125 s): the
   // frequency of its largest Fourier component between 5 and 60 Hz (0.1 Hz steps, Hann window).
   const test::CsvTable c = test::read_csv(dir / "timeseries.csv");
   std::vector<double> t, e;
   for (size_t row = 0; row < c.rows.size(); ++row)
-    if (c.number(row, "t") >= 1.0) t.push_back(c.number(row, "t")), e.push_back(c.number(row, "tcp_x") - c.number(row, "tcp_ref_x"));
+    if (c.number(row, "t") >= 1.3) t.push_back(c.number(row, "t")), e.push_back(c.number(row, "tcp_x") - c.number(row, "tcp_ref_x"));
   double mean = 0;
   for (double v : e) mean += v / double(e.size());
   double best = 0;
@@ -89,13 +89,13 @@ TEST_CASE("kr500 cuts: the time domain confirms the lobe along the path, stable 
           "[kr500][machining][chatter]") {
   const std::string dir = std::string(ROBOMILL_SOURCE_DIR) + "/cases/kr500/";
   // The lobe: the same for both cases (the same pose, tool and immersion), computed 3.80 mm at the
-  // path's start to 3.92 mm at its end (60 mm along +x), a Hopf bifurcation.
+  // path's start to 3.94 mm at its end (72 mm along +x), a Hopf bifurcation.
   double highest = 0;
   std::string kind;
   const double lowest = lobe_at_speed(dir + "side_mill_al7075.toml", highest, kind);
   CHECK(kind == "hopf");
-  CHECK(lowest == Approx(3.80e-3).margin(0.02e-3));
-  CHECK(highest == Approx(3.92e-3).margin(0.02e-3));
+  CHECK(lowest == Approx(3.80e-3).margin(0.01e-3));
+  CHECK(highest == Approx(3.94e-3).margin(0.01e-3));
   double highest_deep = 0;
   const double lowest_deep = lobe_at_speed(dir + "side_mill_deep_al7075.toml", highest_deep, kind);
   CHECK(lowest_deep == Approx(lowest).epsilon(1e-3));
