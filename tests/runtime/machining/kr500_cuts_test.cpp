@@ -100,7 +100,22 @@ TEST_CASE("kr500 cuts: the time domain confirms the lobe along the path, stable 
   const double lowest_deep = lobe_at_speed(dir + "side_mill_deep_al7075.toml", highest_deep, kind);
   CHECK(lowest_deep == Approx(lowest).epsilon(1e-3));
 
-  // Stable: 1 mm, a quarter of the lobe. Peak force of a real cut's class (computed 117 N; the
+  // Along the 0.5 m reach pass (cases/kr500/reach_pass_al7075.toml, the main job's 6 poses) the
+  // limit falls from 3.80 mm to 3.27 mm at 0.42 m (the last pose has left the box).
+  {
+    machining::RobotLobesSettings s;
+    s.spindle_speed_rpm = {7200};
+    s.depth_max = 0.01;
+    s.along_path = 6;
+    const machining::RobotLobes r = machining::robot_lobes(dir + "reach_pass_al7075.toml", s);
+    REQUIRE(r.poses.size() == 6);
+    CHECK(r.at_speed[0].depth == Approx(3.80e-3).margin(0.01e-3));
+    CHECK(r.at_speed[4].depth == Approx(3.27e-3).margin(0.01e-3));
+    CHECK(r.at_speed[4].kind == "hopf");
+    CHECK_FALSE(r.poses[5].cutting);
+  }
+
+  // Stable: 1 mm, a quarter of the lobe. Peak force of a real cut's class (computed 109 N; the
   // book's coefficients give 97 N of tangential force at the 0.087 mm thickest chip).
   const CutRun stable = run_cut(dir + "side_mill_al7075.toml", "stable");
   REQUIRE(stable.complete);

@@ -143,6 +143,7 @@ TEST_CASE("robot modes: KR500 closed loop, static stiffness and eigenvalues by a
   // the yy term, along the first mode: the complex modes carry it to 2 % (the rest: real poles)
   CHECK(std::abs(modal(1, 1) - h(1, 1)) < 0.02 * std::abs(h(1, 1)));
   CHECK(m1.peak_compliance == Approx(std::abs(h(1, 1))).epsilon(0.1));
+  CHECK(m1.peak_compliance * 1e6 == Approx(13.85).margin(0.05));  // um/N, computed
 }
 
 TEST_CASE("robot modes: KR500 first modes along a 0.5 m pass towards the base", "[robot_modes][kr500][machining]") {
@@ -184,4 +185,10 @@ TEST_CASE("robot modes: KR500 first modes along a 0.5 m pass towards the base", 
   CHECK(l1 == Approx(10.11).margin(0.01));
   CHECK(r.poses.back().clamped_hz[1] / r.poses.front().clamped_hz[1] == Approx(1.08).margin(0.01));
   CHECK(r.poses.back().clamped_hz[2] / r.poses.front().clamped_hz[2] == Approx(0.964).margin(0.01));
+  // the stiffness at the path's end (N/um, computed): along x 0.828, along y 1.481 (the arm folded
+  // in, joint 1's lever shorter), along z 4.810
+  const Eigen::Matrix3d& c_end = r.poses.back().loop_compliance;
+  CHECK(1e-6 / c_end(0, 0) == Approx(0.828).margin(0.001));
+  CHECK(1e-6 / c_end(1, 1) == Approx(1.481).margin(0.001));
+  CHECK(1e-6 / c_end(2, 2) == Approx(4.810).margin(0.001));
 }
