@@ -66,8 +66,9 @@ void machining_case(benchmark::State& state, std::string file) {
   const std::string out = (std::filesystem::temp_directory_path() / "robomill_bench_control").string();
   double simulated = 0, wall = 0;
   for (auto _ : state) {
-    const CaseSpec spec = read_case_file(path);
+    CaseSpec spec = read_case_file(path);
     const machining::MachiningSpec ms = machining::read_machining(spec.file);
+    machining::apply_to_case(ms, spec);  // as robomill simulate: the program's duration, the equilibrium
     const Model model = load_case_model(spec);
     machining::RobotMachining job(ms, spec, model);
     const auto start = std::chrono::steady_clock::now();

@@ -34,6 +34,23 @@ JointController::JointController(const Model& model, const JointControllerSettin
   }
   if (s_.gravity_compensation)
     gravity_ = std::make_unique<GravityCompensation>(model, s_.joints, s_.inputs, s_.initial_q);
+  if (s_.hold.size() != 0) {
+    if (s_.hold.size() != int(n)) throw UserError("controller: one holding input per joint");
+    output_ = s_.hold;
+    if (!gravity_)
+      for (size_t i = 0; i < n; ++i) {
+        // (a loop without an integrator holds a load only with a steady error)
+        if (s_.gains[i].ki == 0 && std::abs(s_.hold[i]) > 1e-12 * s_.hold.cwiseAbs().maxCoeff())
+          throw UserError("the equilibrium's holding input of joint " + std::to_string(i) +
+                          " needs gravity_compensation = true or an integral gain 'ki' on that joint");
+        state_[i].integral = s_.hold[i];
+      }
+  }
+  motion_feedforward_ = rate_ = acceleration_ = Eigen::VectorXd::Zero(n);
+  half_ = full_ = setpoint_;
+  reference_ = s_.initial_q;
+  if (s_.feedforward != FeedforwardKind::none)
+    ff_ = std::make_unique<InputFeedforward>(model, s_.feedforward, s_.joints, s_.feedback, s_.inputs, s_.initial_q);
   compensation_out_ = Eigen::VectorXd::Zero(n);
   if (s_.force_compensation || s_.force_loop) {
     if (!(s_.force_filter_hz > 0)) throw UserError("controller: force control needs the force sensor's filter_hz (Hz)");
@@ -59,7 +76,7 @@ void JointController::evaluate(double, const Eigen::VectorXd&, const Eigen::Vect
   for (size_t i = 0; i < s_.inputs.size(); ++i) u[s_.inputs[i]] = output_[i];
 }
 
-void JointController::solve_setpoint(double t, const Eigen::VectorXd& q) {
+void JointController::solve_ik(double t, const Eigen::VectorXd& q, Eigen::VectorXd& joints) {
   Eigen::Vector3d p = s_.trajectory.position(t);
   if (s_.force_loop) p += loop_state_.shift * s_.force_loop->direction;  // the admittance's shift
   const Eigen::Matrix3d& R = s_.trajectory.rotation;
@@ -78,10 +95,10 @@ void JointController::solve_setpoint(double t, const Eigen::VectorXd& q) {
     }
     for (int i = 0; i < 3; ++i) {  // the branch of each angle nearest the measured one
       const double qi = q[s_.joints[i]];
-      setpoint_[i] = qd[i] + 2 * M_PI * std::round((qi - qd[i]) / (2 * M_PI));
+      joints[i] = qd[i] + 2 * M_PI * std::round((qi - qd[i]) / (2 * M_PI));
     }
   } else {
-    candidate_ = setpoint_;  // warm start: the last sample's solution
+    candidate_ = joints;  // warm start: the last solution
     switch (ik_->solve(t, p, R, candidate_)) {
       case IkStatus::converged: break;
       case IkStatus::unreachable: stop("unreachable", ik_->residual());
@@ -96,8 +113,20 @@ void JointController::solve_setpoint(double t, const Eigen::VectorXd& q) {
         stop(what, ik_->residual());
       }
     }
-    setpoint_ = candidate_;
+    joints = candidate_;
   }
+}
+
+void JointController::solve_setpoint(double t, const Eigen::VectorXd& q) {
+  solve_ik(t, q, setpoint_);
+  auto stop = [&](const char* what, double residual) {
+    char text[160];
+    std::snprintf(text, sizeof text, "at t = %.9g s the controller's set point is %s (residual %.3g); set point: ",
+                  t, what, residual);
+    Eigen::Vector3d p = s_.trajectory.position(t);
+    if (s_.force_loop) p += loop_state_.shift * s_.force_loop->direction;
+    throw IntegrationFailure(text + NumericalIk::describe(p, s_.trajectory.rotation), t);
+  };
   feedback_setpoint_ = setpoint_;
   if (gravity_) {
     if (!gravity_->solve(t, setpoint_, feedforward_)) stop("not holdable: the gravity compensation did not converge", gravity_->residual());
@@ -126,8 +155,27 @@ void JointController::accept(double t, const Eigen::VectorXd& q, const Eigen::Ve
     }
   }
   solve_setpoint(t, q);
+  if (ff_) {
+    // the set point's motion over the coming hold (zero-order hold: its mean rate and its
+    // acceleration at mid-hold, from the set points at t, t + h/2 and t + h)
+    half_ = setpoint_;
+    solve_ik(t + 0.5 * h, q, half_);
+    full_ = half_;
+    solve_ik(t + h, q, full_);
+    rate_ = (full_ - setpoint_) / h;
+    acceleration_ = 4 * (full_ - 2 * half_ + setpoint_) / (h * h);
+    reference_ = gravity_ ? gravity_->static_pose() : s_.initial_q;
+    for (size_t i = 0; i < s_.joints.size(); ++i) reference_[s_.joints[i]] = half_[i];
+    if (!ff_->compute(t + 0.5 * h, reference_, rate_, acceleration_, motion_feedforward_)) {
+      char text[160];
+      std::snprintf(text, sizeof text, "at t = %.9g s the feedforward's actuators do not move the joints (a singular pose)", t);
+      throw IntegrationFailure(text, t);
+    }
+  }
+  const bool gravity_in_feedforward = ff_ && ff_->includes_gravity();
   for (size_t i = 0; i < s_.joints.size(); ++i)
-    output_[i] = pid_update(s_.gains[i], state_[i], feedback_setpoint_[i] - q[s_.feedback[i]], h) + feedforward_[i];
+    output_[i] = pid_update(s_.gains[i], state_[i], feedback_setpoint_[i] - q[s_.feedback[i]], h) +
+                 (gravity_in_feedforward ? 0.0 : feedforward_[i]) + motion_feedforward_[i];
   if (compensation_) {
     if (!compensation_->solve(t, q, sensor_->ahead(), s_.force_compensation->gain, compensation_out_)) {
       char text[200];

@@ -3,7 +3,8 @@
 // provider: at each sample (a fixed rate from `start_time`) the trajectory's pose goes through the
 // inverse kinematics (numerical on the model's tool frame, or the planar 3R closed form) to joint
 // set points, each joint's PID turns its error into an actuator input, held until the next
-// sample; with gravity compensation the inputs that hold the robot at the set point are added.
+// sample; with gravity compensation the inputs that hold the robot at the set point are added, with
+// feedforward the inputs that move the model along the set point (control/feedforward.hpp).
 // Samples happen on accepted steps only (the integrator ends a step on every sample time), never
 // inside a trial evaluation. With a force sensor (control/force_control.hpp) the filtered tool force
 // can be compensated (Jᵀ F through the actuators' law, added to the PID outputs) and held at a set
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "control/feedforward.hpp"
 #include "control/force_control.hpp"
 #include "control/gravity_compensation.hpp"
 #include "control/inverse_kinematics.hpp"
@@ -42,6 +44,12 @@ struct JointControllerSettings {
   double start_time = 0.05;   // s, first sample; the inputs are 0 before
   LineTrajectory trajectory;
   Eigen::VectorXd initial_q;  // the run's initial coordinates (empty: the model's): warm start, rest pose
+  // Per joint, the inputs that hold the initial static pose ([initial] equilibrium = true; empty:
+  // none): the outputs before the first sample (the drives hold the arm from t = 0) and, without
+  // gravity compensation, the integrators' start, so the first samples hold it too.
+  Eigen::VectorXd hold;
+  // Input feedforward from the set point's motion (control/feedforward.hpp)
+  FeedforwardKind feedforward = FeedforwardKind::none;
   // Force-aware control: the sensor's cut-off (0: no sensor), compensation and the force loop; the
   // Jacobian is the one of output frame `force_frame` (the tool frame).
   double force_filter_hz = 0;
@@ -62,6 +70,8 @@ class JointController : public InputProvider {
   const Eigen::VectorXd& outputs() const { return output_; }          // actuator inputs held
   const Eigen::VectorXd& joint_setpoint() const { return setpoint_; }  // joint set points
   const Eigen::VectorXd& feedforward() const { return feedforward_; }  // gravity compensation part
+  const Eigen::VectorXd& motion_feedforward() const { return motion_feedforward_; }  // [controller] feedforward part
+  const Eigen::VectorXd& joint_rate_setpoint() const { return rate_; }  // over the coming hold (feedforward only)
   const JointControllerSettings& settings() const { return s_; }
   long samples() const { return samples_; }
   // The sample at the start time when it is the initial time (the integrator reports accepted
@@ -81,6 +91,10 @@ class JointController : public InputProvider {
 
  private:
   void solve_setpoint(double t, const Eigen::VectorXd& q);
+  // The joints that put the tool frame on the trajectory at t (warm start and result in `joints`).
+  void solve_ik(double t, const Eigen::VectorXd& q, Eigen::VectorXd& joints);
+  std::unique_ptr<InputFeedforward> ff_;
+  Eigen::VectorXd half_, full_, rate_, acceleration_, reference_, motion_feedforward_;
   JointControllerSettings s_;
   std::unique_ptr<NumericalIk> ik_;
   std::unique_ptr<GravityCompensation> gravity_;

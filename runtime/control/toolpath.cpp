@@ -54,12 +54,17 @@ double ToolpathSegment::distance(const Eigen::Vector3d& p, bool in_plane) const 
   return best;
 }
 
+long Toolpath::segment_index(double elapsed) const {
+  if (segments_.empty()) return -1;
+  const auto after = std::upper_bound(segments_.begin(), segments_.end(), elapsed,
+                                      [](double t, const ToolpathSegment& g) { return t < g.start_time; });
+  return std::max(0L, long(after - segments_.begin()) - 1);
+}
+
 double Toolpath::distance(const Eigen::Vector3d& p, double elapsed, bool in_plane) const {
   if (segments_.empty()) return (p - start_).norm();
   // the move under way at `elapsed` (the first before the motion starts, the last after it ends)
-  const auto after = std::upper_bound(segments_.begin(), segments_.end(), elapsed,
-                                      [](double t, const ToolpathSegment& g) { return t < g.start_time; });
-  const long k = std::max(0L, long(after - segments_.begin()) - 1), n = long(segments_.size());
+  const long k = segment_index(elapsed), n = long(segments_.size());
   double best = std::numeric_limits<double>::infinity();
   for (long i = std::max(0L, k - 8); i <= std::min(n - 1, k + 8); ++i)
     best = std::min(best, segments_[size_t(i)].distance(p, in_plane));

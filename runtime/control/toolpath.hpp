@@ -56,6 +56,9 @@ class Toolpath {
   // it, rapids included: the path where the tool should be then, not a later pass that crosses
   // it); `in_plane`: on XY.
   double distance(const Eigen::Vector3d& p, double elapsed, bool in_plane = false) const;
+  // The index of the move under way `elapsed` s after the motion started (0 before it, the last
+  // after the end); -1 for a program without moves.
+  long segment_index(double elapsed) const;
   std::optional<double> spindle_speed_rpm;  // the program's S word, if any
   std::string file;
 

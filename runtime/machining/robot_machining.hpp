@@ -4,6 +4,7 @@
 // The controller drives the motor voltages, the cutting process puts the milling force on the
 // tool point; both act only on accepted steps.
 #include <algorithm>
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -27,6 +28,7 @@ struct ControllerSpec {
   std::string tool_frame;                             // empty: [milling] tool_frame, else "tcp"
   control::NumericalIkSettings numerical;             // tolerances
   bool gravity_compensation = false;
+  control::FeedforwardKind feedforward = control::FeedforwardKind::none;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // [trajectory], m/s, ground axes
   double motion_duration = 0;                          // s, 0: unbounded
   std::optional<double> motion_start;                  // s, [trajectory] start_time (default: the controller's)
@@ -102,6 +104,8 @@ constexpr double max_sample_rate = 1e6;
 // tool starts) a `duration` that ends before the program is refused, an omitted one is the
 // program's end plus toolpath_settling_time. Then the run's rows, steps and controller samples
 // are bounded (max_integration_steps), once every value is final; throws UserError(FILE:LINE).
+// First, with [initial] equilibrium = true, the static pose and its holding inputs become the
+// case's initial state (case_spec.initial, case_spec.equilibrium_inputs; control/equilibrium.hpp).
 void apply_to_case(const MachiningSpec& spec, CaseSpec& case_spec);
 
 // The set point's start (the tool frame at the initial state) in the program frame (m), and the
@@ -155,6 +159,13 @@ class RobotMachining : public OutputColumns {
     void accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
     double peak_force = 0;
     std::vector<Eigen::Vector2d> tool_point;  // once per tooth period while cutting, m
+    // G-code cases: the contour error at every accepted step while the tool cuts, by the kind of
+    // the move the set point is on (lines: G0/G1, arcs: G2/G3): sums of squares, maxima, steps
+    const control::Toolpath* toolpath = nullptr;
+    double motion_start = 0;
+    bool in_plane = false;
+    std::array<double, 2> contour_squares{0, 0}, contour_max{0, 0};
+    std::array<long, 2> contour_steps{0, 0};
     double tooth_period() const { return tooth_period_; }
 
    private:

@@ -107,8 +107,13 @@ CaseSpec read_case_file(const std::string& path) {
     }
   if (const auto* t = root["initial"].as_table())
     for (auto&& [k, v] : *t) {
-      c.initial[std::string(k.str())] = r.bounded(v, "initial value '" + std::string(k.str()) + "'");
       c.lines["initial." + std::string(k.str())] = line_of(v);
+      if (k.str() == "equilibrium") {  // not a coordinate: start at rest in the statics
+        if (!v.is_boolean()) r.fail(line_of(v), "'equilibrium' must be true or false (start at rest in the statics)");
+        c.equilibrium = *v.value<bool>();
+        continue;
+      }
+      c.initial[std::string(k.str())] = r.bounded(v, "initial value '" + std::string(k.str()) + "'");
     }
   if (const auto* t = root["inputs"].as_table()) {
     for (auto&& [k, v] : *t) {

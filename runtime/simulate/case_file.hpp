@@ -36,6 +36,11 @@ struct CaseSpec {
   double duration = 1.0, output_step = 0.01;
   std::vector<std::pair<std::string, double>> parameters;
   std::map<std::string, double> initial;  // coordinate or coordinate_dot → value
+  // [initial] equilibrium = true: the run starts at rest in the statics (control/equilibrium.hpp),
+  // solved by machining::apply_to_case into `initial` (every coordinate and rate) and
+  // `equilibrium_inputs` (nu: the inputs that hold it, the actuators' included)
+  bool equilibrium = false;
+  std::vector<double> equilibrium_inputs;
   std::vector<std::pair<std::string, TimeFunction>> inputs;
   IntegratorSettings integrator;
   bool record_frames = false;  // `frames = true`: DIR/frames.csv, every frame's pose per row

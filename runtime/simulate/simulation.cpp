@@ -4,6 +4,7 @@
 #include <charconv>
 #include <condition_variable>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <chrono>
 #include <cmath>
@@ -251,6 +252,8 @@ std::string file_sha256(const std::string& path) {
 SimulationSummary run_simulation(const CaseSpec& spec, const Model& model, const std::string& out_dir,
                                  InputProvider* extra, const OutputColumns* columns, const RunLimits& limits) {
   namespace fs = std::filesystem;
+  if (spec.equilibrium && spec.equilibrium_inputs.empty())
+    throw std::logic_error("run_simulation: [initial] equilibrium = true is solved by machining::apply_to_case first");
   Eigen::VectorXd q, qd;
   initial_state(model, spec, q, qd);
   TimeFunctionInputs case_inputs(model, spec);

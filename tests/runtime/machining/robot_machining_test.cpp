@@ -388,8 +388,9 @@ TEST_CASE("the 6-axis arm tracks a 5 mm/s line in space within a micrometre", "[
     INFO(name);
     const bool compliant = std::string(name) == "line_compliant.toml";
     const fs::path dir = scratch("robot6_line");
-    const CaseSpec spec = read_case_file(robot6_case(name));
+    CaseSpec spec = read_case_file(robot6_case(name));
     const machining::MachiningSpec ms = machining::read_machining(spec.file);
+    machining::apply_to_case(ms, spec);  // line_compliant.toml starts at its equilibrium
     const Model model = load_case_model(spec);
     machining::RobotMachining job(ms, spec, model);
     const SimulationSummary s = run_simulation(spec, model, dir.string(), job.inputs(), &job);
