@@ -92,9 +92,10 @@ build/robomill simulate cases/robot6/pocket_al7075.toml --out "$out6/pocket_al70
 build/robomill plot "$out6/pocket_al7075"
 # A heavy milling robot from published data (docs/kr500.md): the KUKA KR500 with its EMA joint
 # stiffness, its tool-point modes, stiffness and FRF clamped and with the controller closed, how the
-# first modes move along a 0.5 m pass, and two Al 7075 side-milling cuts, 1 mm deep (stable) and
-# 6 mm (chatters), each with its lobes along the path (tests/runtime/machining/kr500_cuts_test.cpp
-# checks that the time domain agrees); about 40 s on the 2-core machine.
+# first modes move along a 0.5 m pass, and Al 7075 cuts, side milling 1 mm deep (stable) and 6 mm
+# (chatters) and a slot 3 mm deep (stable), each with its lobes along the path
+# (tests/runtime/machining/kr500_cuts_test.cpp checks that the time domain agrees); about 55 s on
+# the 2-core machine (docs/kr500.md).
 out5=results/kr500
 mkdir -p "$out5"
 build/robomill modes cases/kr500/side_mill_al7075.toml > "$out5/modes.json"
@@ -104,13 +105,14 @@ build/robomill frf kr500_joint_compliant --frame tcp --clamp th1,th2,th3,th4,th5
 build/robomill modes cases/kr500/reach_pass_al7075.toml --along-path 11 --out "$out5/reach_pass"
 build/robomill stability cases/kr500/reach_pass_al7075.toml --along-path 6 --speeds 6000:8400:9 --depth-max 0.01 \
   --quiet --out "$out5/reach_pass/stability"
-for cut in side_mill side_mill_deep; do
-  build/robomill stability "cases/kr500/${cut}_al7075.toml" --along-path 5 --speeds 6000:8400:9 --depth-max 0.01 \
+for cut in side_mill side_mill_deep slot; do
+  build/robomill stability "cases/kr500/${cut}_al7075.toml" --along-path 5 --speeds 6000:8400:9 --depth-max 0.02 \
     --quiet --out "$out5/${cut}/stability"
   build/robomill simulate "cases/kr500/${cut}_al7075.toml" --out "$out5/${cut}"
   build/robomill plot "$out5/${cut}"
 done
-"$python" tools/plot_robot6.py "$out5/cuts.png" "$out5/side_mill" "ap 1 mm (stable)" "$out5/side_mill_deep" "ap 6 mm (chatters)"
+"$python" tools/plot_robot6.py "$out5/cuts.png" "$out5/side_mill" "ae 5, ap 1 mm (stable)" "$out5/side_mill_deep" \
+  "ae 5, ap 6 mm (chatters)" "$out5/slot" "slot, ap 3 mm (stable)"
 echo "results in $out6/: line.png and contour.png (3-D tool point error, tip depth, cutting force, machined outline)"
 echo "and pocket_al7075/: the G-code pocket in Al 7075 (3 flutes, 1 mm deep, 6000 rpm, 15 mm/s; robomill plot's PNGs)"
 echo "results in $out/: tracking.png (Figs. 11-12), milling.png (Figs. 13-15), milling_spring.png (Figs. 17-19);"
@@ -122,5 +124,5 @@ echo "lobes_vs_time_domain/steps_{30,120}/comparison.md: those lobes against tim
 echo "milling_force.png: the spring cases beside force compensation and the force loop; report.md: the paper's claims"
 echo "results in $out5/: the KR500's modes.json (clamped and closed-loop modes, tool-point stiffness), frf_closed_loop/,"
 echo "frf_clamped/, reach_pass/modes_along_path.png (the first modes along a 0.5 m pass) and cuts.png with"
-echo "side_mill/ and side_mill_deep/ (Al 7075, ap 1 and 6 mm; their stability/ lobes along the path)"
+echo "side_mill/, side_mill_deep/ and slot/ (Al 7075, ap 1, 6 and 3 mm; their stability/ lobes along the path)"
 echo "3-D replays (open in a browser, offline): $out/milling_flexible/replay.html, $out6/contour_rigid/replay.html"

@@ -1,6 +1,6 @@
 // The KUKA KR500's aluminium cuts (cases/kr500/, docs/kr500.md): a 20 mm 2-flute end mill at 7200
 // rpm, 0.1 mm per tooth, ae 5 mm down-milling in Al 7075-T6, 1 mm deep (stable) and 6 mm deep
-// (chatters). The reference is the linearized closed loop's lobe along the path (`robomill
+// (chatters), and a slot 3 mm deep (stable). The reference is the linearized closed loop's lobe along the path (`robomill
 // stability --along-path 5`, SDM); each whole case is run in the time domain (the nonlinear model,
 // its 1 kHz PIDs, the cut through the surface model) and its chatter verdict must agree with the
 // lobe; the chattering run's vibration must be at the closed loop's mode the lobe's Hopf
@@ -100,6 +100,18 @@ TEST_CASE("kr500 cuts: the time domain confirms the lobe along the path, stable 
   const double lowest_deep = lobe_at_speed(dir + "side_mill_deep_al7075.toml", highest_deep, kind);
   CHECK(lowest_deep == Approx(lowest).epsilon(1e-3));
 
+  // Below the tooth frequency (240 Hz) the regenerative force acts as a damping: the limit at the
+  // initial pose rises in proportion to the spindle speed (computed 3.26 mm at 6000 rpm, 4.36 mm
+  // at 8400 rpm: 1.34 times for 1.4 times the speed), no lobes.
+  {
+    machining::RobotLobesSettings s;
+    s.spindle_speed_rpm = {6000, 8400};
+    s.depth_max = 0.01;
+    const machining::RobotLobes r = machining::robot_lobes(dir + "side_mill_al7075.toml", s);
+    CHECK(r.lobes[0][0].depth == Approx(3.26e-3).margin(0.01e-3));
+    CHECK(r.lobes[0][1].depth == Approx(4.36e-3).margin(0.01e-3));
+  }
+
   // Along the 0.5 m reach pass (cases/kr500/reach_pass_al7075.toml, the main job's 6 poses) the
   // limit falls from 3.80 mm to 3.27 mm at 0.42 m (the last pose has left the box).
   {
@@ -122,8 +134,23 @@ TEST_CASE("kr500 cuts: the time domain confirms the lobe along the path, stable 
   CHECK(1e-3 < lowest);
   CHECK(stable.chatter == 0);
   CHECK(stable.confidence > 0.9);
-  CHECK(stable.peak_force > 100);
-  CHECK(stable.peak_force < 150);
+  CHECK(stable.peak_force == Approx(109.2).margin(1));
+
+  // A slot 3 mm deep: no limit below 15 mm along the path (in the slot the same term damps; a flip
+  // lobe at 15.7 mm at the path's start to 15.5 mm at its end, computed), and the time domain is
+  // stable.
+  double highest_slot = 0;
+  std::string kind_slot;
+  const double lowest_slot = lobe_at_speed(dir + "slot_al7075.toml", highest_slot, kind_slot);
+  CHECK(lowest_slot > 15e-3);
+  CHECK(lowest_slot == Approx(15.48e-3).margin(0.02e-3));
+  CHECK(highest_slot == Approx(15.69e-3).margin(0.02e-3));
+  CHECK(kind_slot == "flip");
+  const CutRun slot = run_cut(dir + "slot_al7075.toml", "slot");
+  REQUIRE(slot.complete);
+  CHECK(slot.chatter == 0);
+  CHECK(slot.confidence > 0.9);
+  CHECK(slot.peak_force == Approx(369).margin(3));  // N, computed
 
   // Chatter: 6 mm, 1.5 times the lobe at its highest; the vibration at the closed loop's third
   // mode (22.9 Hz, mostly along x, the feed), one of the arm's low-frequency modes.
