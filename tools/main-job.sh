@@ -94,8 +94,8 @@ build/robomill plot "$out6/pocket_al7075"
 # stiffness, its tool-point modes, stiffness and FRF clamped and with the controller closed, how the
 # first modes move along a 0.5 m pass, and Al 7075 cuts, side milling 1 mm deep (stable) and 6 mm
 # (chatters) and a slot 3 mm deep (stable), each with its lobes along the path
-# (tests/runtime/machining/kr500_cuts_test.cpp checks that the time domain agrees); about 55 s on
-# the 2-core machine (docs/kr500.md).
+# (tests/runtime/machining/kr500_cuts_test.cpp checks that the time domain agrees); 24 s of CPU, 73 s
+# of wall time on the loaded 2-core machine (docs/kr500.md).
 out5=results/kr500
 mkdir -p "$out5"
 build/robomill modes cases/kr500/side_mill_al7075.toml > "$out5/modes.json"
@@ -103,10 +103,10 @@ build/robomill frf cases/kr500/side_mill_al7075.toml --freq 0.5:60:600 --out "$o
 build/robomill frf kr500_joint_compliant --frame tcp --clamp th1,th2,th3,th4,th5,th6 --freq 0.5:60:600 \
   --out "$out5/frf_clamped" 2> /dev/null  # (its warning: the springs unwound at the model's initial pose)
 build/robomill modes cases/kr500/reach_pass_al7075.toml --along-path 11 --out "$out5/reach_pass"
-build/robomill stability cases/kr500/reach_pass_al7075.toml --along-path 6 --speeds 6000:8400:9 --depth-max 0.01 \
+build/robomill stability cases/kr500/reach_pass_al7075.toml --along-path 6 --speeds 6000:8400:5 --depth-max 0.01 \
   --quiet --out "$out5/reach_pass/stability"
 for cut in side_mill side_mill_deep slot; do
-  build/robomill stability "cases/kr500/${cut}_al7075.toml" --along-path 5 --speeds 6000:8400:9 --depth-max 0.02 \
+  build/robomill stability "cases/kr500/${cut}_al7075.toml" --along-path 5 --speeds 6000:8400:5 --depth-max 0.02 \
     --quiet --out "$out5/${cut}/stability"
   build/robomill simulate "cases/kr500/${cut}_al7075.toml" --out "$out5/${cut}"
   build/robomill plot "$out5/${cut}"
