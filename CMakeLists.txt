@@ -159,13 +159,32 @@ add_executable(robomill ${CLI_SOURCES})
 target_link_libraries(robomill PRIVATE robomill_loader robomill_runtime)
 
 # ---------------------------------------------------------------- benchmarks
+# MuJoCo (Debian's libmujoco-dev), the peer engine of bench/bench_vs_mujoco.cpp and of the tests in
+# tests/mujoco/; without it both are skipped. Found by its header and library: Debian 12's
+# mujocoConfig.cmake names an include directory (libqhull_r) that the package does not install.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  set(mujoco_FOUND TRUE)
+  add_library(robomill_mujoco INTERFACE)
+  target_include_directories(robomill_mujoco INTERFACE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(robomill_mujoco INTERFACE ${MUJOCO_LIBRARY})
+endif()
 if(benchmark_FOUND)
   file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+  list(FILTER BENCH_SOURCES EXCLUDE REGEX ".*/bench_vs_mujoco\\.cpp$")
   foreach(src ${BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE robomill_loader robomill_runtime benchmark::benchmark)
   endforeach()
+endif()
+
+if(mujoco_FOUND)
+  add_executable(bench_vs_mujoco bench/bench_vs_mujoco.cpp)
+  target_link_libraries(bench_vs_mujoco PRIVATE robomill_loader robomill_runtime robomill_mujoco)
+else()
+  message(STATUS "MuJoCo not found (libmujoco-dev): bench_vs_mujoco and tests/mujoco/ are not built")
 endif()
 
 # ---------------------------------------------------------------- tests
@@ -175,9 +194,15 @@ include(Catch)
 add_library(catch_main OBJECT tests/catch_main.cpp)
 target_link_libraries(catch_main PUBLIC Catch2::Catch2 robomill_loader)
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cpp)
+if(NOT mujoco_FOUND)
+  list(FILTER TEST_SOURCES EXCLUDE REGEX ".*/tests/mujoco/.*")
+endif()
 add_executable(robomill_tests ${TEST_SOURCES} $<TARGET_OBJECTS:catch_main>)
 target_link_libraries(robomill_tests PRIVATE robomill_loader robomill_runtime Catch2::Catch2)
 target_include_directories(robomill_tests PRIVATE tests)
+if(mujoco_FOUND)
+  target_link_libraries(robomill_tests PRIVATE robomill_mujoco)
+endif()
 target_compile_definitions(robomill_tests PRIVATE
   ROBOMILL_BINARY_DIR="${CMAKE_BINARY_DIR}"
   ROBOMILL_CLI="$<TARGET_FILE:robomill>"

@@ -10,6 +10,8 @@ packages+=(python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytes
 packages+=(openmpi-bin libopenmpi-dev)
 # the replay page: three.js inlined into it, and headless Chromium for its test
 packages+=(libjs-three chromium)
+# MuJoCo 2.2.2, the peer engine of bench/bench_vs_mujoco and tests/mujoco/ (skipped without it)
+packages+=(libmujoco-dev)
 # Debian's clang (14 on Debian 12) for the sanitizer build and libFuzzer (tools/ci-sanitize.sh)
 packages+=(clang)
 for p in "${packages[@]}"; do
