@@ -17,7 +17,7 @@ for case in tracking milling milling_spring; do
   for links in rigid flexible; do
     replay=()  # the flexible robot's cut also as a 3-D replay page (replay.html)
     [ "${case}_${links}" != milling_flexible ] || replay=(--replay)
-    build/robomill simulate "cases/paper/${case}_${links}.toml" --out "$out/${case}_${links}" "${replay[@]}"
+    build/robomill simulate "cases/paper/${case}_${links}.toml" --out "$out/${case}_${links}" "${replay[@]}" --plots wait
     build/robomill plot "$out/${case}_${links}"
   done
   "$python" tools/plot_machining.py "$out/${case}.png" "$out/${case}_rigid" rigid "$out/${case}_flexible" flexible
@@ -26,7 +26,7 @@ done
 # the normal force (hybrid force/position control), beside the spring cases.
 for case in milling_compensated milling_force_control; do
   for links in rigid flexible; do
-    build/robomill simulate "cases/paper/${case}_${links}.toml" --out "$out/${case}_${links}"
+    build/robomill simulate "cases/paper/${case}_${links}.toml" --out "$out/${case}_${links}" --plots wait
     build/robomill plot "$out/${case}_${links}"
   done
 done
@@ -76,7 +76,7 @@ done
 # six cases in cases/paper/literal/ (about 45 s).
 for case in tracking milling milling_spring; do
   for links in rigid flexible; do
-    build/robomill simulate "cases/paper/literal/${case}_${links}.toml" --out "$out/literal/${case}_${links}" --quiet
+    build/robomill simulate "cases/paper/literal/${case}_${links}.toml" --out "$out/literal/${case}_${links}" --quiet --plots wait
     build/robomill plot "$out/literal/${case}_${links}"
   done
   "$python" tools/plot_machining.py "$out/literal/${case}.png" "$out/literal/${case}_rigid" rigid \
@@ -88,10 +88,10 @@ done
   cases/paper/milling_spring_rigid.toml cases/paper/milling_spring_flexible.toml --duration 2.8
 # the rigid milling cases at the pose where Appendix C's time constants come out (about 10 s)
 for case in milling_rigid milling_spring_rigid literal_milling_rigid literal_milling_spring_rigid; do
-  build/robomill simulate "cases/paper/pose/${case}.toml" --out "$out/pose/${case}" --quiet
+  build/robomill simulate "cases/paper/pose/${case}.toml" --out "$out/pose/${case}" --quiet --plots wait
 done
 # the force loop run until it settles (14 s on a longer workpiece; about 8 s)
-build/robomill simulate cases/paper/milling_force_control_long_rigid.toml --out "$out/milling_force_control_long_rigid" --quiet
+build/robomill simulate cases/paper/milling_force_control_long_rigid.toml --out "$out/milling_force_control_long_rigid" --quiet --plots wait
 # the flexible robot's modes with its joints free (the clamped ones are above), and the lobes of
 # the robot without the spring (the paper's outlook; the spring case's are in stability/)
 build/robomill modes planar3r_flexible > "$out/modes_free.json"
@@ -115,14 +115,14 @@ for case in line contour; do
   for arm in rigid compliant; do
     replay=()  # the arm's pocket corner also as a 3-D replay page (replay.html)
     [ "${case}_${arm}" != contour_rigid ] || replay=(--replay)
-    build/robomill simulate "cases/robot6/${case}_${arm}.toml" --out "$out6/${case}_${arm}" "${replay[@]}"
+    build/robomill simulate "cases/robot6/${case}_${arm}.toml" --out "$out6/${case}_${arm}" "${replay[@]}" --plots wait
     build/robomill plot "$out6/${case}_${arm}"
   done
   "$python" tools/plot_robot6.py "$out6/${case}.png" "$out6/${case}_rigid" rigid "$out6/${case}_compliant" joint-compliant
 done
 # A user's whole job: a G-code pocket in Al 7075 with the book's coefficients (edge terms too) and
 # the default settings (tests/runtime/machining/pocket_job_test.cpp checks its slot forces).
-build/robomill simulate cases/robot6/pocket_al7075.toml --out "$out6/pocket_al7075"
+build/robomill simulate cases/robot6/pocket_al7075.toml --out "$out6/pocket_al7075" --plots wait
 build/robomill plot "$out6/pocket_al7075"
 # A heavy milling robot from published data (docs/kr500.md): the KUKA KR500 with its EMA joint
 # stiffness, its tool-point modes, stiffness and FRF clamped and with the controller closed, how the
@@ -142,7 +142,7 @@ build/robomill stability cases/kr500/reach_pass_al7075.toml --along-path 6 --spe
 for cut in side_mill side_mill_deep slot; do
   build/robomill stability "cases/kr500/${cut}_al7075.toml" --along-path 5 --speeds 6000:8400:5 --depth-max 0.02 \
     --quiet --out "$out5/${cut}/stability"
-  build/robomill simulate "cases/kr500/${cut}_al7075.toml" --out "$out5/${cut}"
+  build/robomill simulate "cases/kr500/${cut}_al7075.toml" --out "$out5/${cut}" --plots wait
   build/robomill plot "$out5/${cut}"
 done
 "$python" tools/plot_robot6.py "$out5/cuts.png" "$out5/side_mill" "ae 5, ap 1 mm (stable)" "$out5/side_mill_deep" \

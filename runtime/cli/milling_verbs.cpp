@@ -107,6 +107,7 @@ void run_lobes(const LobesOptions& o) {
 struct MillOptions {
   std::string case_file, out = "results/mill";
   bool no_clobber = false;
+  std::shared_ptr<std::string> plots = std::make_shared<std::string>();
 };
 
 // The same contract as simulate: every row kept; an integration failure is "status":
@@ -122,8 +123,9 @@ void run_mill(const MillOptions& o) {
     throw UserError("milling run stopped early: " + r.message + "; " + o.out +
                         " holds the rows up to there (\"status\": \"incomplete\")",
                     3);
-  plot("plot_surface.py", (fs::path(o.out) / "surface.csv").string(), (fs::path(o.out) / "surface.png").string());
-  std::cout << "verdict: " << r.verdict << " (" << r.kind << ", metric " << r.metric << "), wrote " << o.out << "\n";
+  std::cout << "verdict: " << r.verdict << " (" << r.kind << ", metric " << r.metric << "), wrote " << o.out << std::endl;
+  plot("plot_surface.py", (fs::path(o.out) / "surface.csv").string(), (fs::path(o.out) / "surface.png").string(),
+       plot_mode(*o.plots));
 }
 
 }  // namespace
@@ -145,6 +147,7 @@ void add_milling_verbs(CLI::App& app) {
   m->add_option("case", mill->case_file, "milling case file (TOML)")->required()->check(CLI::ExistingFile);
   m->add_option("--out", mill->out, "output directory (timeseries.csv, summary.json, surface.csv, surface.png)");
   m->add_flag("--no-clobber", mill->no_clobber, "refuse an --out that holds a previous run");
+  add_plots_option(m, mill->plots);
   m->callback([mill] { run_mill(*mill); });
 }
 

@@ -2,9 +2,12 @@
 // Python the build found (ROBOMILL_PYTHON, the one with matplotlib), never the first python3 on PATH.
 #include <cstdlib>
 #include <filesystem>
+#include <cstdio>
 #include <iostream>
 #include <memory>
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "cli/verbs.hpp"
 #include "core/error.hpp"
@@ -27,9 +30,43 @@ int run_tool_script(const std::string& script, const std::vector<std::string>& a
   return run_program(argv);
 }
 
-void plot(const char* script, const std::string& csv, const std::string& png) {
-  if (run_tool_script(script, {csv, png}) != 0)
-    std::cerr << "warning: " << script << " failed; " << png << " was not written\n";
+void plot(const char* script, const std::string& csv, const std::string& png, PlotMode mode) {
+  if (mode == PlotMode::none) return;
+  if (mode == PlotMode::wait) {
+    if (run_tool_script(script, {csv, png}) != 0)
+      std::cerr << "warning: " << script << " failed; " << png << " was not written\n";
+    return;
+  }
+  // background: the run's files are complete, so the plotter reads a finished CSV; it writes the
+  // PNG by rename (tools/plot_common.py), never half a picture. Niced: the user's next command
+  // on a 2-core machine comes first.
+  const std::string log = (fs::path(png).parent_path() / "plots.log").string();
+  const pid_t pid = start_detached_program({ROBOMILL_PYTHON, tools_directory() + "/" + script, csv, png}, log);
+  if (pid <= 0) {
+    std::cerr << "warning: cannot start " << ROBOMILL_PYTHON << " for " << script << "; " << png
+              << " was not written\n";
+    return;
+  }
+  setpriority(PRIO_PROCESS, pid, 10);
+  std::printf("%s: drawn in the background (process %d, a second or so; errors in %s)\n", png.c_str(),
+              static_cast<int>(pid), log.c_str());
+}
+
+PlotMode default_plot_mode() { return isatty(STDOUT_FILENO) ? PlotMode::background : PlotMode::none; }
+
+void add_plots_option(CLI::App* cmd, std::shared_ptr<std::string> mode) {
+  cmd->add_option("--plots", *mode,
+                  "when PNGs are drawn: background (after the run, the command returns at once; the default "
+                  "at a terminal), wait (before returning), none (the default when output is not a terminal: "
+                  "scripts and loops; robomill plot DIR draws them later)")
+      ->check(CLI::IsMember({"background", "wait", "none"}));
+}
+
+PlotMode plot_mode(const std::string& mode) {
+  if (mode == "background") return PlotMode::background;
+  if (mode == "wait") return PlotMode::wait;
+  if (mode == "none") return PlotMode::none;
+  return default_plot_mode();
 }
 
 void add_plot_verbs(CLI::App& app) {

@@ -1,4 +1,4 @@
-// simulate CASE.toml [--out DIR] [--quiet]
+// simulate CASE.toml [--out DIR] [--quiet] [--plots background|wait|none]
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -16,7 +16,7 @@
 namespace robomill::cli {
 
 void add_simulation_verbs(CLI::App& app) {
-  auto* cmd = app.add_subcommand("simulate", "Simulate a case file: DIR/timeseries.csv and DIR/summary.json");
+  auto* cmd = app.add_subcommand("simulate", "Simulate a case file: DIR/timeseries.csv and DIR/summary.json (a machining run also DIR/surface.csv, and surface.png as --plots says)");
   auto file = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>("results");
   cmd->add_option("case", *file, "case file (TOML)")->required();
@@ -28,7 +28,9 @@ void add_simulation_verbs(CLI::App& app) {
   cmd->add_flag("--replay", *replay, "--frames, then DIR/replay.html, the run in 3-D (as robomill replay DIR)");
   auto no_clobber = std::make_shared<bool>(false);
   cmd->add_flag("--no-clobber", *no_clobber, "refuse an --out that holds a previous run (default: its files are replaced)");
-  cmd->callback([file, out, quiet, frames, replay, no_clobber] {
+  auto plots = std::make_shared<std::string>();
+  add_plots_option(cmd, plots);
+  cmd->callback([file, out, quiet, frames, replay, no_clobber, plots] {
     CaseSpec spec = read_case_file(*file);
     if (*frames || *replay) spec.record_frames = true;
     const machining::MachiningSpec machining_spec = machining::read_machining(*file);
@@ -48,15 +50,15 @@ void add_simulation_verbs(CLI::App& app) {
     const SimulationSummary s = run_simulation(spec, model, *out, machining ? machining->inputs() : nullptr,
                                                machining.get(), limits);
     progress.finish();
-    if (machining) {
-      machining->write_outputs(*out);  // also after a failed run: what was cut so far
-      if (machining->surface())
-        plot("plot_surface.py", (std::filesystem::path(*out) / "surface.csv").string(),
-             (std::filesystem::path(*out) / "surface.png").string());
-    }
+    if (machining) machining->write_outputs(*out);  // also after a failed run: what was cut so far
     std::printf("%s: %s, %ld steps to t = %.6g s in %.3f s; %ld rows in %s/timeseries.csv\n", model.name.c_str(),
                 s.status.c_str(), s.steps, s.end_time, s.wall_seconds, s.rows, out->c_str());
     if (*replay) std::printf("replay: %s\n", replay::write_replay(*out).c_str());  // also of a failed run
+    // last, once every file of the run is written: the plotter reads finished files
+    if (machining && machining->surface())
+      plot("plot_surface.py", (std::filesystem::path(*out) / "surface.csv").string(),
+           (std::filesystem::path(*out) / "surface.png").string(), plot_mode(*plots));
+    std::fflush(stdout);
     if (s.status == "interrupted")
       throw UserError("interrupted at t = " + std::to_string(s.end_time) + " s; " + *out +
                           "/summary.json says \"status\": \"interrupted\"",

@@ -45,6 +45,30 @@ inline int wait_program(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// Starts argv[0] in a session of its own (a Ctrl-C at the terminal does not reach it, and it
+// outlives the caller), standard input from /dev/null, standard output and error to `log_file`.
+// Nobody waits for it: when the caller exits it is reparented. Returns the process id, -1 if it
+// could not be started.
+inline pid_t start_detached_program(const std::vector<std::string>& argv, const std::string& log_file) {
+  if (argv.empty()) return -1;
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSID);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, args[0], &actions, &attributes, args.data(), environ);
+  posix_spawnattr_destroy(&attributes);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
 inline int run_program(const std::vector<std::string>& argv, const std::string& log_file = "",
                        bool stdout_too = false) {
   const pid_t pid = start_program(argv, log_file, stdout_too);
