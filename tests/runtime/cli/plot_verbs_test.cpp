@@ -4,12 +4,14 @@
 // an IHDR chunk of 13 bytes first with a nonzero width and height, an IEND chunk last.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "test_support.hpp"
@@ -152,5 +154,50 @@ TEST_CASE("robomill plot: a directory without timeseries.csv, or with no rows in
   CHECK(empty.exit_code == 2);
   CHECK(empty.output.find("no rows to plot") != std::string::npos);
   CHECK(empty.output.find("Traceback") == std::string::npos);
+  fs::remove_all(dir);
+}
+
+// --plots on the paper's whole rigid milling run (5.25 s simulated). Reference for the wall time:
+// the run's own simulation time it prints; drawing surface.png takes about 0.8 s of CPU, so a
+// command that waited for it could not stay within 0.5 s of its simulation.
+TEST_CASE("simulate --plots: background returns at once and the PNG follows; none draws nothing", "[plot]") {
+  const fs::path dir = robomill::test::scratch_dir("plot_modes");
+  const std::string case_file = std::string(ROBOMILL_SOURCE_DIR) + "/cases/paper/milling_rigid.toml";
+  auto simulate = [&](const std::string& name, const std::string& flags, double& wall, double& simulation) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = run_command(std::string(ROBOMILL_CLI) + " simulate '" + case_file + "' --quiet --out '" +
+                               (dir / name).string() + "' " + flags);
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    std::smatch m;
+    REQUIRE(std::regex_search(r.output, m, std::regex(" in ([0-9.]+) s;")));
+    simulation = std::stod(m[1]);
+    return r.output;
+  };
+  double wall = 0, simulation = 0;
+  const std::string background = simulate("background", "--plots background", wall, simulation);
+  CHECK(background.find("surface.png: drawn in the background") != std::string::npos);
+  CHECK(wall < simulation + 0.5);
+  const fs::path png = dir / "background" / "surface.png";
+  for (int i = 0; i < 600 && !fs::exists(png); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::string why;
+  const bool whole = fs::exists(png) && is_png(png, why);
+  INFO(why << "; " << robomill::test::read_text(dir / "background" / "plots.log"));
+  CHECK(whole);
+
+  // not a terminal (a script, this test): no plotter unless asked
+  simulate("default", "", wall, simulation);
+  CHECK(wall < simulation + 0.5);
+  CHECK_FALSE(fs::exists(dir / "default" / "surface.png"));
+  CHECK_FALSE(fs::exists(dir / "default" / "plots.log"));
+  CHECK(fs::exists(dir / "default" / "surface.csv"));
+
+  simulate("wait", "--plots wait", wall, simulation);
+  CHECK(is_png(dir / "wait" / "surface.png", why));  // there when the command returns
+
+  CHECK(run_command(std::string(ROBOMILL_CLI) + " simulate '" + case_file + "' --plots later --out '" +
+                    (dir / "bad").string() + "'").exit_code == 2);
+  CHECK_FALSE(fs::exists(dir / "bad"));
   fs::remove_all(dir);
 }
