@@ -208,6 +208,10 @@ void DexelStock::remove(const EndMill& tool, const ToolPose& pose) {
     h0 = std::max(h0, a), h1 = std::min(h1, b);
   }
   if (h0 > h1) return;
+  for (int k = 0; k < 3; ++k) {  // tiles the tooth sweeps changed (stale tiles only skip less)
+    for (size_t t : stale_[k]) refresh_tile(grid_[k], t);
+    stale_[k].clear();
+  }
   const Vector3d A3 = pose.tip + h0 * pose.axis, B3 = pose.tip + h1 * pose.axis;
   Vector3d blo, bhi;
   for (int k = 0; k < 3; ++k) {
@@ -256,6 +260,17 @@ void DexelStock::remove(const EndMill& tool, const ToolPose& pose) {
     for (size_t t : dirty_) refresh_tile(g, t);
     dirty_.clear();
   }
+}
+
+bool DexelStock::cut_line(int axis, int iu, int iv, double t0, double t1) {
+  DexelGrid& g = grid_[axis];
+  const size_t idx = size_t(iu) + size_t(g.nu) * iv;
+  if (g.top[idx] <= t0 + tolerance_ || g.bottom[idx] >= t1 - tolerance_) return false;
+  if (!subtract_interval(g.line[idx], t0, t1, tolerance_)) return false;
+  refresh_extent(g, idx);
+  const size_t t = size_t(iv / tile) * size_t(g.tiles_u) + size_t(iu / tile);
+  if (!g.tile_dirty[t]) g.tile_dirty[t] = 1, stale_[axis].push_back(t);
+  return true;
 }
 
 void DexelStock::refresh_tile(DexelGrid& g, size_t t) {

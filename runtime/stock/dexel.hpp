@@ -63,6 +63,10 @@ class DexelStock {
   // spacing^2 / (8 R) of the exact sweep (16 nm at 0.1 mm cells and a 5 mm radius).
   void remove_move(const EndMill& tool, const ToolPose& from, const ToolPose& to);
 
+  // Removes [t0, t1] from line (iu, iv) of the grid along `axis`, keeping its extent (for the
+  // tooth sweeps of stock/dexel_cut.hpp). Whether it changed.
+  bool cut_line(int axis, int iu, int iv, double t0, double t1);
+
   // Material thinner than this along a line is left until the tool goes deeper (m): skipping the
   // lines a tool only grazes keeps a step cheap (1e-4 of a cell: 10 nm at 0.1 mm).
   double tolerance() const { return tolerance_; }
@@ -74,6 +78,7 @@ class DexelStock {
   double initial_volume_ = 0, tolerance_ = 0;
   static constexpr int tile = 8;
   std::vector<size_t> dirty_;
+  std::vector<size_t> stale_[3];  // tiles cut_line changed, refreshed by the next remove()
   static void refresh_tile(DexelGrid& g, size_t t);
 };
 
