@@ -195,6 +195,23 @@ MillingCase read_milling_case(const std::string& path) {
     }
     c.axial_depth = r.positive(*p, "axial_depth", "[path]");
     if (c.axial_depth > 1) r.fail(p->get("axial_depth"), "'axial_depth' must be from 0 to 1 m");
+    check_known_keys(*w, {"polygon", "width", "height", "stock", "resolution"}, "[workpiece]", path);
+    const std::string stock = r.text(*w, "stock").value_or("layered");
+    if (stock == "dexel")
+      c.dexel = true;
+    else if (stock != "layered")
+      r.fail(w->get("stock"), "'stock' must be \"layered\" or \"dexel\" (got \"" + stock + "\")");
+    if (w->get("resolution")) {
+      if (!c.dexel) r.fail(w->get("resolution"), "'resolution' is the dexel stock's: it needs stock = \"dexel\"");
+      c.resolution = r.positive(*w, "resolution", "[workpiece]");
+      // a cell wider than a quarter of the tool's diameter would not carry the tool's outline
+      if (c.resolution > 0.25 * c.tool.diameter)
+        r.fail(w->get("resolution"), "'resolution' is more than a quarter of the tool diameter (the default is a hundredth)");
+    } else if (c.dexel) {
+      c.resolution = c.tool.diameter / 100;
+    }
+    if (c.dexel && c.tool.runout_offset != 0)
+      r.fail(w->get("stock"), "the dexel stock's cut does not model runout yet: remove [tool] runout_offset or use the layered stock");
     c.spindle_speed = r.positive(*p, "spindle_speed_rpm", "[path]") * 2 * M_PI / 60;
     if (c.spindle_speed > max_spindle_speed_rpm * 2 * M_PI / 60) r.fail(p->get("spindle_speed_rpm"), spindle_speed_too_high);
     if (c.spindle_speed < min_spindle_speed_rpm * 2 * M_PI / 60) r.fail(p->get("spindle_speed_rpm"), spindle_speed_too_low);
@@ -332,9 +349,17 @@ MillingScenario mill_scenario(const MillingCase& c) {
     if (c.duration > 0) sc.duration = c.duration;
     sc.rho_infinity = c.rho_infinity;
   }
-  try {  // the surface grid, before the run allocates it
+  sc.dexel = c.dexel;
+  sc.resolution = c.resolution;
+  try {  // the surface grid or the stock's lines, before the run allocates them
     const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
-    Surface::check_grid(sc.workpiece, tool.discs, sc.cell_size > 0 ? sc.cell_size : tool.radius / 4);
+    if (sc.dexel) {
+      Eigen::Vector2d lo = sc.workpiece[0], hi = sc.workpiece[0];
+      for (const auto& q : sc.workpiece) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      stock::DexelStock::check_size(Eigen::Vector3d(hi.x() - lo.x(), hi.y() - lo.y(), 2 * sc.axial_depth), sc.resolution);
+    } else {
+      Surface::check_grid(sc.workpiece, tool.discs, sc.cell_size > 0 ? sc.cell_size : tool.radius / 4);
+    }
   } catch (const UserError& e) {
     throw UserError(c.file + ":" + std::to_string(c.has_path ? c.workpiece_line : c.length_line) + ": " + e.what());
   }

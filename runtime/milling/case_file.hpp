@@ -46,6 +46,8 @@ struct MillingCase {
   bool has_path = false;
   ToolPath path;
   std::vector<Eigen::Vector2d> workpiece;
+  bool dexel = false;      // [workpiece] stock = "dexel" (docs/stock.md)
+  double resolution = 0;   // m, the dexel stock's cells
   double duration = 0;  // s, 0: the path's own duration
   // numerics
   int tooth_periods = 80;

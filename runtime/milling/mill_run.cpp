@@ -57,7 +57,9 @@ MillRunStatus mill_case_file(const std::string& case_file, const std::string& ou
   j["failed_surface_updates"] = r.failed_erasures;
   if (!r.integration_failure.empty()) j["integration_failure"] = r.integration_failure;
   j["status"] = s.status;
-  write_surface_csv(*r.surface, (fs::path(out) / "surface.csv").string());
+  j["stock"] = sc.dexel ? "dexel" : "layered";
+  j["removed_volume_m3"] = r.workpiece->removed_volume();
+  r.workpiece->write_outputs(out);  // surface.csv, or stock.stl and stock_height.csv
   write_file_atomically((fs::path(out) / "summary.json").string(), j.dump(2) + "\n");  // last: the run is whole
   return s;
 }

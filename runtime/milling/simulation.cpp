@@ -27,19 +27,21 @@ MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterS
   const Model model = make_modal_tool_model(sc.modes);
   const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
   MillingResult out;
-  out.surface = std::make_unique<Surface>(sc.workpiece, tool.discs,
-                                          sc.cell_size > 0 ? sc.cell_size : tool.radius / 4);
-  EraseWorkspace ews;
-  for (const auto& region : sc.precut)
-    for (int k = 0; k < tool.discs; ++k) out.surface->erase(k, region, ews);
   if (sc.steps_per_tooth_period < 1) throw UserError("steps per tooth period must be positive");
   const double tooth_period = 2 * M_PI / (tool.teeth * sc.spindle_speed);
   const int m = sc.steps_per_tooth_period;
   out.steps_per_tooth_period = m;
   out.step = tooth_period / m;
-  MillingProcess process(model, model.output_index("tcp"),
-                         {model.input_index("Fx"), model.input_index("Fy"), model.input_index("Fz")},
-                         tool, sc.law, *out.surface, sc.spindle_speed, sc.path, sc.process);
+  // the workpiece model, chosen once
+  stock::PlanarCut cut;
+  cut.tool_frame = model.output_index("tcp");
+  cut.force_inputs = {model.input_index("Fx"), model.input_index("Fy"), model.input_index("Fz")};
+  cut.tool = sc.tool, cut.law = sc.law, cut.spindle_speed = sc.spindle_speed, cut.path = sc.path;
+  cut.workpiece = sc.workpiece, cut.axial_depth = sc.axial_depth, cut.max_disc_thickness = sc.max_disc_thickness;
+  if (sc.dexel && !sc.precut.empty()) throw UserError("the dexel stock takes a [path] over a [workpiece], not a precut straight cut");
+  out.workpiece = sc.dexel ? stock::make_dexel_workpiece(model, cut, sc.resolution, sc.process.spindle_angle0)
+                           : stock::make_layered_workpiece(model, cut, sc.cell_size, sc.process, sc.precut);
+  stock::Workpiece& process = *out.workpiece;
   GeneralizedAlphaSettings gs;
   gs.step = out.step;
   gs.rho_infinity = sc.rho_infinity;
@@ -93,7 +95,7 @@ MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterS
   if (cs.feed_per_tooth == 0) cs.feed_per_tooth = sc.path.feed_speed() * tooth_period;
   out.verdict = assess_chatter(out.samples, signal, force, m, cs);
   if (!out.integration_failure.empty()) out.verdict.chatter = true, out.verdict.kind = "diverged";
-  out.failed_erasures = out.surface->failed_erasures();
+  out.failed_erasures = out.workpiece->failed_updates();
   return out;
 }
 

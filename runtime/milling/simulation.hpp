@@ -13,6 +13,7 @@
 #include "milling/path.hpp"
 #include "milling/process.hpp"
 #include "milling/surface.hpp"
+#include "stock/workpiece.hpp"
 
 namespace robomill::milling {
 
@@ -31,6 +32,9 @@ struct MillingScenario {
   double rho_infinity = 1.0;
   double cell_size = 0;            // m, 0: a quarter of the tool radius
   ProcessSettings process;
+  // The workpiece model: the layered surface (default) or the dexel stock of this resolution (m)
+  bool dexel = false;
+  double resolution = 0;
 };
 
 struct MillingResult {
@@ -40,7 +44,7 @@ struct MillingResult {
   std::vector<Eigen::Vector3d> force;       // force on the tool, N
   std::vector<Eigen::Vector2d> samples;     // deflection once per tooth period
   ChatterVerdict verdict;
-  std::unique_ptr<Surface> surface;
+  std::unique_ptr<stock::Workpiece> workpiece;  // what was cut (stock/workpiece.hpp)
   int steps_per_tooth_period = 0;
   double step = 0;
   long failed_erasures = 0;

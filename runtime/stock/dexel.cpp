@@ -91,7 +91,10 @@ void DexelStock::check_size(const Vector3d& size, double resolution) {
   }
 }
 
-DexelStock::DexelStock(const std::vector<Vector2d>& polygon, double z_bottom, double z_top, double resolution) {
+DexelStock::DexelStock(const std::vector<Vector2d>& polygon, double z_bottom, double z_top, double resolution)
+    : DexelStock(polygon, z_bottom, z_top, Vector3d::Constant(resolution)) {}
+
+DexelStock::DexelStock(const std::vector<Vector2d>& polygon, double z_bottom, double z_top, const Vector3d& resolution) {
   if (polygon.size() < 3) throw UserError("the stock's polygon needs at least 3 points");
   if (!(z_top > z_bottom) || !std::isfinite(z_top) || !std::isfinite(z_bottom))
     throw UserError("the stock's top must be above its bottom");
@@ -103,9 +106,10 @@ DexelStock::DexelStock(const std::vector<Vector2d>& polygon, double z_bottom, do
   lo_ = Vector3d(plo.x(), plo.y(), z_bottom);
   hi_ = Vector3d(phi.x(), phi.y(), z_top);
   if (!((hi_ - lo_).head<2>().minCoeff() > 0)) throw UserError("the stock's polygon has zero area");
-  check_size(hi_ - lo_, resolution);
+  if (!(resolution.minCoeff() > 0) || !resolution.allFinite()) throw UserError("the stock's resolution must be positive");
+  check_size((hi_ - lo_).cwiseQuotient(resolution) * resolution.minCoeff(), resolution.minCoeff());
   for (int k = 0; k < 3; ++k) {
-    n_[k] = cell_count(hi_[k] - lo_[k], resolution);
+    n_[k] = cell_count(hi_[k] - lo_[k], resolution[k]);
     cell_[k] = (hi_[k] - lo_[k]) / n_[k];
   }
   tolerance_ = 1e-4 * cell_.minCoeff();

@@ -36,6 +36,8 @@ class DexelStock {
   // of at most `resolution` (m) along each axis (the box is a whole number of cells). Throws
   // UserError for a bad polygon, size or resolution, or more than max_lines lines.
   DexelStock(const std::vector<Eigen::Vector2d>& polygon, double z_bottom, double z_top, double resolution);
+  // The same with a resolution per axis (x, y, z), e.g. z cells that end where a tool tip cuts.
+  DexelStock(const std::vector<Eigen::Vector2d>& polygon, double z_bottom, double z_top, const Eigen::Vector3d& resolution);
   static constexpr double max_lines = 5e7;  // about 3 GB of segments
   // Throws UserError when the stock would need more than max_lines lines (before any allocation).
   static void check_size(const Eigen::Vector3d& size, double resolution);
