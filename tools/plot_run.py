@@ -7,12 +7,14 @@
   tool_error_3d.png  a controller ran in space: |p - p_ref| and the tool's path with the set point's in 3-D
   cutting_force.png  the run milled: force components and |F| (peak per spindle revolution when known)
   surface.png        the run milled and wrote surface.csv: the machined boundary of each disc
+  stock_height.png   the run milled the dexel stock and wrote stock_height.csv: its height map
 
 usage: plot_run.py RUN_DIR OUT_DIR   (prints each PNG it wrote)
 """
 import os
 import sys
 
+import plot_stock_height
 import plot_surface
 import plot_timeseries
 from plot_common import (columns, error_3d_um, finish, force_columns, force_envelope, force_magnitude, has_setpoint,
@@ -125,6 +127,9 @@ def main(directory, out_dir):
     surface = os.path.join(directory, "surface.csv")
     if milled(c) and os.path.exists(surface):
         plot_surface.main(surface, out("surface.png"))
+    height = os.path.join(directory, "stock_height.csv")
+    if os.path.exists(height):
+        plot_stock_height.main(height, out("stock_height.png"))
     for path in written:
         print("wrote", path)
 

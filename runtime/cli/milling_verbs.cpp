@@ -122,7 +122,11 @@ void run_mill(const MillOptions& o) {
     throw UserError("milling run stopped early: " + r.message + "; " + o.out +
                         " holds the rows up to there (\"status\": \"incomplete\")",
                     3);
-  plot("plot_surface.py", (fs::path(o.out) / "surface.csv").string(), (fs::path(o.out) / "surface.png").string());
+  if (fs::exists(fs::path(o.out) / "stock_height.csv"))  // the dexel stock (docs/stock.md)
+    plot("plot_stock_height.py", (fs::path(o.out) / "stock_height.csv").string(),
+         (fs::path(o.out) / "stock_height.png").string());
+  else
+    plot("plot_surface.py", (fs::path(o.out) / "surface.csv").string(), (fs::path(o.out) / "surface.png").string());
   std::cout << "verdict: " << r.verdict << " (" << r.kind << ", metric " << r.metric << "), wrote " << o.out << "\n";
 }
 

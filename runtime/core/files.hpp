@@ -44,7 +44,8 @@ inline const std::vector<std::string>& run_file_names() {
   static const std::vector<std::string> names = {
       "timeseries.csv", "timeseries.csv.partial", "summary.json", "surface.csv", "lobes.csv", "grid.csv",
       "frf.csv", "timeseries.png", "tool_point.png", "tracking.png", "tool_error_3d.png", "cutting_force.png",
-      "surface.png", "lobes.png", "frf.png", "frames.csv", "frames.bin", "frames.csv.partial", "frames.bin.partial", "frames.json", "scene.json", "replay.html"};
+      "surface.png", "lobes.png", "frf.png", "frames.csv", "frames.bin", "frames.csv.partial", "frames.bin.partial", "frames.json", "scene.json", "replay.html",
+      "stock.stl", "stock_height.csv", "stock_height.png"};
   return names;
 }
 

@@ -66,6 +66,7 @@ TEST_CASE("robomill mill on the dexel stock: the layered surface's mean forces a
   CHECK(fs::file_size(dir / "dexel" / "stock.stl") > 84);
   CHECK_FALSE(fs::exists(dir / "dexel" / "surface.csv"));
   CHECK(fs::exists(dir / "layered" / "surface.csv"));
+  CHECK(fs::file_size(dir / "dexel" / "stock_height.png") > 1000);  // drawn by tools/plot_stock_height.py
   const auto h = robomill::test::read_csv(dir / "dexel" / "stock_height.csv");
   double lowest = 0;
   for (size_t i = 0; i < h.rows.size(); ++i) lowest = std::min(lowest, h.number(i, "height_m"));
