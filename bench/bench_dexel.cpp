@@ -1,12 +1,15 @@
 // Dexel stock benchmarks (Release build): the cost of one stock update (one integrator step's
 // move of the tool) on the 60 x 40 x 20 mm block of the pocket case at 0.1 mm resolution, for a
 // 10 mm end mill slotting 1 mm deep at 0.05 mm per tooth, 3 teeth, 40 steps per revolution (a
-// 3.75 um move per step), vertical and with a 10 deg lead, flat and ball. Target: 20 us a step.
+// 3.75 um move per step), vertical and with a 10 deg lead, flat and ball, by the tool's whole
+// solid (DexelStock::remove_move) and by the teeth's wedges plus a force (what a run does per
+// accepted step). Target: 20 us a step.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
 #include "stock/dexel.hpp"
+#include "stock/dexel_cut.hpp"
 
 using namespace robomill::stock;
 using Eigen::Vector2d;
@@ -43,5 +46,32 @@ static void BM_DexelSlotBall(benchmark::State& state) { slot_steps(state, EndSha
 BENCHMARK(BM_DexelSlotFlat)->Unit(benchmark::kMicrosecond)->Iterations(8000);
 BENCHMARK(BM_DexelSlotFlatLead10)->Unit(benchmark::kMicrosecond)->Iterations(8000);
 BENCHMARK(BM_DexelSlotBall)->Unit(benchmark::kMicrosecond)->Iterations(8000);
+
+// What a run's accepted step costs the stock (stock/dexel_cut.hpp): the three teeth's wedges of
+// one step (9 deg of spindle, in 2 deg sub-steps) and one force evaluation, the same slot, 30 deg
+// helix.
+static void BM_DexelTeethSlotStep(benchmark::State& state) {
+  const std::vector<Vector2d> box = {Vector2d(0, -0.04), Vector2d(0.06, -0.04), Vector2d(0.06, 0), Vector2d(0, 0)};
+  DexelStock stock(box, -0.02, 0, 1e-4);
+  robomill::milling::ToolGeometry g;
+  g.diameter = 0.01, g.teeth = 3, g.helix_angle = M_PI / 6;
+  const DexelCutter cutter = make_dexel_cutter(make_end_mill(EndShape::flat, 0.005, 0, 0.03), g);
+  robomill::milling::CuttingLaw law;
+  law.Ktc = 796e6, law.Krc = 168.8e6, law.Kac = 222e6, law.Kte = 27.7e3, law.Kre = 30.8e3, law.Kae = 1.8e3;
+  DexelChips chips;
+  const double step = 0.05e-3 * 3 / 40, dtheta = 2 * M_PI / 40;
+  Vector3d tip(-0.0051, -0.02, -0.001);
+  double theta = 0, fx = 0;
+  for (auto _ : state) {
+    const Vector3d next = tip + Vector3d(step, 0, 0);
+    fx += dexel_cutting_force(stock, cutter, law, theta + dtheta, next, chips).x();
+    remove_swept_by_teeth(stock, cutter, theta, tip, theta + dtheta, next);
+    tip = next, theta += dtheta;
+  }
+  benchmark::DoNotOptimize(fx);
+  state.counters["removed_mm3"] = stock.removed_volume() * 1e9;
+  state.counters["tip_x_mm"] = tip.x() * 1e3;
+}
+BENCHMARK(BM_DexelTeethSlotStep)->Unit(benchmark::kMicrosecond)->Iterations(8000);
 
 BENCHMARK_MAIN();

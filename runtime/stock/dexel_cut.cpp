@@ -59,6 +59,8 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
   const Vector3d& lo = stock.lower();
   const Vector3d& hi = stock.upper();
   const Vector3d& cell = stock.cell();
+  const DexelGrid &gx = stock.grid(0), &gy = stock.grid(1), &gz = stock.grid(2);
+  const double tol = stock.tolerance();
   for (int s = 0; s < steps; ++s) {
     const double ts = theta0 + s * delta;
     const Vector3d tip = tip0 + (tip1 - tip0) * (double(s + 1) / steps);
@@ -105,14 +107,19 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
           const double y = stock.centre(1, iy), dy = y - c.y();
           if (std::abs(dy) > R) continue;
           const double w = std::sqrt(R * R - dy * dy);
-          double t0 = c.x() - w, t1 = c.x() + w;
+          double t0 = std::max(c.x() - w, blo.x()), t1 = std::min(c.x() + w, bhi.x());
+          // no material on the chord within the sector's box: nothing to clip
+          const size_t idx = size_t(iy) + size_t(gx.nu) * iz;
+          if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
           if (wedge_clip(c, Vector2d(0, y), Vector2d(1, 0), da, db, t0, t1)) stock.cut_line(0, iy, iz, t0, t1);
         }
         for (int ix = ix0; ix <= ix1; ++ix) {
           const double x = stock.centre(0, ix), dx = x - c.x();
           if (std::abs(dx) > R) continue;
           const double w = std::sqrt(R * R - dx * dx);
-          double t0 = c.y() - w, t1 = c.y() + w;
+          double t0 = std::max(c.y() - w, blo.y()), t1 = std::min(c.y() + w, bhi.y());
+          const size_t idx = size_t(iz) + size_t(gy.nu) * ix;
+          if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
           if (wedge_clip(c, Vector2d(x, 0), Vector2d(0, 1), da, db, t0, t1)) stock.cut_line(1, iz, ix, t0, t1);
         }
       }
@@ -121,6 +128,8 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
         for (int ix = ix0; ix <= ix1; ++ix) {
           const Vector2d d(stock.centre(0, ix) - c.x(), stock.centre(1, iy) - c.y());
           if (d.squaredNorm() > R * R) continue;
+          const size_t idx = size_t(ix) + size_t(gz.nu) * iy;  // cut down to the tool's reach already
+          if (gz.top[idx] <= tip.z() + h0 + tol || gz.bottom[idx] >= tip.z() + h1 - tol) continue;
           const double alpha = std::atan2(d.y(), d.x());
           if (kappa == 0) {
             if (wrap(alpha - A) <= span) stock.cut_line(2, ix, iy, tip.z() + h0, tip.z() + h1);
