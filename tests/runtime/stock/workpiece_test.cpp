@@ -100,3 +100,53 @@ TEST_CASE("robomill mill refuses bad dexel stock keys with the file and line", "
   CHECK(inside.output.find("the tool starts in the material at x = 5 mm, y = -10 mm") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "out"));
 }
+
+TEST_CASE("regeneration on the dexel stock: stable below the SDM lobe, chatter above, as on the layered surface", "[stock][workpiece]") {
+  // Reference: the semi-discretization's critical depth (Insperger & Stepan; `robomill lobes
+  // --method sdm`) of the same tool, law and mode (922 Hz, 1.1 % damping, 1.34e6 N/m in x and y:
+  // the 1-DOF benchmark's mode) at 6000 rpm, slotting: 0.153 mm. The chip on the dexel stock is
+  // what the previous teeth left in it, so its time-domain verdict must be stable at 0.65 of that
+  // depth and chatter at 1.3 of it, as the layered surface's is.
+  const fs::path dir = robomill::test::scratch_dir("workpiece_regeneration");
+  std::string text = robomill::test::read_text(std::string(ROBOMILL_SOURCE_DIR) + "/cases/machine/slot_dexel.toml");
+  auto set = [&](std::string& t, const std::string& key, const std::string& value) {
+    const size_t at = t.find("\n" + key + " = ");
+    REQUIRE(at != std::string::npos);
+    t.replace(at + 1, t.find('\n', at + 1) - at - 1, key + " = " + value);
+  };
+  set(text, "x", "[{ frequency = 922.0, damping_ratio = 0.011, stiffness = 1.34e6 }]");
+  set(text, "y", "[{ frequency = 922.0, damping_ratio = 0.011, stiffness = 1.34e6 }]");
+  set(text, "steps_per_mode_period", "32");
+  set(text, "segments", "[{ line = [0.008, -0.010] }]");
+  // the SDM reference on the same tables with a straight slot [cut]
+  std::string cut = text.substr(0, text.find("[workpiece]")) +
+                    "[cut]\nradial_depth = 0.010\nmilling = \"down\"\nfeed_per_tooth = 5e-5\naxial_depth = 1e-4\n"
+                    "spindle_speed_rpm = 6000\n\n" + text.substr(text.find("[simulation]"));
+  std::ofstream(dir / "cut.toml") << cut;
+  const auto lobes = robomill::test::run_command(std::string(ROBOMILL_CLI) + " lobes " + (dir / "cut.toml").string() +
+                                                 " --method sdm --speeds 6000:6000:1 --depth-max 1e-3 --quiet --out " +
+                                                 (dir / "lobes").string());
+  INFO(lobes.output);
+  REQUIRE(lobes.exit_code == 0);
+  const double critical = robomill::test::read_csv(dir / "lobes" / "lobes.csv").number(0, "critical_depth_m");
+  CHECK(critical == Approx(1.53e-4).epsilon(0.02));
+  for (double factor : {0.65, 1.3}) {
+    std::string t = text;
+    char depth[32];
+    std::snprintf(depth, sizeof depth, "%.6g", factor * critical);
+    set(t, "axial_depth", depth);
+    set(t, "max_disc_thickness", depth);
+    std::string layered = t;
+    set(layered, "stock", "\"layered\"");
+    layered.erase(layered.find("resolution = "), layered.find('\n', layered.find("resolution = ")) + 1 - layered.find("resolution = "));
+    for (const auto& [name, body] : {std::pair{std::string("dexel"), t}, std::pair{std::string("layered"), layered}}) {
+      std::ofstream(dir / (name + ".toml")) << body;
+      const auto r = robomill::test::run_command(std::string(ROBOMILL_CLI) + " mill " + (dir / (name + ".toml")).string() +
+                                                 " --out " + (dir / name).string());
+      INFO(name << " at " << factor << " x the critical depth: " << r.output);
+      REQUIRE(r.exit_code == 0);
+      const auto summary = nlohmann::json::parse(robomill::test::read_text(dir / name / "summary.json"));
+      CHECK(summary["verdict"] == (factor < 1 ? "stable" : "chatter"));
+    }
+  }
+}
