@@ -24,9 +24,10 @@ int steps_per_tooth_period(const ModalDynamics& modes, int teeth, double spindle
 
 MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterSettings& chatter,
                           const std::atomic<bool>* stop) {
-  const Model model = make_modal_tool_model(sc.modes);
-  const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
   MillingResult out;
+  out.model = std::make_unique<Model>(make_modal_tool_model(sc.modes));
+  const Model& model = *out.model;
+  const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
   if (sc.steps_per_tooth_period < 1) throw UserError("steps per tooth period must be positive");
   const double tooth_period = 2 * M_PI / (tool.teeth * sc.spindle_speed);
   const int m = sc.steps_per_tooth_period;

@@ -44,6 +44,9 @@ struct MillingResult {
   std::vector<Eigen::Vector3d> force;       // force on the tool, N
   std::vector<Eigen::Vector2d> samples;     // deflection once per tooth period
   ChatterVerdict verdict;
+  // The modal tool the run integrated; kept (and declared first, so destroyed last) because the
+  // workpiece holds a reference to it.
+  std::unique_ptr<Model> model;
   std::unique_ptr<stock::Workpiece> workpiece;  // what was cut (stock/workpiece.hpp)
   int steps_per_tooth_period = 0;
   double step = 0;
