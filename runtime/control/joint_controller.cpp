@@ -52,13 +52,18 @@ JointController::JointController(const Model& model, const JointControllerSettin
   if (s_.feedforward != FeedforwardKind::none)
     ff_ = std::make_unique<InputFeedforward>(model, s_.feedforward, s_.joints, s_.feedback, s_.inputs, s_.initial_q);
   compensation_out_ = Eigen::VectorXd::Zero(n);
-  if (s_.force_compensation || s_.force_loop) {
+  if (s_.force_compensation || s_.force_loop || s_.deflection_compensation) {
     if (!(s_.force_filter_hz > 0)) throw UserError("controller: force control needs the force sensor's filter_hz (Hz)");
     sensor_ = std::make_unique<ForceSensor>(s_.force_filter_hz, nullptr);
   }
   if (s_.force_compensation) {
     if (s_.force_frame < 0 || s_.force_frame >= model.nout) throw UserError("controller: force compensation needs the tool frame");
     compensation_ = std::make_unique<ForceCompensation>(model, s_.force_frame, s_.joints, s_.inputs, s_.initial_q);
+  }
+  if (s_.deflection_compensation) {
+    if (s_.force_frame < 0 || s_.force_frame >= model.nout) throw UserError("controller: deflection compensation needs the tool frame");
+    deflection_ = std::make_unique<DeflectionCompensation>(model, s_.force_frame, s_.feedback, s_.initial_q);
+    deflection_pose_ = s_.initial_q;
   }
   if (s_.force_loop) {
     const double norm = s_.force_loop->direction.norm();
@@ -79,6 +84,7 @@ void JointController::evaluate(double, const Eigen::VectorXd&, const Eigen::Vect
 void JointController::solve_ik(double t, const Eigen::VectorXd& q, Eigen::VectorXd& joints) {
   Eigen::Vector3d p = s_.trajectory.position(t);
   if (s_.force_loop) p += loop_state_.shift * s_.force_loop->direction;  // the admittance's shift
+  p -= deflection_shift_;  // where the tool must be commanded so that it deflects onto the path
   const Eigen::Matrix3d& R = s_.trajectory.rotation;
   auto stop = [&](const char* what, double residual) {
     char text[160];
@@ -151,6 +157,16 @@ void JointController::accept(double t, const Eigen::VectorXd& q, const Eigen::Ve
                     "at t = %.9g s the force loop's set-point shift is %.4g m, beyond max_shift = %.4g m (force %.4g N "
                     "against the set point %.4g N): the force gains make the loop unstable, or the set point cannot be reached",
                     t, shift, s_.force_loop->max_shift, loop_state_.measured, s_.force_loop->setpoint);
+      throw IntegrationFailure(text, t);
+    }
+  }
+  if (deflection_) {
+    // the compliance at the last set point's static pose, the force carried to mid-hold
+    deflection_pose_ = gravity_ ? gravity_->static_pose() : s_.initial_q;
+    for (size_t i = 0; i < s_.joints.size(); ++i) deflection_pose_[s_.joints[i]] = setpoint_[i];
+    if (!deflection_->deflection(t, deflection_pose_, sensor_->ahead(), deflection_shift_)) {
+      char text[160];
+      std::snprintf(text, sizeof text, "at t = %.9g s the deflection compensation's stiffness is singular", t);
       throw IntegrationFailure(text, t);
     }
   }

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "control/deflection_compensation.hpp"
 #include "control/feedforward.hpp"
 #include "control/force_control.hpp"
 #include "control/gravity_compensation.hpp"
@@ -50,6 +51,9 @@ struct JointControllerSettings {
   Eigen::VectorXd hold;
   // Input feedforward from the set point's motion (control/feedforward.hpp)
   FeedforwardKind feedforward = FeedforwardKind::none;
+  // The set point shifted against the tool's static deflection under the sensed force
+  // (control/deflection_compensation.hpp; needs the force sensor and force_frame)
+  bool deflection_compensation = false;
   // Force-aware control: the sensor's cut-off (0: no sensor), compensation and the force loop; the
   // Jacobian is the one of output frame `force_frame` (the tool frame).
   double force_filter_hz = 0;
@@ -72,6 +76,7 @@ class JointController : public InputProvider {
   const Eigen::VectorXd& feedforward() const { return feedforward_; }  // gravity compensation part
   const Eigen::VectorXd& motion_feedforward() const { return motion_feedforward_; }  // [controller] feedforward part
   const Eigen::VectorXd& joint_rate_setpoint() const { return rate_; }  // over the coming hold (feedforward only)
+  const Eigen::Vector3d& deflection_shift() const { return deflection_shift_; }  // m, taken off the set point
   const JointControllerSettings& settings() const { return s_; }
   long samples() const { return samples_; }
   // The sample at the start time when it is the initial time (the integrator reports accepted
@@ -94,6 +99,9 @@ class JointController : public InputProvider {
   // The joints that put the tool frame on the trajectory at t (warm start and result in `joints`).
   void solve_ik(double t, const Eigen::VectorXd& q, Eigen::VectorXd& joints);
   std::unique_ptr<InputFeedforward> ff_;
+  std::unique_ptr<DeflectionCompensation> deflection_;
+  Eigen::Vector3d deflection_shift_ = Eigen::Vector3d::Zero();
+  Eigen::VectorXd deflection_pose_;
   Eigen::VectorXd half_, full_, rate_, acceleration_, reference_, motion_feedforward_;
   JointControllerSettings s_;
   std::unique_ptr<NumericalIk> ik_;

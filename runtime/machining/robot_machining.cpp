@@ -53,6 +53,9 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     s.ik = c.ik;
     s.gravity_compensation = c.gravity_compensation;
     s.feedforward = c.feedforward;
+    s.deflection_compensation = c.deflection_compensation;
+    if (c.deflection_compensation && !spec.milling)
+      fail("controller.deflection_compensation", "[controller] deflection_compensation needs [milling]: its sensor measures the cutting force");
     s.force_filter_hz = c.force_filter_hz;
     s.force_compensation = c.force_compensation;
     s.force_loop = c.force_loop;
@@ -155,7 +158,8 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       controller_ = std::make_unique<control::JointController>(model, s);
     } catch (const UserError& e) {
       const std::string what = e.what();
-      fail(what.rfind("feedforward", 0) == 0 ? "controller.feedforward"
+      fail(what.rfind("feedforward", 0) == 0               ? "controller.feedforward"
+           : what.rfind("deflection_compensation", 0) == 0 ? "controller.deflection_compensation"
            : c.gravity_compensation           ? "controller.gravity_compensation"
                                               : "controller",
            "[controller] " + what);
@@ -286,6 +290,8 @@ std::vector<std::string> RobotMachining::column_names() const {
       for (const char* n : {"sensed_Fx", "sensed_Fy", "sensed_Fz"}) names.push_back(n);
     if (controller_->settings().force_loop)
       for (const char* n : {"force_measured", "force_error", "force_shift"}) names.push_back(n);
+    if (controller_->settings().deflection_compensation)
+      for (const char* n : {"deflection_shift_x", "deflection_shift_y", "deflection_shift_z"}) names.push_back(n);
   }
   if (process_)
     for (const char* n : {"cut_x", "cut_y", "chip_thickness_max"}) names.push_back(n);
@@ -308,6 +314,10 @@ void RobotMachining::column_values(double t, std::vector<double>& v) const {
     if (controller_->settings().force_loop) {
       const control::ForceLoopState& f = controller_->force_loop_state();
       v.insert(v.end(), {f.measured, f.error, f.shift});
+    }
+    if (controller_->settings().deflection_compensation) {
+      const Eigen::Vector3d& d = controller_->deflection_shift();  // taken off the set point, ground axes
+      v.insert(v.end(), {d.x(), d.y(), d.z()});
     }
   }
   if (process_) {

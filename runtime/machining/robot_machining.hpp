@@ -29,6 +29,7 @@ struct ControllerSpec {
   control::NumericalIkSettings numerical;             // tolerances
   bool gravity_compensation = false;
   control::FeedforwardKind feedforward = control::FeedforwardKind::none;
+  bool deflection_compensation = false;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // [trajectory], m/s, ground axes
   double motion_duration = 0;                          // s, 0: unbounded
   std::optional<double> motion_start;                  // s, [trajectory] start_time (default: the controller's)
@@ -94,6 +95,10 @@ constexpr double toolpath_settling_time = 0.2;
 // A milling G-code move whose feed per tooth is outside this (m) is refused; below
 // min_warned_feed_per_tooth it is warned (docs/case-file.md says why).
 constexpr double min_feed_per_tooth = 1e-7, min_warned_feed_per_tooth = 1e-6;
+
+// The force sensor's cut-off of `deflection_compensation = true` without a force table (Hz): the
+// mean cutting force passes, the tooth-frequency ripple (hundreds of Hz) mostly does not.
+constexpr double default_deflection_filter_hz = 100;
 
 // The highest controller sample rate a case may ask for (Hz; robot_machining.cpp says why).
 constexpr double max_sample_rate = 1e6;

@@ -170,14 +170,14 @@ MachiningSpec read_machining(const std::string& path) {
                             "kd", "derivative_cutoff", "output_limit", "link_lengths", "inverse_kinematics",
                             "task", "tool_frame", "ik_tolerance", "ik_max_iterations", "orientation_length",
                             "singular_threshold", "gravity_compensation", "force_compensation", "force",
-                            "feedforward"},
+                            "feedforward", "deflection_compensation"},
                      "[controller]", path);
     if (ctl->get("actuators") && ctl->get("voltages"))
       r.fail(ctl->get("voltages"), "give 'actuators' or 'voltages' (the same key), not both");
     ControllerSpec c;
     remember(*ctl, "controller", {"joints", "actuators", "voltages", "feedback", "link_lengths", "task", "start_time",
                                   "tool_frame", "gravity_compensation", "inverse_kinematics", "force_compensation", "force",
-                                  "feedforward"});
+                                  "feedforward", "deflection_compensation"});
     if (spec.lines.count("controller.voltages")) spec.lines["controller.actuators"] = spec.lines["controller.voltages"];
     c.joints = r.names(*ctl, "joints");
     if (!ctl->get("kp")) r.fail(ctl, "[controller] needs 'kp' (V/rad), one per joint");
@@ -269,6 +269,23 @@ MachiningSpec read_machining(const std::string& path) {
     if (const toml::node* g = ctl->get("gravity_compensation")) {
       if (!g->is_boolean()) r.fail(g, "'gravity_compensation' must be true or false");
       c.gravity_compensation = *g->value<bool>();
+    }
+    if (const toml::node* d = ctl->get("deflection_compensation")) {
+      // true: the force sensor of force_compensation / force, else one low-passed at 100 Hz; or
+      // { filter_hz = ... }
+      if (const toml::table* dt = d->as_table()) {
+        check_known_keys(*dt, {"filter_hz"}, "[controller] deflection_compensation", path);
+        const double hz = r.positive(*dt, "filter_hz", "deflection_compensation");
+        if (c.force_filter_hz > 0 && hz != c.force_filter_hz)
+          r.fail(dt->get("filter_hz"), "deflection_compensation: 'filter_hz' differs from the force tables': the controller has one force sensor");
+        c.force_filter_hz = hz;
+        c.deflection_compensation = true;
+      } else if (d->is_boolean()) {
+        c.deflection_compensation = *d->value<bool>();
+        if (c.deflection_compensation && !(c.force_filter_hz > 0)) c.force_filter_hz = default_deflection_filter_hz;
+      } else {
+        r.fail(d, "'deflection_compensation' must be true, false or { filter_hz = ... } (Hz, the force sensor's cut-off)");
+      }
     }
     if (const toml::node* f = ctl->get("feedforward")) {
       if (!f->is_string() || !control::parse_feedforward(*f->value<std::string>(), c.feedforward))

@@ -147,3 +147,57 @@ TEST_CASE("an unknown feedforward is refused at its line", "[control][feedforwar
   CHECK_THROWS_WITH(test::load_case((dir / "case.toml").string()),
                     Catch::Contains("case.toml:") && Catch::Contains("'feedforward' must be \"none\", \"velocity\""));
 }
+
+TEST_CASE("deflection compensation puts the joint-compliant arm's deflected tool on the path", "[control][deflection][robot6]") {
+  // Reference: statics against the dynamic run (a second method). cases/robot6/pocket_al7075.toml
+  // on the joint-compliant arm (motor angles fed back, starting at rest): in the entry slot
+  // (t = 1.0-1.4 s, about 50 N) the tool's mean distance from its set point is the static
+  // deflection C F that the model's linearized compliance predicts for the sensed force (within
+  // 10 %); with deflection_compensation = true the set point is shifted by it and the mean falls
+  // below 5 % of it. (This cut chatters at about 85 Hz on the joint springs: the vibration about
+  // the mean is the cut's, not the compensation's, and is left out by the mean.)
+  const fs::path dir = test::scratch_dir("deflection_pocket");
+  std::string body = test::read_text(test::source("cases/robot6/pocket_al7075.toml"));
+  fs::copy_file(test::source("cases/robot6/pocket_al7075.nc"), dir / "pocket_al7075.nc");
+  body.replace(body.find("model = \"m20ia_rigid\""), 21, "model = \"m20ia_joint_compliant\"");
+  body += "\n[initial]\nequilibrium = true\n";
+  const size_t joints = body.find("joints = [");
+  body.insert(body.find('\n', joints) + 1, "feedback = [\"th1\", \"th2\", \"th3\", \"th4\", \"th5\", \"th6\"]\n");
+  Eigen::Vector3d mean_error[2], mean_shift = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 2; ++k) {
+    std::string text = body;
+    if (k == 1) text.insert(text.find('\n', text.find("[controller]")) + 1, "deflection_compensation = true\n");
+    std::ofstream(dir / "case.toml") << text;
+    const test::CsvTable c = run_case((dir / "case.toml").string(), dir / ("out" + std::to_string(k)));
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), shift = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (size_t r = 0; r < c.rows.size(); ++r) {
+      const double t = c.number(r, "t");
+      if (t < 1.0 || t > 1.4) continue;
+      sum += Eigen::Vector3d(c.number(r, "tcp_x") - c.number(r, "tcp_ref_x"), c.number(r, "tcp_y") - c.number(r, "tcp_ref_y"),
+                             c.number(r, "tcp_z") - c.number(r, "tcp_ref_z"));
+      if (k == 1) shift += Eigen::Vector3d(c.number(r, "deflection_shift_x"), c.number(r, "deflection_shift_y"), c.number(r, "deflection_shift_z"));
+      ++n;
+    }
+    REQUIRE(n > 1000);
+    mean_error[k] = sum / n;
+    if (k == 1) mean_shift = shift / n;
+  }
+  INFO("uncompensated " << mean_error[0].transpose() << " m, predicted " << mean_shift.transpose() << " m, compensated "
+                        << mean_error[1].transpose() << " m");
+  CHECK(mean_shift.norm() > 5e-5);  // m: the springs give way by tens of micrometres
+  CHECK((mean_error[0] - mean_shift).norm() < 0.1 * mean_shift.norm());
+  CHECK(mean_error[1].norm() < 0.05 * mean_shift.norm());
+}
+
+TEST_CASE("deflection compensation is refused on a rigid arm", "[control][deflection]") {
+  // Reference: the definition: behind a rigid arm's servo-held joints nothing gives way.
+  const fs::path dir = test::scratch_dir("deflection_refused");
+  std::string body = test::read_text(test::source("cases/robot6/pocket_al7075.toml"));
+  fs::copy_file(test::source("cases/robot6/pocket_al7075.nc"), dir / "pocket_al7075.nc");
+  body.insert(body.find('\n', body.find("[controller]")) + 1, "deflection_compensation = true\n");
+  std::ofstream(dir / "case.toml") << body;
+  test::LoadedCase lc = test::load_case((dir / "case.toml").string());
+  CHECK_THROWS_WITH(machining::RobotMachining(lc.machining, lc.spec, lc.model),
+                    Catch::Contains("case.toml:") && Catch::Contains("has no compliance behind the controller's feedback coordinates"));
+}
