@@ -479,6 +479,26 @@ void RobotMachining::write_outputs(const std::string& out_dir) const {
     std::fprintf(stderr, "warning: the run removed no material: the tool did not meet the workpiece before the run ended (check the "
                          "workpiece's pose, the program's frame and its feeds, F in mm/min)\n");
   milling::write_surface_csv(*surface_, (std::filesystem::path(out_dir) / "surface.csv").string());
+  if (trajectory_.toolpath) write_toolpath_csv((std::filesystem::path(out_dir) / "toolpath.csv").string());
+}
+
+void RobotMachining::write_toolpath_csv(const std::string& path) const {
+  // the programmed tool-centre path in the program (workpiece) frame, as surface.csv's
+  // coordinates: every move sampled at most 0.1 mm apart, for the nominal outline of surface.png
+  std::ofstream out(path + ".partial");
+  out << "x_m,y_m,z_m,motion,line,tool_radius_m\n";
+  char row[200];
+  for (const control::ToolpathSegment& g : trajectory_.toolpath->segments()) {
+    const int n = std::max(1, int(std::ceil(g.length / 1e-4)));
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector3d p = g.point(g.length * k / n);
+      std::snprintf(row, sizeof row, "%.9g,%.9g,%.9g,%d,%d,%.9g\n", p.x(), p.y(), p.z(), g.motion, g.line, scene_->tool_radius);
+      out << row;
+    }
+  }
+  out.close();
+  if (!out) throw UserError(path + ".partial: cannot write (disk full?)");
+  std::filesystem::rename(path + ".partial", path);
 }
 
 }  // namespace robomill::machining

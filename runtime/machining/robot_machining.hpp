@@ -133,8 +133,9 @@ class RobotMachining : public OutputColumns {
   // told on stderr when the job is made.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
-  // surface.csv (workpiece coordinates) when milling; nothing otherwise. Call after the run,
-  // also after a failed one: it holds what was cut.
+  // surface.csv (workpiece coordinates) when milling, and toolpath.csv (the programmed path in
+  // the same coordinates) for a G-code case; nothing otherwise. Call after the run, also after a
+  // failed one: it holds what was cut.
   void write_outputs(const std::string& out_dir) const;
   const milling::Surface* surface() const { return surface_.get(); }
   const control::JointController* controller() const { return controller_.get(); }
@@ -153,6 +154,7 @@ class RobotMachining : public OutputColumns {
   double disc_thickness_ = 0;
   std::vector<std::string> warnings_;
   double removed_volume() const;
+  void write_toolpath_csv(const std::string& path) const;
   void warn_short_moves(const control::Toolpath& toolpath, double acceleration);
   // After each accepted step: the largest cutting force (rows may miss the peaks) and, once per
   // tooth period from the first contact on, the tool point for the chatter verdict.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <vector>
 
 #include "machining/robot_machining.hpp"
@@ -106,4 +107,40 @@ TEST_CASE("a G-code pocket with the book's coefficients and default settings run
     CHECK(r->removed == Approx(r->swept * 1e-3).epsilon(0.005));
   }
   for (int i = 0; i < 3; ++i) CHECK(coarse.slot_force[i] == Approx(fine.slot_force[i]).epsilon(0.02));
+}
+
+TEST_CASE("the pocket is held to the issue's path-accuracy target with feedforward and force compensation",
+          "[machining][pocket][accuracy]") {
+  // Reference: the figures README "Path accuracy" quotes (bench/bench_contour.cpp measures the
+  // same runs) and issue 21's target, RMS contour error <= 20 um on the lines and <= 50 um in the
+  // R5 arcs; the contour error itself is the tool centre's distance from the program's geometry
+  // (Toolpath::distance, checked by hand in toolpath_test.cpp). The shipped pocket under its PI
+  // loops alone lags by far more (137 um and 239 um RMS), which is what the other case removes.
+  auto contour = [](const std::string& file) {
+    CaseSpec spec = read_case_file(std::string(ROBOMILL_SOURCE_DIR) + "/cases/robot6/" + file);
+    const machining::MachiningSpec ms = machining::read_machining(spec.file);
+    machining::apply_to_case(ms, spec);
+    const Model model = load_case_model(spec);
+    machining::RobotMachining job(ms, spec, model);
+    const fs::path dir = test::scratch_dir("pocket_accuracy");
+    REQUIRE(run_simulation(spec, model, dir.string(), job.inputs(), &job).status == "complete");
+    std::map<std::string, double> v;
+    for (const auto& [key, value] : job.summary_values()) v[key] = value;
+    fs::remove_all(dir);
+    return v;
+  };
+  const auto pi = contour("pocket_al7075.toml");
+  CHECK(pi.at("contour_error_line_rms_m") == Approx(137e-6).epsilon(0.05));
+  CHECK(pi.at("contour_error_arc_rms_m") == Approx(239e-6).epsilon(0.05));
+  CHECK(pi.at("contour_error_line_max_m") == Approx(499e-6).epsilon(0.05));
+  CHECK(pi.at("contour_error_arc_max_m") == Approx(430e-6).epsilon(0.05));
+  const auto held = contour("pocket_al7075_accurate.toml");
+  CHECK(held.at("contour_error_line_steps") > 10000);  // 40 steps per revolution at 6000 rpm: 2.5 s of lines cut
+  CHECK(held.at("contour_error_arc_steps") > 5000);
+  CHECK(held.at("contour_error_line_rms_m") <= 20e-6);
+  CHECK(held.at("contour_error_arc_rms_m") <= 50e-6);
+  CHECK(held.at("contour_error_line_rms_m") < 0.5e-6);  // as README quotes: 0.2 um
+  CHECK(held.at("contour_error_arc_rms_m") < 0.5e-6);
+  CHECK(held.at("contour_error_line_max_m") < 5e-6);
+  CHECK(held.at("contour_error_arc_max_m") < 5e-6);
 }
