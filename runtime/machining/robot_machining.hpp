@@ -29,6 +29,7 @@ struct ControllerSpec {
   control::NumericalIkSettings numerical;             // tolerances
   bool gravity_compensation = false;
   control::FeedforwardKind feedforward = control::FeedforwardKind::none;
+  bool deflection_compensation = false;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // [trajectory], m/s, ground axes
   double motion_duration = 0;                          // s, 0: unbounded
   std::optional<double> motion_start;                  // s, [trajectory] start_time (default: the controller's)
@@ -95,6 +96,10 @@ constexpr double toolpath_settling_time = 0.2;
 // min_warned_feed_per_tooth it is warned (docs/case-file.md says why).
 constexpr double min_feed_per_tooth = 1e-7, min_warned_feed_per_tooth = 1e-6;
 
+// The force sensor's cut-off of `deflection_compensation = true` without a force table (Hz): the
+// mean cutting force passes, the tooth-frequency ripple (hundreds of Hz) mostly does not.
+constexpr double default_deflection_filter_hz = 100;
+
 // The highest controller sample rate a case may ask for (Hz; robot_machining.cpp says why).
 constexpr double max_sample_rate = 1e6;
 
@@ -128,8 +133,9 @@ class RobotMachining : public OutputColumns {
   // told on stderr when the job is made.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
-  // surface.csv (workpiece coordinates) when milling; nothing otherwise. Call after the run,
-  // also after a failed one: it holds what was cut.
+  // surface.csv (workpiece coordinates) when milling, and toolpath.csv (the programmed path in
+  // the same coordinates) for a G-code case; nothing otherwise. Call after the run, also after a
+  // failed one: it holds what was cut.
   void write_outputs(const std::string& out_dir) const;
   const milling::Surface* surface() const { return surface_.get(); }
   const control::JointController* controller() const { return controller_.get(); }
@@ -148,6 +154,7 @@ class RobotMachining : public OutputColumns {
   double disc_thickness_ = 0;
   std::vector<std::string> warnings_;
   double removed_volume() const;
+  void write_toolpath_csv(const std::string& path) const;
   void warn_short_moves(const control::Toolpath& toolpath, double acceleration);
   // After each accepted step: the largest cutting force (rows may miss the peaks) and, once per
   // tooth period from the first contact on, the tool point for the chatter verdict.
