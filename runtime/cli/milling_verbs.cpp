@@ -124,8 +124,12 @@ void run_mill(const MillOptions& o) {
                         " holds the rows up to there (\"status\": \"incomplete\")",
                     3);
   std::cout << "verdict: " << r.verdict << " (" << r.kind << ", metric " << r.metric << "), wrote " << o.out << std::endl;
-  plot("plot_surface.py", (fs::path(o.out) / "surface.csv").string(), (fs::path(o.out) / "surface.png").string(),
-       plot_mode(*o.plots));
+  if (fs::exists(fs::path(o.out) / "stock_height.csv"))  // the dexel stock (docs/stock.md)
+    plot("plot_stock_height.py", (fs::path(o.out) / "stock_height.csv").string(),
+         (fs::path(o.out) / "stock_height.png").string(), plot_mode(*o.plots));
+  else
+    plot("plot_surface.py", (fs::path(o.out) / "surface.csv").string(), (fs::path(o.out) / "surface.png").string(),
+         plot_mode(*o.plots));
 }
 
 }  // namespace

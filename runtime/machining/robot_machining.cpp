@@ -53,6 +53,9 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     s.ik = c.ik;
     s.gravity_compensation = c.gravity_compensation;
     s.feedforward = c.feedforward;
+    s.deflection_compensation = c.deflection_compensation;
+    if (c.deflection_compensation && !spec.milling)
+      fail("controller.deflection_compensation", "[controller] deflection_compensation needs [milling]: its sensor measures the cutting force");
     s.force_filter_hz = c.force_filter_hz;
     s.force_compensation = c.force_compensation;
     s.force_loop = c.force_loop;
@@ -155,7 +158,8 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       controller_ = std::make_unique<control::JointController>(model, s);
     } catch (const UserError& e) {
       const std::string what = e.what();
-      fail(what.rfind("feedforward", 0) == 0 ? "controller.feedforward"
+      fail(what.rfind("feedforward", 0) == 0               ? "controller.feedforward"
+           : what.rfind("deflection_compensation", 0) == 0 ? "controller.deflection_compensation"
            : c.gravity_compensation           ? "controller.gravity_compensation"
                                               : "controller",
            "[controller] " + what);
@@ -286,6 +290,8 @@ std::vector<std::string> RobotMachining::column_names() const {
       for (const char* n : {"sensed_Fx", "sensed_Fy", "sensed_Fz"}) names.push_back(n);
     if (controller_->settings().force_loop)
       for (const char* n : {"force_measured", "force_error", "force_shift"}) names.push_back(n);
+    if (controller_->settings().deflection_compensation)
+      for (const char* n : {"deflection_shift_x", "deflection_shift_y", "deflection_shift_z"}) names.push_back(n);
   }
   if (process_)
     for (const char* n : {"cut_x", "cut_y", "chip_thickness_max"}) names.push_back(n);
@@ -308,6 +314,10 @@ void RobotMachining::column_values(double t, std::vector<double>& v) const {
     if (controller_->settings().force_loop) {
       const control::ForceLoopState& f = controller_->force_loop_state();
       v.insert(v.end(), {f.measured, f.error, f.shift});
+    }
+    if (controller_->settings().deflection_compensation) {
+      const Eigen::Vector3d& d = controller_->deflection_shift();  // taken off the set point, ground axes
+      v.insert(v.end(), {d.x(), d.y(), d.z()});
     }
   }
   if (process_) {
@@ -469,6 +479,26 @@ void RobotMachining::write_outputs(const std::string& out_dir) const {
     std::fprintf(stderr, "warning: the run removed no material: the tool did not meet the workpiece before the run ended (check the "
                          "workpiece's pose, the program's frame and its feeds, F in mm/min)\n");
   milling::write_surface_csv(*surface_, (std::filesystem::path(out_dir) / "surface.csv").string());
+  if (trajectory_.toolpath) write_toolpath_csv((std::filesystem::path(out_dir) / "toolpath.csv").string());
+}
+
+void RobotMachining::write_toolpath_csv(const std::string& path) const {
+  // the programmed tool-centre path in the program (workpiece) frame, as surface.csv's
+  // coordinates: every move sampled at most 0.1 mm apart, for the nominal outline of surface.png
+  std::ofstream out(path + ".partial");
+  out << "x_m,y_m,z_m,motion,line,tool_radius_m\n";
+  char row[200];
+  for (const control::ToolpathSegment& g : trajectory_.toolpath->segments()) {
+    const int n = std::max(1, int(std::ceil(g.length / 1e-4)));
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector3d p = g.point(g.length * k / n);
+      std::snprintf(row, sizeof row, "%.9g,%.9g,%.9g,%d,%d,%.9g\n", p.x(), p.y(), p.z(), g.motion, g.line, scene_->tool_radius);
+      out << row;
+    }
+  }
+  out.close();
+  if (!out) throw UserError(path + ".partial: cannot write (disk full?)");
+  std::filesystem::rename(path + ".partial", path);
 }
 
 }  // namespace robomill::machining
