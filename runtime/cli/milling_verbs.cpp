@@ -19,6 +19,8 @@
 #include "milling/case_file.hpp"
 #include "milling/case_lobes.hpp"
 #include "milling/mill_run.hpp"
+#include "milling/frf_file.hpp"
+#include "milling/modal_fit.hpp"
 #include "milling/lobes.hpp"
 #include "milling/lobes_time_domain.hpp"
 #include "milling/simulation.hpp"
@@ -48,14 +50,14 @@ std::vector<double> parse_speeds(const std::string& spec) {
 
 
 struct LobesOptions {
-  std::string case_file, method = "sdm", speeds = "5000:25000:201", out = "results/lobes";
+  std::string case_file, method = "sdm", speeds = "5000:25000:201", out = "results/lobes", frf;
   double depth_max = 0;
   bool quiet = false, no_clobber = false;
 };
 
 void run_lobes(const LobesOptions& o) {
   const std::vector<double> rpm = parse_speeds(o.speeds);
-  const LobesPlan plan = plan_lobes(o.case_file, rpm, o.depth_max, o.method, {"--speeds", "--depth-max", "--method"});
+  const LobesPlan plan = plan_lobes(o.case_file, rpm, o.depth_max, o.method, {"--speeds", "--depth-max", "--method", "--frf"}, o.frf);
   prepare_run_directory(o.out, o.no_clobber);  // only now that the whole input is checked
   install_stop_handlers();  // Ctrl-C, SIGTERM: the speeds done are written, status "interrupted"
   const auto start = std::chrono::steady_clock::now();
@@ -95,6 +97,7 @@ void run_lobes(const LobesOptions& o) {
   write_atomically(csv_path, csv.str());
   nlohmann::json j = {{"case", o.case_file}, {"method", o.method}, {"speeds", rpm.size()}, {"speeds_done", done},
                       {"status", lobes.interrupted ? "interrupted" : "complete"}};
+  if (!o.frf.empty()) j["frf"] = o.frf;
   write_atomically(fs::path(o.out) / "summary.json", j.dump(2) + "\n");
   if (lobes.interrupted)
     throw UserError("interrupted after " + std::to_string(done) + " of " + std::to_string(rpm.size()) + " speeds; " +
@@ -126,9 +129,55 @@ void run_mill(const MillOptions& o) {
   std::cout << "verdict: " << r.verdict << " (" << r.kind << ", metric " << r.metric << "), wrote " << o.out << "\n";
 }
 
+struct FitModesOptions {
+  std::string frf, band, out;
+  int modes = 0;
+};
+
+void run_fit_modes(const FitModesOptions& o) {
+  ModalFitSettings s;
+  s.modes = o.modes;
+  if (!o.band.empty()) {
+    std::istringstream in(o.band);
+    char colon = 0;
+    if (!(in >> s.band_lo_hz >> colon >> s.band_hi_hz) || colon != ':' || !(in >> std::ws).eof() ||
+        !(s.band_lo_hz > 0) || !(s.band_hi_hz > s.band_lo_hz) || !std::isfinite(s.band_hi_hz))
+      throw UserError("--band must be A:B in Hz with 0 < A < B, got '" + o.band + "'");
+  }
+  if (o.modes < 1 || o.modes > 20) throw UserError("--modes must be from 1 to 20, got " + std::to_string(o.modes));
+  const MeasuredFrf frf = read_frf_csv(o.frf);
+  if (s.band_lo_hz > 0 && (s.band_lo_hz < frf.frequency_hz.front() || s.band_hi_hz > frf.frequency_hz.back())) {
+    char text[300];
+    std::snprintf(text, sizeof text, "--band %s is not within the file's %.6g to %.6g Hz", o.band.c_str(),
+                  frf.frequency_hz.front(), frf.frequency_hz.back());
+    throw UserError(text);
+  }
+  const ModalFit fit = fit_modes(frf, s);
+  write_atomically(o.out, modes_toml(fit, o.frf));
+  std::printf("%d modes fitted over %.6g to %.6g Hz (%d frequencies, %s): fit error %.3g %% (rms, relative; %.3g %% "
+              "with full residue matrices)\n",
+              int(fit.modes.size()), fit.band_lo_hz, fit.band_hi_hz, fit.points, frf.axes == 3 ? "x, y, z" : "x, y",
+              100 * fit.fit_error, 100 * fit.full_matrix_error);
+  for (const FittedMode& m : fit.modes)
+    std::printf("  %9.4f Hz  zeta %.4f  direction [%.3f, %.3f, %.3f]  residue [%.4g, %.4g] m/N  rank-one error %.3g\n",
+                m.frequency_hz, m.damping_ratio, m.direction.x(), m.direction.y(), m.direction.z(), m.residue.real(),
+                m.residue.imag(), m.rank1_error);
+  std::printf("wrote %s\n", o.out.c_str());
+}
+
 }  // namespace
 
 void add_milling_verbs(CLI::App& app) {
+  auto fit = std::make_shared<FitModesOptions>();
+  CLI::App* f = app.add_subcommand("fit-modes", "Fit a modal set ([dynamics] modes) to a measured tool-point FRF (CSV)");
+  f->add_option("frf", fit->frf, "FRF CSV: frequency_hz, xx_re, xx_im, ..., yy_im (and xz_ to zz_), m/N")
+      ->required()
+      ->check(CLI::ExistingFile);
+  f->add_option("--modes", fit->modes, "number of modes in the band")->required();
+  f->add_option("--band", fit->band, "A:B, the band fitted (Hz); default: the whole file");
+  f->add_option("--out", fit->out, "MODES.toml to write")->required();
+  f->callback([fit] { run_fit_modes(*fit); });
+
   auto lobes = std::make_shared<LobesOptions>();
   CLI::App* l = app.add_subcommand("lobes", "Stability lobes of a milling case (critical axial depth per spindle speed)");
   l->add_option("case", lobes->case_file, "milling case file (TOML)")->required()->check(CLI::ExistingFile);
@@ -136,6 +185,8 @@ void add_milling_verbs(CLI::App& app) {
   l->add_option("--speeds", lobes->speeds, "FIRST:LAST:COUNT spindle speeds in rpm");
   l->add_option("--depth-max", lobes->depth_max, "largest axial depth considered (m)")->required();
   l->add_option("--out", lobes->out, "output directory (lobes.csv, lobes.png)");
+  l->add_option("--frf", lobes->frf, "measured FRF CSV (zoa): its x, y block instead of the case's modes")
+      ->check(CLI::ExistingFile);
   l->add_flag("--quiet", lobes->quiet, "no progress line on stderr");
   l->add_flag("--no-clobber", lobes->no_clobber, "refuse an --out that holds a previous run");
   l->callback([lobes] { run_lobes(*lobes); });

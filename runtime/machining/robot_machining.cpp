@@ -310,7 +310,8 @@ MachiningSpec read_machining(const std::string& path) {
     check_known_keys(*m, {"tool_frame", "forces", "spindle_speed_rpm", "axial_depth",
                           "max_disc_thickness", "surface_angle_step", "workpiece",
                           "workpiece_origin", "workpiece_pose", "tool_axis", "max_depth", "max_tilt_deg",
-                          "plunge_tolerance", "depth_tolerance", "tool", "cutting", "steps_per_revolution"},
+                          "plunge_tolerance", "depth_tolerance", "tool", "cutting", "steps_per_revolution",
+                          "tool_modes"},
                      "[milling]", path);
     MillingSpec s;
     remember(*m, "milling", {"tool_frame", "forces", "spindle_speed_rpm", "axial_depth", "steps_per_revolution",
@@ -427,6 +428,12 @@ MachiningSpec read_machining(const std::string& path) {
         if (m->get(k)) r.fail(m->get(k), std::string("'") + k + "' belongs to a box workpiece (workpiece = { size = [lx, ly, lz] })");
       s.workpiece_origin = r.point(*m, "workpiece_origin", "m");
       if (!m->get("max_disc_thickness")) s.max_disc_thickness = s.axial_depth;
+    }
+    if (const toml::table* tm = r.table(*m, "tool_modes")) {
+      s.tool_modes = milling::read_dynamics_table(path, *tm, "[milling.tool_modes]", &s.tool_mode_lines);
+      if (s.tool_modes.size() == 0) r.fail(m->get("tool_modes"), "[milling.tool_modes] needs modes in 'x', 'y' or 'modes'");
+      milling::check_real_modes(path, s.tool_modes, s.tool_mode_lines, "the robot's loop");
+      remember(*m, "milling", {"tool_modes"});
     }
     spec.milling = s;
   }
@@ -671,6 +678,12 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     if (frame < 0) fail("milling.tool_frame", "[milling] model " + model.name + " has no output frame '" + m.tool_frame + "'");
     std::array<int, 3> forces;
     for (int i = 0; i < 3; ++i) forces[i] = input(m.forces[i], "milling.forces");
+    // The tool modes in series need their coordinates integrated with the robot's: the linearized
+    // loop (`robomill stability`) takes them, the time-domain run does not (yet), and says so.
+    if (m.tool_modes.size() > 0)
+      fail("milling.tool_modes",
+           "[milling.tool_modes] (spindle and tool modes in series) is taken by `robomill stability`; the time-domain "
+           "robot run does not integrate them: leave them out of this run, or put them into the model file as bodies");
     milling::Tool tool;
     // in space the discs are layers of the box down to the modelled depth
     // (by default two layers of axial_depth + depth_tolerance: no boundary within the tolerance

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "control/joint_controller.hpp"
+#include "milling/lobes.hpp"
 #include "milling/process.hpp"
 #include "simulate/case_file.hpp"
 #include "simulate/simulation.hpp"
@@ -60,6 +61,10 @@ struct MillingSpec {
   double plunge_tolerance = 0;   // m per accepted step, 0: a tenth of a disc
   double surface_angle_step = M_PI / 180;
   int steps_per_revolution = 0;  // > 0: the integrator step follows the spindle speed
+  // [milling.tool_modes]: spindle and tool modes in series at the tool point (directions in ground
+  // axes): the tip deflects by the robot's tool-point deflection plus theirs under the same force.
+  milling::ModalDynamics tool_modes;
+  std::vector<int> tool_mode_lines;
 };
 
 struct MachiningSpec {

@@ -254,6 +254,28 @@ ClosedLoop linearize_closed_loop(const Model& model, const control::JointControl
   return loop;
 }
 
+void add_series_modes(ClosedLoop& loop, const milling::ModalDynamics& modes) {
+  const std::vector<milling::DirectedMode> all = modes.all();
+  const int d = int(loop.A.rows()), n = int(all.size());
+  if (n == 0) return;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(d + 2 * n, d + 2 * n), B(d + 2 * n, 3), C(3, d + 2 * n);
+  A.topLeftCorner(d, d) = loop.A;
+  B.topRows(d) = loop.B_force;
+  C.leftCols(d) = loop.C_point;
+  A.block(d, d + n, n, n).setIdentity();
+  for (int r = 0; r < n; ++r) {  // m q'' + c q' + k q = d . F, the tip moves by d q more
+    const milling::Mode& m = all[size_t(r)].mode;
+    const Eigen::Vector3d& dir = all[size_t(r)].direction;
+    A(d + n + r, d + r) = -m.stiffness / m.mass;
+    A(d + n + r, d + n + r) = -m.damping / m.mass;
+    B.row(d + r).setZero();
+    B.row(d + n + r) = dir.transpose() / m.mass;
+    C.col(d + r) = dir;
+    C.col(d + n + r).setZero();
+  }
+  loop.A = A, loop.B_force = B, loop.C_point = C;
+}
+
 milling::LinearCuttingSystem cutting_system(const ClosedLoop& loop, const Eigen::Matrix<double, 2, 3>& plane) {
   // the force in the problem's axes F_p enters as F_ground = plane^T F_p; X_p = plane X_ground
   milling::LinearCuttingSystem s;
@@ -398,6 +420,7 @@ std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const Case
       for (size_t i = 0; i < ctl->joints.size(); ++i) q[ctl->joints[i]] = qj[Eigen::Index(i)];
     try {
       pose.loop = linearize_closed_loop(model, ctl, q, frame, forces, settings, t);
+      add_series_modes(pose.loop, m.tool_modes);
     } catch (const UserError& e) {
       throw UserError(where + e.what());
     }

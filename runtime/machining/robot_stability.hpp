@@ -89,6 +89,11 @@ bool engaged_band(const std::vector<Eigen::Vector2d>& workpiece, const Eigen::Ve
                   const Eigen::Vector2d& feed, const Eigen::Vector2d& lateral, double radius, double& s_low,
                   double& s_high);
 
+// Spindle and tool modes in series at the tool point ([milling.tool_modes], ground axes): their
+// states appended to the loop's, driven by the same tool-point force, their deflection added to the
+// tool point's (the receptances add: H_tip = H_robot + H_tool).
+void add_series_modes(ClosedLoop& loop, const milling::ModalDynamics& modes);
+
 // The cutting system in the problem's axes (rows of `plane`: its x and y in ground axes): the force
 // F_p enters as plane^T F_p, the displacement is plane X.
 milling::LinearCuttingSystem cutting_system(const ClosedLoop& loop, const Eigen::Matrix<double, 2, 3>& plane);

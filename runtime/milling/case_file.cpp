@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 
 #include <fstream>
@@ -28,6 +29,73 @@ struct Reader : TomlReader {
       fail(n, "'" + std::string(key) + "' must be a point [x, y] in m");
     return Eigen::Vector2d(*(*a)[0].value<double>(), *(*a)[1].value<double>());
   }
+  // One entry of a [dynamics] modes list: {frequency, damping_ratio, stiffness | mass | residue,
+  // direction} (or {mass, damping, stiffness, direction}).
+  DirectedMode directed_mode(const toml::node& item) const {
+    const toml::table* m = item.as_table();
+    if (!m) fail(&item, "a mode must be a table {frequency, damping_ratio, stiffness | mass | residue, direction}");
+    check_known_keys(*m, {"frequency", "damping_ratio", "mass", "stiffness", "damping", "residue", "direction"},
+                     "a mode", file);
+    DirectedMode out;
+    const toml::node* dn = m->get("direction");
+    const toml::array* da = dn ? dn->as_array() : nullptr;
+    if (!dn) fail(&item, "a mode of 'modes' needs 'direction = [dx, dy, dz]' (a unit vector in the case's axes)");
+    if (!da || da->size() != 3 || !(*da)[0].value<double>() || !(*da)[1].value<double>() || !(*da)[2].value<double>())
+      fail(dn, "'direction' must be [dx, dy, dz], three numbers");
+    Eigen::Vector3d d(*(*da)[0].value<double>(), *(*da)[1].value<double>(), *(*da)[2].value<double>());
+    const double largest = d.cwiseAbs().maxCoeff();
+    if (!std::isfinite(largest) || !(largest > 0)) fail(dn, "'direction' must be a finite vector that is not zero");
+    out.direction = (d / largest).normalized();  // a direction given as a mode shape's components
+    if (const toml::node* rn = m->get("residue")) {
+      const toml::array* ra = rn->as_array();
+      if (!ra || ra->size() != 2 || !(*ra)[0].value<double>() || !(*ra)[1].value<double>())
+        fail(rn, "'residue' must be [re, im] in m/N");
+      const std::complex<double> R(*(*ra)[0].value<double>(), *(*ra)[1].value<double>());
+      if (m->get("mass") || m->get("stiffness") || m->get("damping"))
+        fail(rn, "a mode gives one of 'residue', 'mass' or 'stiffness'");
+      auto f = number(*m, "frequency"), z = number(*m, "damping_ratio");
+      if (!f || !z) fail(&item, "a residue mode needs 'frequency' (Hz) and 'damping_ratio'");
+      try {
+        out.mode = mode_from_residue(*f, *z, R);
+      } catch (const UserError& e) {
+        fail(rn, std::string("mode: ") + e.what());
+      }
+      out.residue = R;
+      check_magnitudes(out.mode, item);
+      return out;
+    }
+    out.mode = mode(item, *m);
+    return out;
+  }
+  void check_magnitudes(const Mode& made, const toml::node& item) const {
+    // as a model's parameters (core/parameter_checks.hpp): a 1e300 Hz mode has an infinite stiffness
+    for (double v : {made.mass, made.damping, made.stiffness})
+      if (!std::isfinite(v) || std::abs(v) > max_parameter_magnitude)
+        fail(&item, "mode: its mass, damping or stiffness is more than 1e15 in magnitude (kg, N s/m, N/m): a unit mistake?");
+  }
+  Mode mode(const toml::node& item, const toml::table& t) const {
+    const toml::table* m = &t;
+    auto f = number(*m, "frequency"), z = number(*m, "damping_ratio");
+    auto mass = number(*m, "mass"), k = number(*m, "stiffness"), c = number(*m, "damping");
+    Mode made;
+    try {
+      if (f && z && mass && !k)
+        made = mode_from_mass(*f, *z, *mass);
+      else if (f && z && k && !mass)
+        made = mode_from_modal(*f, *z, *k);
+      else if (mass && k && c && !f && !z) {
+        if (!(*mass > 0) || !(*k > 0) || *c < 0) throw UserError("mass, stiffness > 0, damping >= 0");
+        made = Mode{*mass, *c, *k};
+      } else
+        throw UserError(
+            "give {frequency (Hz), damping_ratio, mass (kg)}, {frequency, damping_ratio, "
+            "stiffness (N/m)} or {mass, damping (N s/m), stiffness}");
+    } catch (const UserError& e) {
+      fail(&item, std::string("mode: ") + e.what());
+    }
+    check_magnitudes(made, item);
+    return made;
+  }
   std::vector<Mode> modes(const toml::table& t, const char* key) const {
     std::vector<Mode> out;
     const toml::node* n = t.get(key);
@@ -38,34 +106,47 @@ struct Reader : TomlReader {
       const toml::table* m = item.as_table();
       if (!m) fail(&item, "a mode must be a table {frequency, damping_ratio, mass|stiffness}");
       check_known_keys(*m, {"frequency", "damping_ratio", "mass", "stiffness", "damping"}, "a mode", file);
-      auto f = number(*m, "frequency"), z = number(*m, "damping_ratio");
-      auto mass = number(*m, "mass"), k = number(*m, "stiffness"), c = number(*m, "damping");
-      try {
-        if (f && z && mass && !k)
-          out.push_back(mode_from_mass(*f, *z, *mass));
-        else if (f && z && k && !mass)
-          out.push_back(mode_from_modal(*f, *z, *k));
-        else if (mass && k && c && !f && !z) {
-          if (!(*mass > 0) || !(*k > 0) || *c < 0) throw UserError("mass, stiffness > 0, damping >= 0");
-          out.push_back(Mode{*mass, *c, *k});
-        } else
-          throw UserError(
-              "give {frequency (Hz), damping_ratio, mass (kg)}, {frequency, damping_ratio, "
-              "stiffness (N/m)} or {mass, damping (N s/m), stiffness}");
-        // as a model's parameters (core/parameter_checks.hpp): a 1e300 Hz mode has an infinite stiffness
-        const Mode& made = out.back();
-        for (double v : {made.mass, made.damping, made.stiffness})
-          if (!std::isfinite(v) || std::abs(v) > max_parameter_magnitude)
-            throw UserError("its mass, damping or stiffness is more than 1e15 in magnitude (kg, N s/m, N/m): a unit mistake?");
-      } catch (const UserError& e) {
-        fail(&item, std::string("mode: ") + e.what());
-      }
+      out.push_back(mode(item, *m));
     }
     return out;
   }
 };
 
 }  // namespace
+
+ModalDynamics read_dynamics_table(const std::string& file, const toml::table& dyn, const std::string& where,
+                                  std::vector<int>* lines) {
+  Reader r{{file}};
+  check_known_keys(dyn, {"x", "y", "modes"}, where, file);
+  ModalDynamics md;
+  md.x = r.modes(dyn, "x");
+  md.y = r.modes(dyn, "y");
+  if (const toml::node* n = dyn.get("modes")) {
+    const toml::array* a = n->as_array();
+    if (!a) r.fail(n, "'modes' must be an array of modes {frequency, damping_ratio, stiffness | mass | residue, direction}");
+    for (const auto& item : *a) {
+      md.directed.push_back(r.directed_mode(item));
+      if (lines) lines->push_back(toml_line(item));
+    }
+  }
+  return md;
+}
+
+void check_real_modes(const std::string& file, const ModalDynamics& modes, const std::vector<int>& lines,
+                      const std::string& what) {
+  for (size_t i = 0; i < modes.directed.size(); ++i) {
+    const std::complex<double> R = modes.directed[i].residue;
+    if (R == 0.0 || residue_phase_error(R) <= max_residue_phase_error) continue;
+    char text[500];
+    std::snprintf(text, sizeof text,
+                  "mode %zu's residue [%.4g, %.4g] is %.1f degrees from the -90 of a real mode (more than %.0f): a "
+                  "complex mode, which %s cannot represent (a mass-spring-damper); ZOA takes it as measured "
+                  "(--method zoa), or refit",
+                  i + 1, R.real(), R.imag(), residue_phase_error(R) * 180 / M_PI, max_residue_phase_error * 180 / M_PI,
+                  what.c_str());
+    throw UserError(file + ":" + std::to_string(i < lines.size() ? lines[i] : 1) + ": " + text);
+  }
+}
 
 ToolGeometry read_tool_table(const std::string& file, const toml::table& tool) {
   Reader r{{file}};
@@ -147,11 +228,10 @@ MillingCase read_milling_case(const std::string& path) {
   c.tool = read_tool_table(path, *r.table(root, "tool", true));
   c.law = read_cutting_table(path, *r.table(root, "cutting", true));
 
-  const toml::table& dyn = *r.table(root, "dynamics", true);
-  check_known_keys(dyn, {"x", "y"}, "[dynamics]", path);
-  c.modes.x = r.modes(dyn, "x");
-  c.modes.y = r.modes(dyn, "y");
-  if (c.modes.size() == 0) r.fail(&dyn, "[dynamics] needs modes in 'x' and/or 'y'");
+  c.modes = read_dynamics_table(path, *r.table(root, "dynamics", true), "[dynamics]", &c.mode_lines);
+  if (c.modes.size() == 0) r.fail(root.get("dynamics"), "[dynamics] needs modes in 'x', 'y' or 'modes'");
+  if (state_space(c.modes).directions.empty())
+    r.fail(root.get("dynamics"), "[dynamics] has no mode that moves the tool in the cutting plane (x, y): every direction is along z");
 
   if (const toml::table* cut = r.table(root, "cut", false)) {
     c.has_cut = true;
@@ -288,13 +368,12 @@ TimeDomainSettings time_domain_settings(const MillingCase& c) {
 }
 
 MillingScenario mill_scenario(const MillingCase& c) {
+  check_real_modes(c.file, c.modes, c.mode_lines, "the time domain");
   if (!(c.spindle_speed > 0))
     throw UserError(c.file + ":1: 'spindle_speed_rpm' is needed to mill ([cut] or [path])");
   if (!(c.axial_depth > 0)) throw UserError(c.file + ":1: 'axial_depth' is needed to mill");
   {  // the run's steps, in floating point (an int of steps per tooth period could overflow)
-    double w_max = 0;
-    for (const auto* list : {&c.modes.x, &c.modes.y})
-      for (const auto& m : *list) w_max = std::max(w_max, m.natural_frequency());
+    const double w_max = c.modes.max_natural_frequency();
     const double tooth_period = 2 * M_PI / (c.tool.teeth * c.spindle_speed);
     const double per_tooth = std::max(std::ceil(double(c.steps_per_revolution) / c.tool.teeth),
                                       std::ceil(tooth_period * w_max / (2 * M_PI) * c.steps_per_mode_period));

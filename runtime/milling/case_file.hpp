@@ -32,6 +32,7 @@ inline const char* const surface_angle_step_too_large =
 struct MillingCase {
   std::string file;
   ModalDynamics modes;
+  std::vector<int> mode_lines;  // the line of each of modes.directed
   ToolGeometry tool;
   CuttingLaw law;
   // straight cut ([cut])
@@ -65,6 +66,15 @@ constexpr double max_milling_steps = 1e9;
 // Throws UserError "FILE:LINE: what is wrong".
 MillingCase read_milling_case(const std::string& path);
 
+// A [dynamics] table (`x`, `y`, `modes`; `where` names it in messages), also read as a robot
+// case's [milling.tool_modes]. Residue modes become real modes (mode_from_residue) or are refused.
+// `lines` (may be null) gets the line of each directed mode.
+ModalDynamics read_dynamics_table(const std::string& file, const toml::table& dynamics, const std::string& where,
+                                  std::vector<int>* lines = nullptr);
+// UserError "FILE:LINE: ..." for a residue mode further than max_residue_phase_error from a real
+// mode, which `what` (a method: "SDM", "the time domain") cannot represent.
+void check_real_modes(const std::string& file, const ModalDynamics& modes, const std::vector<int>& lines,
+                      const std::string& what);
 // The [tool] and [cutting] tables, also read by robot machining cases.
 ToolGeometry read_tool_table(const std::string& file, const toml::table& tool);
 CuttingLaw read_cutting_table(const std::string& file, const toml::table& cutting);

@@ -8,7 +8,7 @@
 namespace robomill::milling {
 
 LobesPlan plan_lobes(const std::string& case_file, const std::vector<double>& rpm, double depth_max,
-                     const std::string& method, const LobesArgumentNames& names) {
+                     const std::string& method, const LobesArgumentNames& names, const std::string& frf_file) {
   LobesPlan plan;
   if (method == "zoa")
     plan.method = LobesMethod::zoa;
@@ -46,6 +46,15 @@ LobesPlan plan_lobes(const std::string& case_file, const std::vector<double>& rp
     mill_scenario(slowest);
   } else {
     plan.problem = stability_problem(c);
+    if (plan.method != LobesMethod::zoa)
+      check_real_modes(c.file, c.modes, c.mode_lines, plan.method == LobesMethod::sdm ? "SDM" : "FDM");
+  }
+  if (!frf_file.empty()) {
+    if (plan.method != LobesMethod::zoa)
+      throw UserError(names.frf + " works with " + names.method +
+                      " zoa: a measured FRF is no state space (fit a modal set to it with robomill fit-modes for "
+                      "sdm, fdm or time-domain)");
+    plan.frf = read_frf_csv(frf_file);
   }
   return plan;
 }
@@ -78,7 +87,14 @@ CaseLobes run_lobes(const LobesPlan& plan, const std::function<void(size_t, size
   CaseLobes r;
   size_t done = n;
   if (plan.method == LobesMethod::zoa) {
-    r.critical_depth = zoa_critical_depth(plan.problem, speeds);
+    if (plan.frf) {  // the measured FRF itself, interpolated, over its band
+      const MeasuredFrf& frf = *plan.frf;
+      r.critical_depth = zoa_critical_depth(plan.problem, speeds, 2 * M_PI * frf.frequency_hz.front(),
+                                            2 * M_PI * frf.frequency_hz.back(),
+                                            [&](double w) { return in_plane_receptance(frf, w); });
+    } else {
+      r.critical_depth = zoa_critical_depth(plan.problem, speeds);
+    }
     for (double& a : r.critical_depth) a = std::min(a, plan.depth_max);
     r.bifurcation.assign(n, "none");
     if (progress) progress(n, n);

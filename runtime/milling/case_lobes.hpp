@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "milling/case_file.hpp"
+#include "milling/frf_file.hpp"
 #include "milling/lobes.hpp"
 #include "milling/lobes_time_domain.hpp"
 
@@ -26,6 +27,7 @@ struct LobesPlan {
   StabilityProblem problem;                           // zoa, sdm, fdm
   std::optional<StraightCut> cut;                     // time domain
   std::optional<TimeDomainSettings> time_domain;      // time domain
+  std::optional<MeasuredFrf> frf;                     // zoa on a measured FRF instead of the modes
 };
 
 // The most spindle speeds one run takes (each is an eigenvalue search or time-domain runs).
@@ -33,15 +35,18 @@ constexpr int max_lobe_speeds = 100000;
 
 // How the caller calls the three arguments, for the messages (the CLI's flags, Python's names).
 struct LobesArgumentNames {
-  std::string speeds = "speeds_rpm", depth_max = "depth_max", method = "method";
+  std::string speeds = "speeds_rpm", depth_max = "depth_max", method = "method", frf = "frf";
 };
 
 // UserError (exit 2) for a method other than time-domain, sdm, fdm or zoa, a depth_max that is not
 // positive (or above 1 m in the time domain), no speed or more than max_lobe_speeds, a speed outside
 // (0, 1e6] rpm, and anything
 // the case file or a time-domain run of it at the slowest speed and deepest cut refuses.
+// `frf_file` (zoa only): a measured FRF CSV (frf_file.hpp) whose in-plane block replaces the
+// case's modes; the case gives the cut.
 LobesPlan plan_lobes(const std::string& case_file, const std::vector<double>& spindle_speed_rpm,
-                     double depth_max, const std::string& method, const LobesArgumentNames& names = {});
+                     double depth_max, const std::string& method, const LobesArgumentNames& names = {},
+                     const std::string& frf_file = "");
 
 struct CaseLobes {
   std::vector<double> spindle_speed_rpm;  // the speeds done, in order

@@ -20,11 +20,41 @@ struct Mode {
 Mode mode_from_modal(double frequency_hz, double damping_ratio, double stiffness);
 Mode mode_from_mass(double frequency_hz, double damping_ratio, double mass);
 
-// Modes in x and in y; the tool displacement in a direction is the sum of its modal coordinates.
+// A mode along a unit direction d of the ground axes (an impact test's mode shape at the tool
+// point): its receptance is d d^T / (k - m w^2 + i c w), its modal force d . F.
+struct DirectedMode {
+  Mode mode;
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // unit
+  // The measured residue (m/N) when the mode was given by one, else 0: the FRF methods (ZOA) use
+  // it as measured; the state-space and time-domain methods use `mode`, its real-mode form.
+  std::complex<double> residue = 0;
+  // The receptance of this mode alone at w (rad/s), scalar (times d d^T).
+  std::complex<double> receptance(double w) const;
+};
+
+// Modes in x, in y and along 3-D directions ([dynamics] modes); the tool displacement is the sum
+// of each mode's coordinate times its direction.
 struct ModalDynamics {
   std::vector<Mode> x, y;
-  int size() const { return int(x.size() + y.size()); }
+  std::vector<DirectedMode> directed;
+  int size() const { return int(x.size() + y.size() + directed.size()); }
+  // Every mode with its direction: the x modes first, then the y ones, then the directed ones.
+  std::vector<DirectedMode> all() const;
+  double max_natural_frequency() const;  // rad/s, 0 without modes
+  double min_natural_frequency() const;  // rad/s
+  // The 3 x 3 receptance at w (rad/s), m/N.
+  Eigen::Matrix3cd receptance(double w) const;
 };
+
+// A mode from a measured residue R (m/N, of H = R/(iw - lambda) + conj(R)/(iw - conj(lambda))):
+// a real mode of modal mass m has R = -i / (2 m w_d), so m = 1 / (2 w_d |R|), which keeps the
+// resonance peak |R| / (zeta w). UserError for R zero, not finite or with Im R >= 0 (a negative
+// modal mass). R's real part (a complex mode) is what the state-space and time-domain methods
+// cannot hold: they refuse a residue more than max_residue_phase_error from -90 degrees
+// (residue_phase_error), and drop the real part below it; ZOA uses R as measured.
+constexpr double max_residue_phase_error = 10 * M_PI / 180;
+inline double residue_phase_error(std::complex<double> residue) { return std::abs(std::arg(residue) + M_PI / 2); }
+Mode mode_from_residue(double frequency_hz, double damping_ratio, std::complex<double> residue);
 
 // The linearized dynamics at the tool point as a first-order system, for a modal tool or for any
 // linear model (a linearized robot under control): y' = A y + B f, the tool displacement in the
@@ -57,6 +87,11 @@ struct ZoaSettings {
   int frequencies = 20000;  // chatter frequencies scanned, log-spaced around the modes
 };
 std::vector<double> zoa_critical_depth(const StabilityProblem& p, const std::vector<double>& speeds,
+                                       const ZoaSettings& settings = {});
+// The same from any in-plane receptance G(w) (2 x 2, m/N; a measured FRF interpolated), the
+// chatter frequencies scanned over [w_lo, w_hi] rad/s.
+std::vector<double> zoa_critical_depth(const StabilityProblem& p, const std::vector<double>& speeds, double w_lo,
+                                       double w_hi, const std::function<Eigen::Matrix2cd(double)>& receptance,
                                        const ZoaSettings& settings = {});
 
 // y = [q; q'] of the modes, C sums the modal coordinates of each direction, B = [0; M^-1 C^T].

@@ -137,24 +137,31 @@ void HessenbergLU::solve(Eigen::VectorXcd& y) const {
 
 LinearCuttingSystem state_space(const ModalDynamics& modes) {
   LinearCuttingSystem s;
-  const int n = modes.size();
-  if (!modes.x.empty()) s.directions.push_back(0);
-  if (!modes.y.empty()) s.directions.push_back(1);
-  const int p = int(s.directions.size());
+  // The modes that move the tool in the cutting plane; one along z alone does not take part.
+  std::vector<DirectedMode> in_plane;
+  bool along[2] = {false, false};
+  for (const DirectedMode& m : modes.all()) {
+    if (m.direction.head<2>().isZero(0.0)) continue;
+    in_plane.push_back(m);
+    for (int k = 0; k < 2; ++k) along[k] = along[k] || m.direction[k] != 0;
+  }
+  for (int k = 0; k < 2; ++k)
+    if (along[k]) s.directions.push_back(k);
+  const int n = int(in_plane.size()), p = int(s.directions.size());
   s.A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
   s.B = Eigen::MatrixXd::Zero(2 * n, p);
   s.C = Eigen::MatrixXd::Zero(p, 2 * n);
   s.A.topRightCorner(n, n).setIdentity();
-  int r = 0;
-  for (int dir = 0; dir < 2; ++dir)
-    for (const Mode& m : dir == 0 ? modes.x : modes.y) {
-      const int row = int(std::find(s.directions.begin(), s.directions.end(), dir) - s.directions.begin());
-      s.A(n + r, r) = -m.stiffness / m.mass;
-      s.A(n + r, n + r) = -m.damping / m.mass;
-      s.B(n + r, row) = 1 / m.mass;
-      s.C(row, r) = 1;
-      ++r;
+  for (int r = 0; r < n; ++r) {
+    const Mode& m = in_plane[size_t(r)].mode;
+    s.A(n + r, r) = -m.stiffness / m.mass;
+    s.A(n + r, n + r) = -m.damping / m.mass;
+    for (int row = 0; row < p; ++row) {  // modal force d . F, displacement d q
+      const double d = in_plane[size_t(r)].direction[s.directions[size_t(row)]];
+      s.B(n + r, row) = d / m.mass;
+      s.C(row, r) = d;
     }
+  }
   return s;
 }
 

@@ -59,8 +59,7 @@ double time_domain_critical_depth(const StraightCut& cut, double speed, double d
   // samples on the noise floor) the step is a bisection.
   const double tooth_period = 2 * M_PI / (cut.tool.teeth * speed);
   double g0 = -std::numeric_limits<double>::infinity();
-  for (const auto* list : {&cut.modes.x, &cut.modes.y})
-    for (const auto& m : *list) g0 = std::max(g0, -0.5 * m.damping / m.mass * tooth_period);
+  for (const DirectedMode& m : cut.modes.all()) g0 = std::max(g0, -0.5 * m.mode.damping / m.mode.mass * tooth_period);
   int count = 0;
   struct Point {
     double a, g;  // g NaN: unknown

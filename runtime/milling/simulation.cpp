@@ -13,9 +13,7 @@ int steps_per_tooth_period(const ModalDynamics& modes, int teeth, double spindle
   if (steps_per_revolution < 30)
     throw UserError("at least 30 steps per spindle revolution are needed (seed Section II.C), got " +
                     std::to_string(steps_per_revolution));
-  double w_max = 0;
-  for (const auto* list : {&modes.x, &modes.y})
-    for (const auto& m : *list) w_max = std::max(w_max, m.natural_frequency());
+  const double w_max = modes.max_natural_frequency();
   const double tooth_period = 2 * M_PI / (teeth * spindle_speed);
   int by_rev = int(std::ceil(double(steps_per_revolution) / teeth));
   int by_mode = int(std::ceil(tooth_period * w_max / (2 * M_PI) * steps_per_mode_period));

@@ -109,3 +109,51 @@ TEST_CASE("Hessenberg QR eigenvalues equal Eigen's dense eigensolver on random H
     CHECK(largest == Approx(largest_ref).epsilon(1e-12));
   }
 }
+
+TEST_CASE("SDM and FDM: modes with 3-D directions along x and y give the x, y lists' multipliers exactly",
+          "[milling][fdm][sdm][modes]") {
+  // Reference: the x, y lists: state_space of e_x, e_y directions is the same A, B, C, and a mode
+  // along z alone does not enter the cutting plane's dynamics.
+  StabilityProblem lists;
+  lists.teeth = 2, lists.Kt = 6e8, lists.Kn = 2e8;
+  immersion_angles(0.005, 0.01, true, lists.phi_start, lists.phi_exit);
+  lists.modes.x = {mode_from_mass(922, 0.011, 0.03993)};
+  lists.modes.y = {mode_from_modal(1100, 0.02, 3e7), mode_from_modal(2600, 0.03, 9e7)};
+  StabilityProblem directed = lists;
+  directed.modes.x.clear(), directed.modes.y.clear();
+  directed.modes.directed = {{lists.modes.x[0], Eigen::Vector3d::UnitX()},
+                             {lists.modes.y[0], Eigen::Vector3d::UnitY()},
+                             {lists.modes.y[1], Eigen::Vector3d::UnitY()},
+                             {mode_from_modal(500, 0.02, 1e7), Eigen::Vector3d::UnitZ()}};
+  const LinearCuttingSystem a = state_space(lists.modes), b = state_space(directed.modes);
+  CHECK(a.A == b.A);
+  CHECK(a.B == b.B);
+  CHECK(a.C == b.C);
+  SdmWorkspace sa(lists, {}), sb(directed, {});
+  FdmWorkspace fa(lists, {}), fb(directed, {});
+  for (double rpm : {6000.0, 9000.0, 14000.0}) {
+    const double s = rpm * 2 * M_PI / 60;
+    sa.set_speed(s), sb.set_speed(s), fa.set_speed(s), fb.set_speed(s);
+    CHECK(sa.dominant_multiplier(1e-3) == sb.dominant_multiplier(1e-3));
+    CHECK(fa.dominant_multiplier(1e-3) == fb.dominant_multiplier(1e-3));
+  }
+}
+
+TEST_CASE("a mode along a 3-D direction enters the cutting plane with its in-plane components", "[milling][sdm][modes]") {
+  // Reference: the receptance C (sI - A)^-1 B of the state space equals d_xy d_xy^T h(s).
+  ModalDynamics md;
+  md.directed = {{mode_from_modal(900, 0.02, 2e7), Eigen::Vector3d(0.6, 0.0, 0.8)},
+                 {mode_from_modal(1300, 0.03, 5e7), Eigen::Vector3d(0.48, 0.6, 0.64)}};
+  const LinearCuttingSystem s = state_space(md);
+  REQUIRE(s.directions == std::vector<int>{0, 1});
+  for (double f : {700.0, 950.0, 1500.0}) {
+    const std::complex<double> iw(0, 2 * M_PI * f);
+    const Eigen::MatrixXcd G =
+        s.C.cast<std::complex<double>>() *
+        (iw * Eigen::MatrixXcd::Identity(s.states(), s.states()) - s.A.cast<std::complex<double>>())
+            .partialPivLu()
+            .solve(s.B.cast<std::complex<double>>());
+    const Eigen::Matrix2cd expected = md.receptance(2 * M_PI * f).topLeftCorner<2, 2>();
+    CHECK((G - expected).norm() < 1e-12 * expected.norm());
+  }
+}

@@ -104,12 +104,12 @@ TEST_CASE("a stable cut's force repeats each tooth period; chatter puts it off t
   CHECK(chatter.verdict.nonharmonic > 0.2);
 }
 
-TEST_CASE("the shipped 1-DOF and 2-DOF benchmarks: the verdict agrees with SDM at 0.5 and 1.5 x its limit",
+TEST_CASE("the shipped 1-DOF, 2-DOF and 3-D multi-mode benchmarks: the verdict agrees with SDM at 0.5 and 1.5 x its limit",
           "[milling][time-domain][chatter]") {
   // Reference: a second method, SDM (the case's [sdm] intervals) on the same case file. What
   // `robomill mill` runs: the case's straight cut and time-domain settings, at three speeds (the
   // case's, and 0.8 and 1.25 x it), at half and one and a half times SDM's critical depth.
-  for (const char* name : {"sdm_1dof_slot", "sdm_1dof_aD01", "sdm_2dof_aD005_up"}) {
+  for (const char* name : {"sdm_1dof_slot", "sdm_1dof_aD01", "sdm_2dof_aD005_up", "sdm_3d_multimode"}) {
     const MillingCase c = read_milling_case(std::string(ROBOMILL_SOURCE_DIR) + "/cases/benchmark/" + name + ".toml");
     const StraightCut cut = straight_cut(c);
     const TimeDomainSettings s = time_domain_settings(c);

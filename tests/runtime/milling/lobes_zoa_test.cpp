@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "milling/frf_file.hpp"
 #include "milling/lobes.hpp"
 
 using namespace robomill::milling;
@@ -59,5 +60,50 @@ TEST_CASE("ZOA of a symmetric 2-DOF tool agrees with SDM in slotting", "[milling
     }
     INFO("near " << rpm << " rpm: ZOA " << zoa << " SDM " << sdm);
     CHECK(zoa == Approx(sdm).epsilon(0.05));
+  }
+}
+
+TEST_CASE("ZOA: modes with 3-D directions along x and y give the x, y lists' lobes exactly", "[milling][zoa][modes]") {
+  // Reference: the x, y lists (the receptance d d^T h with d = e_x or e_y is diag(h_x, h_y)).
+  StabilityProblem lists;
+  lists.teeth = 3, lists.Kt = 7e8, lists.Kn = 2e8;
+  immersion_angles(0.004, 0.01, false, lists.phi_start, lists.phi_exit);
+  lists.modes.x = {mode_from_mass(922, 0.011, 0.03993), mode_from_modal(2100, 0.03, 6e7)};
+  lists.modes.y = {mode_from_modal(1300, 0.02, 3e7)};
+  StabilityProblem directed = lists;
+  directed.modes.x.clear(), directed.modes.y.clear();
+  directed.modes.directed = {{lists.modes.x[0], Eigen::Vector3d::UnitX()},
+                             {lists.modes.x[1], Eigen::Vector3d::UnitX()},
+                             {lists.modes.y[0], Eigen::Vector3d::UnitY()}};
+  std::vector<double> speeds;
+  for (int i = 0; i <= 200; ++i) speeds.push_back((4000 + 100.0 * i) * 2 * M_PI / 60);
+  CHECK(zoa_critical_depth(directed, speeds) == zoa_critical_depth(lists, speeds));
+}
+
+TEST_CASE("ZOA on a sampled FRF equals ZOA on the modes it was sampled from", "[milling][zoa][modes]") {
+  // Reference: ZOA on the modal set itself. The FRF is its receptance on a 0.5 Hz grid (no noise),
+  // interpolated linearly: the half-power bands are 20 Hz and more, so the interpolation's error is
+  // of order (0.5 / 20)^2 / 8, below 1e-4, and the depths agree to 0.5 %.
+  StabilityProblem p;
+  p.teeth = 2, p.Kt = 7.96e8, p.Kn = 1.68e8;
+  immersion_angles(0.005, 0.02, false, p.phi_start, p.phi_exit);
+  p.modes.directed = {{mode_from_modal(700, 0.015, 2e7), Eigen::Vector3d(0.8, 0.5, 0.33).normalized()},
+                      {mode_from_modal(760, 0.02, 3e7), Eigen::Vector3d(-0.4, 0.9, 0.2).normalized()},
+                      {mode_from_modal(1800, 0.02, 8e7), Eigen::Vector3d(0.5, 0.5, 0.7).normalized()}};
+  const double lo = 0.5 * 700, hi = 3 * 1800;  // the band the modal ZOA scans
+  MeasuredFrf frf;
+  frf.file = "sampled";
+  for (double f = lo; f <= hi + 1e-9; f += 0.5) {
+    frf.frequency_hz.push_back(f);
+    frf.H.push_back(p.modes.receptance(2 * M_PI * f));
+  }
+  std::vector<double> speeds;
+  for (int i = 0; i <= 120; ++i) speeds.push_back((3000 + 100.0 * i) * 2 * M_PI / 60);
+  const auto modal = zoa_critical_depth(p, speeds);
+  const auto measured = zoa_critical_depth(p, speeds, 2 * M_PI * frf.frequency_hz.front(), 2 * M_PI * frf.frequency_hz.back(),
+                                           [&](double w) { return in_plane_receptance(frf, w); });
+  for (size_t i = 0; i < speeds.size(); ++i) {
+    INFO(speeds[i] * 30 / M_PI << " rpm");
+    CHECK(measured[i] == Approx(modal[i]).epsilon(0.005));
   }
 }

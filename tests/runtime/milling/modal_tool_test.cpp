@@ -90,3 +90,40 @@ TEST_CASE("modal tool: Jacobians equal finite differences of the dynamics", "[mi
     CHECK((dfdu.col(j) - (f(q, qd, u + e) - f(q, qd, u - e)) / 2e-7).norm() < 1e-6);
   }
 }
+
+TEST_CASE("modal tool: a mode along a 3-D direction deflects by d (d . F) / k", "[milling][modal]") {
+  // Reference: statics of a mode along unit d: k q = d . F, deflection d q.
+  ModalDynamics md;
+  const Eigen::Vector3d d = Eigen::Vector3d(0.48, 0.6, 0.64);
+  md.directed = {{mode_from_modal(900, 0.01, 2e6), d}};
+  md.x = {mode_from_modal(1500, 0.01, 5e6)};
+  Model m = make_modal_tool_model(md);
+  REQUIRE(m.nq == 2);
+  Data data(m);
+  Eigen::VectorXd u(3), qd = Eigen::VectorXd::Zero(2), q(2);
+  u << 10, -4, 7;
+  q << 10 / 5e6, d.dot(u) / 2e6;
+  compute_dynamics(m, data, 0, q, qd, u);
+  CHECK(data.forces.norm() < 1e-12);
+  compute_outputs(m, data, 0, q, qd);
+  const Eigen::Vector3d expected = Eigen::Vector3d(10 / 5e6, 0, 0) + d * d.dot(u) / 2e6;
+  CHECK((data.output_position.col(0) - expected).norm() < 1e-15);
+}
+
+TEST_CASE("modal tool: directed modes along x and y integrate exactly as the x, y lists", "[milling][modal]") {
+  // Reference: the x, y lists' model; the same equations term by term, so the same numbers.
+  ModalDynamics lists, directed;
+  lists.x = {mode_from_modal(900, 0.01, 1e6)};
+  lists.y = {mode_from_modal(1200, 0.02, 2e6)};
+  directed.directed = {{lists.x[0], Eigen::Vector3d::UnitX()}, {lists.y[0], Eigen::Vector3d::UnitY()}};
+  Model a = make_modal_tool_model(lists), b = make_modal_tool_model(directed);
+  GeneralizedAlphaSettings gs;
+  gs.step = 1e-5;
+  GeneralizedAlpha ia(a, gs), ib(b, gs);
+  Eigen::VectorXd q(2), qd = Eigen::VectorXd::Zero(2), u(3);
+  q << 1e-5, -2e-5;
+  u << 3, -2, 5;
+  ia.initialize(0, q, qd, u, nullptr), ib.initialize(0, q, qd, u, nullptr);
+  for (int i = 0; i < 500; ++i) ia.step(), ib.step();
+  CHECK(ia.q() == ib.q());
+}
