@@ -154,10 +154,10 @@ void run_fit_modes(const FitModesOptions& o) {
   }
   const ModalFit fit = fit_modes(frf, s);
   write_atomically(o.out, modes_toml(fit, o.frf));
-  std::printf("%d modes fitted over %.6g to %.6g Hz (%d frequencies, %s): fit error %.3g %% (rms, relative; %.3g %% "
-              "with full residue matrices)\n",
+  std::printf("%d modes fitted over %.6g to %.6g Hz (%d frequencies, %s): fit error %.3g %% of the FRF's rms, %.3g %% "
+              "of its peak (%.3g %% of its rms with full residue matrices and residual terms)\n",
               int(fit.modes.size()), fit.band_lo_hz, fit.band_hi_hz, fit.points, frf.axes == 3 ? "x, y, z" : "x, y",
-              100 * fit.fit_error, 100 * fit.full_matrix_error);
+              100 * fit.fit_error, 100 * fit.fit_error_of_peak, 100 * fit.full_matrix_error);
   for (const FittedMode& m : fit.modes)
     std::printf("  %9.4f Hz  zeta %.4f  direction [%.3f, %.3f, %.3f]  residue [%.4g, %.4g] m/N  rank-one error %.3g\n",
                 m.frequency_hz, m.damping_ratio, m.direction.x(), m.direction.y(), m.direction.z(), m.residue.real(),

@@ -528,7 +528,7 @@ void apply_to_case(const MachiningSpec& spec, CaseSpec& cs) {
   }
 }
 
-RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, const Model& model) {
+RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, const Model& model, bool linearized) {
   auto fail = [&](const std::string& key, const std::string& what) {
     throw UserError(spec.where(key) + ": " + what);
   };
@@ -680,7 +680,7 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     for (int i = 0; i < 3; ++i) forces[i] = input(m.forces[i], "milling.forces");
     // The tool modes in series need their coordinates integrated with the robot's: the linearized
     // loop (`robomill stability`) takes them, the time-domain run does not (yet), and says so.
-    if (m.tool_modes.size() > 0)
+    if (m.tool_modes.size() > 0 && !linearized)
       fail("milling.tool_modes",
            "[milling.tool_modes] (spindle and tool modes in series) is taken by `robomill stability`; the time-domain "
            "robot run does not integrate them: leave them out of this run, or put them into the model file as bodies");

@@ -116,9 +116,10 @@ double motion_start_time(const ControllerSpec& c);
 
 // The providers and output columns of one run. Checks every name against the model and the
 // integrator against the 30-steps-per-revolution rule before anything runs.
+// `linearized`: checked for `robomill stability`, which also takes [milling.tool_modes] (a run refuses them).
 class RobotMachining : public OutputColumns {
  public:
-  RobotMachining(const MachiningSpec& spec, const CaseSpec& case_spec, const Model& model);
+  RobotMachining(const MachiningSpec& spec, const CaseSpec& case_spec, const Model& model, bool linearized = false);
   InputProvider* inputs() { return &stack_; }
 
   std::vector<std::string> column_names() const override;

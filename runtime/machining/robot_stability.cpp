@@ -354,7 +354,7 @@ std::vector<StabilityPose> stability_poses(const MachiningSpec& spec, const Case
                                            int count, const LoopSettings& settings) {
   check_stability_case(spec);
   const MillingSpec& m = *spec.milling;
-  RobotMachining job(spec, cs, model);  // every name and value checked as for a run
+  RobotMachining job(spec, cs, model, true);  // every name and value checked as for a run
   const control::JointControllerSettings* ctl = job.controller() ? &job.controller()->settings() : nullptr;
   const int frame = model.output_index(m.tool_frame);
   std::array<int, 3> forces;

@@ -285,6 +285,7 @@ ModalFit fit_modes(const MeasuredFrf& frf, const ModalFitSettings& s) {
       for (int r = 0; r < P; ++r) fit.modes[size_t(r)].residue = cd(x[2 * r], x[2 * r + 1]) * b.scale;
     }
     fit.fit_error = relative_error(b, fitted_dynamics(fit));
+    fit.fit_error_of_peak = fit.fit_error * std::sqrt(b.H.cwiseAbs2().mean()) / b.H.cwiseAbs().maxCoeff();
     {
       double num = 0, den = 0;
       for (int k = 0; k < int(b.w.size()); ++k) {
@@ -336,10 +337,10 @@ std::string modes_toml(const ModalFit& fit, const std::string& frf_file) {
   std::snprintf(line, sizeof line,
                 "# %d modes over %.6g to %.6g Hz (%d frequencies): LSCF poles (order %d), LSFD residues, poles refined by\n"
                 "# Levenberg-Marquardt, residue matrices reduced to rank one.\n"
-                "# fit error (rms over the band, relative): %.4g with these modes, %.4g with full residue matrices\n"
-                "# and the upper and lower residual terms of the modes outside the band (not written here)\n",
+                "# fit error (rms over the band, relative to the FRF's rms): %.4g with these modes (%.4g of its peak), %.4g with\n# full residue matrices"
+                 " and the upper and lower residual terms of the modes outside the band (not written here)\n",
                 int(fit.modes.size()), fit.band_lo_hz, fit.band_hi_hz, fit.points, fit.order, fit.fit_error,
-                fit.full_matrix_error);
+                fit.fit_error_of_peak, fit.full_matrix_error);
   o << line << "[dynamics]\nmodes = [\n";
   for (const FittedMode& m : fit.modes) {
     const double w = 2 * M_PI * m.frequency_hz, wd = w * std::sqrt(1 - m.damping_ratio * m.damping_ratio);

@@ -32,6 +32,7 @@ struct FittedMode {
 struct ModalFit {
   std::vector<FittedMode> modes;  // by frequency
   double fit_error = 0;           // rms |H_fit - H| / rms |H| over the band's measured entries
+  double fit_error_of_peak = 0;   // rms |H_fit - H| / max |H| (the noise's scale on an impact test)
   double full_matrix_error = 0;   // the same with each mode's full residue matrix (before rank one)
                                   // and the upper and lower residual terms (not written)
   int order = 0;                  // the LSCF order that gave the poles kept

@@ -257,3 +257,30 @@ TEST_CASE("the flexible robot on the y spring is held and has the rigid spring r
     CHECK(af == Approx(ar).epsilon(0.01));
   }
 }
+
+TEST_CASE("[milling.tool_modes] puts the tool's modes in series with the robot's tool point", "[stability][modes]") {
+  // Reference: compliances in series under one force add, H_tip = H_robot + sum d d^T h_r (the
+  // receptance of the modes on their own, milling::ModalDynamics::receptance), at the paper's
+  // rigid robot under its PID loop.
+  const fs::path dir = fs::temp_directory_path() / "robomill_tool_modes_test";
+  fs::create_directories(dir);
+  const std::string text = test::read_text(source("cases/paper/milling_rigid.toml")) +
+                           "\n[milling.tool_modes]\nmodes = [\n"
+                           "  { frequency = 900.0, damping_ratio = 0.02, stiffness = 2e7, direction = [0.6, 0.0, 0.8] },\n"
+                           "  { frequency = 1400.0, damping_ratio = 0.03, residue = [0, -2.9e-7], direction = [1, 1, 0] },\n"
+                           "]\n";
+  const std::string with_modes = (dir / "milling_rigid_tool_modes.toml").string();
+  std::ofstream(with_modes) << text;
+  const Loaded plain = load(source("cases/paper/milling_rigid.toml")), tooled = load(with_modes);
+  const milling::ModalDynamics& modes = tooled.machining.milling->tool_modes;
+  REQUIRE(modes.directed.size() == 2);
+  const auto a = machining::stability_poses(plain.machining, plain.spec, plain.model, 0, {}).at(0);
+  const auto b = machining::stability_poses(tooled.machining, tooled.spec, tooled.model, 0, {}).at(0);
+  REQUIRE(b.loop.A.rows() == a.loop.A.rows() + 4);
+  for (double f : {5.0, 120.0, 900.0, 1400.0, 3000.0}) {
+    const Eigen::Matrix3cd expected = loop_receptance(a.loop, 2 * M_PI * f) + modes.receptance(2 * M_PI * f);
+    INFO(f << " Hz");
+    CHECK((loop_receptance(b.loop, 2 * M_PI * f) - expected).norm() <= 1e-9 * expected.norm());
+  }
+  fs::remove_all(dir);
+}
