@@ -52,7 +52,7 @@ struct ModalDynamics {
 // modal mass). R's real part (a complex mode) is what the state-space and time-domain methods
 // cannot hold: they refuse a residue more than max_residue_phase_error from -90 degrees
 // (residue_phase_error), and drop the real part below it; ZOA uses R as measured.
-constexpr double max_residue_phase_error = 10 * M_PI / 180;
+constexpr double max_residue_phase_error = 5 * M_PI / 180;
 inline double residue_phase_error(std::complex<double> residue) { return std::abs(std::arg(residue) + M_PI / 2); }
 Mode mode_from_residue(double frequency_hz, double damping_ratio, std::complex<double> residue);
 
