@@ -100,8 +100,11 @@ MeasuredFrf read_frf_csv(const std::string& path) {
 }
 
 Eigen::Matrix2cd in_plane_receptance(const MeasuredFrf& frf, double w) {
-  const double f = w / (2 * M_PI);
   const auto& fs = frf.frequency_hz;
+  double f = w / (2 * M_PI);
+  // the band's own ends, through 2 pi and back, may round a few ulps outside it
+  if (f < fs.front() && f > fs.front() * (1 - 1e-12)) f = fs.front();
+  if (f > fs.back() && f < fs.back() * (1 + 1e-12)) f = fs.back();
   if (!(f >= fs.front() && f <= fs.back())) {
     char text[200];
     std::snprintf(text, sizeof text, "%.6g Hz is outside the measured band %.6g to %.6g Hz", f, fs.front(), fs.back());
