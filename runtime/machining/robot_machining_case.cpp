@@ -337,7 +337,8 @@ MachiningSpec read_machining(const std::string& path) {
     check_known_keys(*m, {"tool_frame", "forces", "spindle_speed_rpm", "axial_depth",
                           "max_disc_thickness", "surface_angle_step", "workpiece",
                           "workpiece_origin", "workpiece_pose", "tool_axis", "max_depth", "max_tilt_deg",
-                          "plunge_tolerance", "depth_tolerance", "tool", "cutting", "steps_per_revolution"},
+                          "plunge_tolerance", "depth_tolerance", "tool", "cutting", "steps_per_revolution",
+                          "tool_modes"},
                      "[milling]", path);
     MillingSpec s;
     remember(*m, "milling", {"tool_frame", "forces", "spindle_speed_rpm", "axial_depth", "steps_per_revolution",
@@ -454,6 +455,12 @@ MachiningSpec read_machining(const std::string& path) {
         if (m->get(k)) r.fail(m->get(k), std::string("'") + k + "' belongs to a box workpiece (workpiece = { size = [lx, ly, lz] })");
       s.workpiece_origin = r.point(*m, "workpiece_origin", "m");
       if (!m->get("max_disc_thickness")) s.max_disc_thickness = s.axial_depth;
+    }
+    if (const toml::table* tm = r.table(*m, "tool_modes")) {
+      s.tool_modes = milling::read_dynamics_table(path, *tm, "[milling.tool_modes]", &s.tool_mode_lines);
+      if (s.tool_modes.size() == 0) r.fail(m->get("tool_modes"), "[milling.tool_modes] needs modes in 'x', 'y' or 'modes'");
+      milling::check_real_modes(path, s.tool_modes, s.tool_mode_lines, "the robot's loop");
+      remember(*m, "milling", {"tool_modes"});
     }
     spec.milling = s;
   }
