@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "control/joint_controller.hpp"
+#include "milling/lobes.hpp"
 #include "milling/process.hpp"
 #include "simulate/case_file.hpp"
 #include "simulate/simulation.hpp"
@@ -63,6 +64,10 @@ struct MillingSpec {
   double plunge_tolerance = 0;   // m per accepted step, 0: a tenth of a disc
   double surface_angle_step = M_PI / 180;
   int steps_per_revolution = 0;  // > 0: the integrator step follows the spindle speed
+  // [milling.tool_modes]: spindle and tool modes in series at the tool point (directions in ground
+  // axes): the tip deflects by the robot's tool-point deflection plus theirs under the same force.
+  milling::ModalDynamics tool_modes;
+  std::vector<int> tool_mode_lines;
 };
 
 struct MachiningSpec {
@@ -120,9 +125,10 @@ double motion_start_time(const ControllerSpec& c);
 
 // The providers and output columns of one run. Checks every name against the model and the
 // integrator against the 30-steps-per-revolution rule before anything runs.
+// `linearized`: checked for `robomill stability`, which also takes [milling.tool_modes] (a run refuses them).
 class RobotMachining : public OutputColumns {
  public:
-  RobotMachining(const MachiningSpec& spec, const CaseSpec& case_spec, const Model& model);
+  RobotMachining(const MachiningSpec& spec, const CaseSpec& case_spec, const Model& model, bool linearized = false);
   InputProvider* inputs() { return &stack_; }
 
   std::vector<std::string> column_names() const override;
