@@ -547,11 +547,16 @@ void start_at_equilibrium(const MachiningSpec& spec, CaseSpec& cs) {
     for (const std::string& j : spec.controller->joints) {
       const int i = model.coordinate_index(j);
       if (i < 0) throw UserError(spec.where("controller.joints") + ": [controller] model " + model.name + " has no coordinate '" + j + "'");
+      // a joint named twice would be held twice and leave another free (found by the fuzzer)
+      if (std::find(held.begin(), held.end(), i) != held.end())
+        throw UserError(spec.where("controller.joints") + ": [controller] joints names '" + j + "' twice");
       held.push_back(i);
     }
     for (const std::string& a : spec.controller->actuators) {
       const int i = model.input_index(a);
       if (i < 0) throw UserError(spec.where("controller.actuators") + ": [controller] model " + model.name + " has no input '" + a + "'");
+      if (std::find(actuators.begin(), actuators.end(), i) != actuators.end())
+        throw UserError(spec.where("controller.actuators") + ": [controller] actuators names '" + a + "' twice");
       actuators.push_back(i);
     }
   }
