@@ -15,15 +15,21 @@ extern char** environ;
 
 namespace robomill {
 
+// posix_spawn's argument vector: argv's texts, then a null pointer (argv must outlive it).
+inline std::vector<char*> spawn_arguments(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  return args;
+}
+
 // Starts argv[0] (searched on PATH when it has no '/'), its standard error (and output, when
 // `stdout_too`) written to `log_file` (truncated first) if that is not empty. Returns the process id, -1 if it
 // could not be started.
 inline pid_t start_program(const std::vector<std::string>& argv, const std::string& log_file = "",
                            bool stdout_too = false) {
   if (argv.empty()) return -1;
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
+  std::vector<char*> args = spawn_arguments(argv);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   if (!log_file.empty()) {
@@ -51,9 +57,7 @@ inline int wait_program(pid_t pid) {
 // could not be started.
 inline pid_t start_detached_program(const std::vector<std::string>& argv, const std::string& log_file) {
   if (argv.empty()) return -1;
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
+  std::vector<char*> args = spawn_arguments(argv);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
