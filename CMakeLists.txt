@@ -97,8 +97,17 @@ file(CONFIGURE OUTPUT ${REGISTRY_SOURCE} CONTENT "${registry_text}" @ONLY)
 
 add_library(robomill_models STATIC ${GENERATED_SOURCES} ${REGISTRY_SOURCE})
 target_include_directories(robomill_models PUBLIC runtime/include)
-# Generated code gets the same flags as a model compiled by `robomill compile`.
-target_compile_options(robomill_models PRIVATE -O2)
+# Generated code gets the same flags as a model compiled by `robomill compile`: -O2 and the
+# building machine's instructions (FMA above all: the equations are chains of a*b + c*d; the iiwa's
+# M and f take 0.45 of the time of plain -O2). Off for a binary meant for other machines.
+option(ROBOMILL_NATIVE_MODELS "compile the equations of motion with -march=native" ON)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native ROBOMILL_COMPILER_HAS_MARCH_NATIVE)
+set(ROBOMILL_MODEL_ARCH_FLAG "")
+if(ROBOMILL_NATIVE_MODELS AND ROBOMILL_COMPILER_HAS_MARCH_NATIVE)
+  set(ROBOMILL_MODEL_ARCH_FLAG "-march=native")
+endif()
+target_compile_options(robomill_models PRIVATE -O2 ${ROBOMILL_MODEL_ARCH_FLAG})
 
 add_custom_target(update-generated
   COMMAND ${CMAKE_COMMAND} -E copy ${GENERATED_SOURCES} ${CMAKE_SOURCE_DIR}/generated/
@@ -152,7 +161,7 @@ string(SHA256 ROBOMILL_GENERATOR_HASH "${generator_key_text}")
 string(SUBSTRING ${ROBOMILL_GENERATOR_HASH} 0 8 ROBOMILL_GENERATOR_HASH)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${generator_key_files})
 target_compile_definitions(robomill_loader PRIVATE ROBOMILL_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
-  ROBOMILL_GENERATOR_HASH="${ROBOMILL_GENERATOR_HASH}")
+  ROBOMILL_GENERATOR_HASH="${ROBOMILL_GENERATOR_HASH}" ROBOMILL_MODEL_ARCH_FLAG="${ROBOMILL_MODEL_ARCH_FLAG}")
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS runtime/cli/*.cpp)
 add_executable(robomill ${CLI_SOURCES})

@@ -4,11 +4,11 @@
 // tests/data/mjcf/iiwa_simplified.xml). Run a Release build: build/bench_vs_mujoco
 //
 // First, at every one of the 65,536 random states, M, the bias forces f and qdd (and the inverse
-// dynamics) of the two must agree to 1e-10 relative (to the largest entry); if they do not, no
+// dynamics) of the two must agree to 1e-12 relative (to the largest entry); if they do not, no
 // ratio is printed and the exit code is 1. Then each pair of kernels runs alternately, 7 rounds of
 // all the states each, and the best round of each is reported (the machine is shared: the best
 // round is the least disturbed one):
-//   qdd:     robomill M + f, then an LDLT of M as the integrators do  vs  mj_forward
+//   qdd:     robomill compute_forward_dynamics (the generated straight-line L D L^T of M) vs  mj_forward
 //   M + f:   robomill compute_dynamics                                 vs  mj_fwdPosition + mj_fwdVelocity
 //   inverse: robomill M qdd - f (compute_mass_times_acceleration)      vs  mj_kinematics, mj_comPos, mj_comVel, mj_rne
 #include <mujoco/mujoco.h>
@@ -30,7 +30,7 @@ using namespace robomill;
 namespace {
 constexpr int kStates = 65536;
 constexpr int kRounds = 7;
-constexpr double kTolerance = 1e-10;
+constexpr double kTolerance = 1e-12;
 
 struct Robot {
   std::string label;
@@ -50,15 +50,14 @@ bool check_agreement(Robot& r) {
   mjData* d = mj_makeData(r.m);
   Eigen::VectorXd q(n), qd(n), qdd(n), u = Eigen::VectorXd::Zero(r.model.nu);
   Eigen::MatrixXd mj_mass(n, n);
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(n);
   double worst[4] = {0, 0, 0, 0};
   for (int k = 0; k < kStates; ++k) {
     q = r.q.col(k);
     qd = r.qd.col(k);
     qdd = r.qdd.col(k);
+    compute_forward_dynamics(r.model, data, 0.0, q, qd, u);
+    const Eigen::VectorXd acceleration = data.acceleration;
     compute_dynamics(r.model, data, 0.0, q, qd, u);
-    ldlt.compute(data.mass_matrix);
-    const Eigen::VectorXd acceleration = ldlt.solve(data.forces);
     const Eigen::MatrixXd mass = data.mass_matrix;
     const Eigen::VectorXd forces = data.forces;
     compute_mass_times_acceleration(r.model, data, 0.0, q, qd, qdd, u);
@@ -110,8 +109,7 @@ void time_robot(Robot& r) {
   const int n = r.model.nq;
   Data data(r.model);
   mjData* d = mj_makeData(r.m);
-  Eigen::VectorXd q(n), qd(n), qdd(n), u = Eigen::VectorXd::Zero(r.model.nu), acceleration(n);
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(n);
+  Eigen::VectorXd q(n), qd(n), qdd(n), u = Eigen::VectorXd::Zero(r.model.nu);
   std::vector<double> mj_inverse(n);
   auto load_ours = [&](int k) {
     q = r.q.col(k);
@@ -122,13 +120,11 @@ void time_robot(Robot& r) {
     std::copy(r.qd.col(k).data(), r.qd.col(k).data() + n, d->qvel);
   };
   compare(
-      "qdd (M + f + LDLT)", r.label,
+      "qdd", r.label,
       [&](int k) {
         load_ours(k);
-        compute_dynamics(r.model, data, 0.0, q, qd, u);
-        ldlt.compute(data.mass_matrix);
-        acceleration.noalias() = ldlt.solve(data.forces);
-        return acceleration[0];
+        compute_forward_dynamics(r.model, data, 0.0, q, qd, u);
+        return data.acceleration[0];
       },
       [&](int k) {
         load_peer(k);

@@ -22,6 +22,7 @@ using detail::part_temporaries;
 using detail::Printer;
 using detail::string_literal_text;
 using detail::Target;
+using detail::trig_functions_text;
 using detail::WrittenFunction;
 
 namespace {
@@ -43,6 +44,85 @@ std::string number_list(const std::vector<double>& v) {
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + number(GiNaC::numeric(v[i]));
   if (v.empty()) s += "0.0";
   return s + "}";
+}
+
+// qdd = M^-1 f as straight-line code: M and f from dynamics(), then M = L D L^T (L unit
+// triangular, D diagonal; no pivoting, M being symmetric positive definite) and the two triangular
+// solves, with a named temporary per entry, named by coordinate indices. The coordinates are
+// eliminated last first (a model file lists a frame's coordinates after its parent's), so that on a
+// tree L keeps M's zeros (Featherstone's L^T D L); what is zero at every state is skipped. Reads the
+// lower triangle of M (column-major, i >= j: M[i + n j]).
+std::string forward_dynamics_text(const std::vector<ex>& mass, int n, OperationCount& ops, long& temporaries) {
+  std::vector<int> order(static_cast<size_t>(n));  // order[0] is eliminated first
+  for (int k = 0; k < n; ++k) order[size_t(k)] = n - 1 - k;
+  // nonzero[i][j]: entry (i, j) of L (i eliminated after j), of D for i == j, may be nonzero
+  std::vector<std::vector<char>> nonzero(size_t(n), std::vector<char>(size_t(n), 0));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) nonzero[i][j] = !mass[size_t(i + n * j)].is_zero();
+  auto id = [](int i, int j) { return std::to_string(i) + "_" + std::to_string(j); };
+  std::ostringstream out;
+  out << "  double M[" << n * n << "], f[" << n << "];\n"
+      << "  dynamics(c, t, q, qd, u, M, f);\n"
+      << "  // M = L D L^T, coordinate " << order[0] << " first: LD_i_j = L_ij D_j, L_i_j, D_j and Dinv_j = 1 / D_j\n";
+  for (int jj = 0; jj < n; ++jj) {
+    const int j = order[size_t(jj)];
+    for (int ii = jj; ii < n; ++ii) {
+      const int i = order[size_t(ii)];
+      // a_ij = M_ij - sum over the k eliminated before j of L_ik D_k L_jk
+      std::string sum = nonzero[i][j] ? "M[" + std::to_string(std::max(i, j) + n * std::min(i, j)) + "]" : "";
+      for (int kk = 0; kk < jj; ++kk) {
+        const int k = order[size_t(kk)];
+        if (!nonzero[i][k] || !nonzero[j][k]) continue;
+        if (!sum.empty()) ++ops.additions;
+        sum += (sum.empty() ? "-" : " - ") + ("LD_" + id(i, k)) + " * L_" + id(j, k);
+        ++ops.multiplications;
+      }
+      if (i == j) {
+        if (sum.empty()) throw std::logic_error("a zero diagonal entry of M");
+        out << "  const double D_" << j << " = " << sum << ";\n"
+            << "  const double Dinv_" << j << " = 1.0 / D_" << j << ";\n";
+        ++ops.divisions;
+        temporaries += 2;
+        continue;
+      }
+      nonzero[i][j] = !sum.empty();
+      if (sum.empty()) continue;
+      out << "  const double LD_" << id(i, j) << " = " << sum << ";\n"
+          << "  const double L_" << id(i, j) << " = LD_" << id(i, j) << " * Dinv_" << j << ";\n";
+      ++ops.multiplications;
+      temporaries += 2;
+    }
+  }
+  out << "  // L y = f, then L^T qdd = D^-1 y\n";
+  for (int ii = 0; ii < n; ++ii) {
+    const int i = order[size_t(ii)];
+    std::string sum = "f[" + std::to_string(i) + "]";
+    for (int kk = 0; kk < ii; ++kk) {
+      const int k = order[size_t(kk)];
+      if (!nonzero[i][k]) continue;
+      sum += " - L_" + id(i, k) + " * y_" + std::to_string(k);
+      ++ops.multiplications;
+      ++ops.additions;
+    }
+    out << "  const double y_" << i << " = " << sum << ";\n";
+    ++temporaries;
+  }
+  for (int ii = n - 1; ii >= 0; --ii) {
+    const int i = order[size_t(ii)];
+    std::string sum = "y_" + std::to_string(i) + " * Dinv_" + std::to_string(i);
+    ++ops.multiplications;
+    for (int kk = ii + 1; kk < n; ++kk) {
+      const int k = order[size_t(kk)];
+      if (!nonzero[k][i]) continue;
+      sum += " - L_" + id(k, i) + " * x_" + std::to_string(k);
+      ++ops.multiplications;
+      ++ops.additions;
+    }
+    out << "  const double x_" << i << " = " << sum << ";\n";
+    ++temporaries;
+  }
+  for (int i = 0; i < n; ++i) out << "  qdd[" << i << "] = x_" << i << ";\n";
+  return out.str();
 }
 
 }  // namespace
@@ -130,6 +210,26 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
       "void dynamics(const double* c, double t, const double* q, const double* qd, const double* u, "
       "double* M, double* f)",
       dyn, {{"M", n * n}}, stats.dynamics, temporaries));
+
+  // qdd for explicit uses (an explicit step, a benchmark) without a general factorization.
+  std::string forward;
+  if (n > 0 && n <= forward_dynamics_max_coordinates) {
+    OperationCount solve;
+    const std::string text = forward_dynamics_text(eq.mass_matrix, n, solve, temporaries);
+    stats.forward = stats.dynamics;
+    stats.forward.additions += solve.additions;
+    stats.forward.multiplications += solve.multiplications;
+    stats.forward.divisions += solve.divisions;
+    char count[160];
+    std::snprintf(count, sizeof count, "%ld operations after dynamics() (%ld +, %ld *, %ld /)", solve.total(),
+                  solve.additions, solve.multiplications, solve.divisions);
+    forward = "// qdd = M^-1 f: M and f as dynamics() gives them, then M = L D L^T and two triangular solves in\n"
+              "// straight-line code (no pivoting: M is symmetric positive definite; the last coordinate eliminated\n"
+              "// first, so that a tree's zeros stay zero in L), the entries that are zero at every state skipped;\n"
+              "// " + std::string(count) + ".\n"
+              "void forward_dynamics(const double* c, double t, const double* q, const double* qd, const double* u, "
+              "double* qdd) {\n" + text + "}\n";
+  }
 
   // The Newton residual's two terms without M: an iteration with a kept matrix needs no more.
   // (The body-by-body formulation has no pass for M qdd: there the runtime multiplies.)
@@ -393,20 +493,22 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
   file << "// M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).\n"
        << "// operation count per evaluation:\n"
        << line("dynamics (M and f)", stats.dynamics)
+       << (forward.empty() ? std::string() : line("forward dynamics (qdd)", stats.forward))
        << (has_residual ? line("M qdd and f (no M)", stats.residual) : std::string())
        << line("jacobians", stats.jacobians)
        << line("energy", stats.energy) << line("outputs", stats.outputs) << line("frames (replay)", stats.frames)
        << line("constants (once)", stats.constants) << "// named temporaries: " << temporaries
        << "; constant block: " << n_constants << " values\n\n"
-       << (parts.empty() ? "" : "// Long functions are cut into parts (about " + std::to_string(part_temporaries) +
-                                    " temporaries each, so that GCC compiles them at -O2 in\n// seconds)" +
+       << (parts.empty() ? "" : "// Functions of more than " + std::to_string(detail::whole_function_temporaries) +
+                                    " temporaries are cut into parts (about " + std::to_string(part_temporaries) +
+                                    " each, so that GCC\n// compiles them at -O2 in seconds)" +
                                     (extra.empty() ? "" : ", spread over this file and " + std::to_string(extra.size()) +
                                                               " more translation units (" + name + "_2.cpp, ...)") +
                                     ".\n")
        << "#include <cmath>\n" << (parts.empty() && !eq.difference_jacobians ? "" : "#include <vector>\n") << "\n#include \"robomill/model_abi.h\"\n\n"
-       << "namespace " << name << "_equations {\n" << (parts.empty() ? "" : arguments + declarations + local_parts)
+       << "namespace " << name << "_equations {\n" << trig_functions_text << "\n" << (parts.empty() ? "" : arguments + declarations + local_parts)
        << "namespace {\n\n"
-       << body.str() << dynamics << "\n" << (residual.empty() ? "" : residual + "\n") << (fused.empty() ? "" : fused + "\n") << jacobians << "\n" << energy << "\n" << outputs << "\n" << frames << "\n"
+       << body.str() << dynamics << "\n" << (forward.empty() ? "" : forward + "\n") << (residual.empty() ? "" : residual + "\n") << (fused.empty() ? "" : fused + "\n") << jacobians << "\n" << energy << "\n" << outputs << "\n" << frames << "\n"
        << "const char* const coordinate_names[] = " << quoted_list(coordinate_names) << ";\n"
        << "const double initial_q[] = " << number_list(q0) << ";\n"
        << "const double initial_qd[] = " << number_list(qd0) << ";\n"
@@ -427,7 +529,8 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
        << (eq.checks.empty() ? "0, nullptr, nullptr, nullptr, nullptr, nullptr"
                              : std::to_string(eq.checks.size()) +
                                    ", check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values")
-       << ",\n    " << (has_residual ? "mass_times_acceleration" : "nullptr") << "};\n\n"
+       << ",\n    " << (has_residual ? "mass_times_acceleration" : "nullptr") << ", "
+       << (forward.empty() ? "nullptr" : "forward_dynamics") << "};\n\n"
        << "}  // namespace\n}  // namespace " << name << "_equations\n\n"
        << "extern \"C\" const robomill_model_desc* robomill_model_" << name << "() {\n"
        << "  return &" << name << "_equations::description;\n}\n\n"
@@ -440,6 +543,7 @@ GeneratedSource generate_sources(const Equations& eq, const std::string& source_
     result.parts.push_back("// Part " + std::to_string(u + 2) + " of the equations of motion of the model '" + name +
                            "' (" + comment_text(source_label) + ", sha256 " + source_hash + "),\n// generated by robomill-gen " +
                            ROBOMILL_VERSION + ". Do not edit.\n#include <cmath>\n\nnamespace " + name + "_equations {\n" +
+                           trig_functions_text + "\n" +
                            (extra[u].empty() ? "" : arguments) + extra[u] + "}  // namespace " + name + "_equations\n");
   return result;
 }

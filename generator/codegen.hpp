@@ -9,6 +9,10 @@
 
 namespace robomill::gen {
 
+// Above this many coordinates no forward_dynamics() is written (the runtime factorizes M): the
+// straight-line factorization grows as n^3 / 6, and a flexible model's M and f dwarf it anyway.
+constexpr int forward_dynamics_max_coordinates = 24;
+
 struct OperationCount {
   long additions = 0, multiplications = 0, divisions = 0, calls = 0;
   long total() const { return additions + multiplications + divisions + calls; }
@@ -17,6 +21,7 @@ struct OperationCount {
 struct CodeStatistics {
   OperationCount dynamics, jacobians, energy, outputs, constants, frames;
   OperationCount residual;  // mass_times_acceleration: M qdd and f, no M
+  OperationCount forward;   // forward_dynamics: M and f, then qdd = M^-1 f (0: not written)
   long temporaries = 0;
 };
 

@@ -59,7 +59,7 @@ const std::set<std::string>& reserved_names() {
       "and", "or", "not", "xor", "bitand", "bitor", "compl", "asm", "try", "catch", "throw",
       "operator", "template", "typename", "private", "public", "protected", "friend", "virtual",
       "mutable", "explicit", "export", "using", "bool", "wchar_t", "NULL", "nullptr", "main",
-      "primal_ready", "store_arrays"};
+      "primal_ready", "store_arrays", "sin_of", "cos_of", "sin_cos_quadrant"};
   return names;
 }
 
@@ -71,6 +71,32 @@ std::string number(const GiNaC::numeric& x) {
   if (s.find_first_of(".en") == std::string::npos) s += ".0";
   return s;
 }
+
+// Taylor coefficients 1/k! with the signs of sin and cos (exactly what the series is; the
+// truncation after r^17 and r^16 is below 1e-19 for |r| <= pi/4).
+const char* const trig_functions_text =
+    "// sin and cos without a call into libm, whose sincos costs as much as the arithmetic of M and f\n"
+    "// on a 7-joint arm: x = k pi/2 + r, |r| <= pi/4 (pi/2 in three parts of at most 33 bits, so that k\n"
+    "// times each is exact for |k| < 2^19), then the Taylor series of sin r to r^17 and of cos r to r^16\n"
+    "// (truncation below 1e-19), the quadrant's choice and sign by table (no branch). Once inlined,\n"
+    "// sin_of(x) and cos_of(x) of one angle share one reduction and one pair of series. libm's beyond\n"
+    "// |x| = 8e5 (and for NaN).\n"
+    "inline double sin_cos_quadrant(double x, long shift) {\n"
+    "  const double k = (x * 0.63661977236758138 + 6755399441055744.0) - 6755399441055744.0;  // nearest integer\n"
+    "  const double r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) - k * 2.0222662487959506e-21;\n"
+    "  const double r2 = r * r;\n"
+    "  const double s = r + r * r2 * (-0.16666666666666666 + r2 * (0.0083333333333333332 + r2 * (-0.00019841269841269841 +\n"
+    "                   r2 * (2.7557319223985893e-06 + r2 * (-2.505210838544172e-08 + r2 * (1.6059043836821613e-10 +\n"
+    "                   r2 * (-7.6471637318198164e-13 + r2 * 2.8114572543455206e-15)))))));\n"
+    "  const double c = 1.0 + r2 * (-0.5 + r2 * (0.041666666666666664 + r2 * (-0.0013888888888888889 +\n"
+    "                   r2 * (2.4801587301587302e-05 + r2 * (-2.7557319223985888e-07 + r2 * (2.08767569878681e-09 +\n"
+    "                   r2 * (-1.1470745597729725e-11 + r2 * 4.7794773323873853e-14)))))));\n"
+    "  const long n = static_cast<long>(k) + shift;  // cos x = sin(x + pi/2)\n"
+    "  const double value[2] = {s, c}, sign[2] = {1.0, -1.0};\n"
+    "  return value[n & 1] * sign[(n & 2) >> 1];\n"
+    "}\n"
+    "inline double sin_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 0) : std::sin(x); }\n"
+    "inline double cos_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 1) : std::cos(x); }\n";
 
 std::string Printer::name(const ex& s) const {
   std::string n = sanitize(g_.name_of(s));
@@ -190,7 +216,8 @@ std::string Printer::print_function(const ex& e) {
                                                "atan2"};
   if (!direct.count(fname)) throw std::runtime_error("function " + fname + " has no C++ form here");
   ++ops_.calls;
-  std::string s = "std::" + fname + "(";
+  // sin and cos by the generated file's own inline functions (trig_functions_text)
+  std::string s = (fname == "sin" || fname == "cos" ? fname + "_of" : "std::" + fname) + "(";
   for (size_t i = 0; i < e.nops(); ++i) s += (i ? ", " : "") + print(e.op(i));
   return s + ")";
 }
@@ -244,7 +271,7 @@ WrittenFunction FunctionWriter::write(const std::string& signature, const std::v
   for (const auto& t : targets) (is_optional(t.array, optional) ? optional_targets : required_targets).push_back(t);
   const auto fills = split_fill(zero_fill, optional);
   const ZeroFill &required_fill = fills.first, &optional_fill = fills.second;
-  if (order.size() + optional_order.size() > part_temporaries)
+  if (order.size() + optional_order.size() > whole_function_temporaries)
     return write_in_parts(signature, targets, zero_fill, ops, temporaries, order, optional_order, split_primal,
                           optional);
 

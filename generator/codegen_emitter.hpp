@@ -21,6 +21,8 @@ std::string string_literal_text(const std::string& text);  // inside a C++ strin
 std::string comment_text(const std::string& text);         // inside a // comment
 const std::set<std::string>& reserved_names();             // names a generated temporary may not take
 std::string number(const GiNaC::numeric& x);               // 17 significant digits
+// The inline sin_of and cos_of that the generated code calls, in every translation unit.
+extern const char* const trig_functions_text;
 
 class Printer {
  public:
@@ -54,11 +56,15 @@ struct WrittenFunction {
   OperationCount optional_ops;  // the operations of the optional targets (see write)
 };
 
-// Above this many temporaries a function is cut into parts of about this size: GCC's register
+// A long function is cut into parts of about this many temporaries: GCC's register
 // allocator is superlinear in the length of straight-line code (3.5 min and 3 GB for 60,000
 // temporaries in one function at -O2), while parts of this size compile at -O2 in well under a
 // second each. Values crossing a part boundary go through a per-thread workspace.
 constexpr size_t part_temporaries = 400;
+// Up to this many temporaries a function is written whole: cutting it costs a workspace round trip
+// for every value crossing a part (on the iiwa's M and f, about 800 temporaries, two parts), while
+// GCC still compiles it at -O2 in about a second.
+constexpr size_t whole_function_temporaries = 1200;
 // Above this many stores (and workspace reads) the results are stored by functions of this size.
 constexpr size_t store_chunk = 2000;
 

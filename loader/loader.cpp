@@ -20,13 +20,30 @@
 namespace robomill {
 extern const char* const model_abi_header_text;  // written by CMake
 
+namespace {
+// The instruction set flag of the build (ROBOMILL_NATIVE_MODELS: "-march=native", else "") and,
+// with it, what the cache key holds of this machine: a library built for one CPU's instructions
+// is never loaded on another sharing the cache (a home directory on several machines).
+std::string architecture_key() {
+  const std::string flag = ROBOMILL_MODEL_ARCH_FLAG;
+  if (flag.empty()) return "";
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, model, flags;
+  while ((model.empty() || flags.empty()) && std::getline(cpuinfo, line)) {
+    if (model.empty() && line.rfind("model name", 0) == 0) model = line;
+    if (flags.empty() && line.rfind("flags", 0) == 0) flags = line;
+  }
+  return "-native" + sha256_hex(model + "\n" + flags).substr(0, 8);
+}
+}  // namespace
+
 CompiledModel compile_model_file(const std::string& model_file, bool verbose, const CompileOptions& options) {
   namespace fs = std::filesystem;
   if (!fs::exists(model_file)) throw UserError(model_file + ": no such model file");
   const auto spec = gen::read_model_file(model_file);
   const std::string hash = sha256_hex(spec.source);
   const std::string variant = std::string(options.formulation == gen::Formulation::body_partials ? "-body-partials" : "") +
-                              (options.optimize ? "" : "-O0") +
+                              (options.optimize ? architecture_key() : "-O0") +
                               (options.jacobians == gen::JacobianMethod::by_size
                                    ? std::string()
                                    : std::string("-") + gen::jacobian_method_name(options.jacobians) + "-jacobians");
@@ -68,6 +85,7 @@ CompiledModel compile_model_file(const std::string& model_file, bool verbose, co
     write_file_atomically(source.string(), k == 0 ? generated.code : generated.parts[k - 1]);
     objects.push_back(source.string() + ".o" + std::to_string(::getpid()));
     std::vector<std::string> c = compiler;
+    if (options.optimize && *ROBOMILL_MODEL_ARCH_FLAG) c.push_back(ROBOMILL_MODEL_ARCH_FLAG);
     for (const std::string& a : {std::string("-std=c++17"), std::string(options.optimize ? "-O2" : "-O0"),
                                  std::string("-fPIC"), std::string("-c"), std::string("-DROBOMILL_LOADABLE_MODEL"),
                                  "-I" + (dir / "include").string(), source.string(), std::string("-o"), objects.back()})

@@ -155,6 +155,8 @@ Data::Data(const Model& m)
     : mass_matrix(m.nq, m.nq),
       forces(m.nq),
       mass_times_acceleration(m.nq),
+      acceleration(m.nq),
+      mass_factorization(m.nq),
       dforces_dq(m.nq, m.nq),
       dforces_dqd(m.nq, m.nq),
       dMqdd_dq(m.nq, m.nq),
@@ -184,6 +186,19 @@ bool compute_mass_times_acceleration(const Model& m, Data& d, double t, const Ei
   }
   m.functions.mass_times_acceleration(m.constants.data(), t, q.data(), qd.data(), qdd.data(), u.data(),
                                       d.mass_times_acceleration.data(), d.forces.data());
+  return false;
+}
+
+bool compute_forward_dynamics(const Model& m, Data& d, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                              const Eigen::VectorXd& u) {
+  if (!m.functions.forward_dynamics) {
+    compute_dynamics(m, d, t, q, qd, u);
+    d.mass_factorization.compute(d.mass_matrix);
+    d.acceleration = d.forces;
+    d.mass_factorization.solveInPlace(d.acceleration);
+    return true;
+  }
+  m.functions.forward_dynamics(m.constants.data(), t, q.data(), qd.data(), u.data(), d.acceleration.data());
   return false;
 }
 

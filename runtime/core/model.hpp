@@ -56,6 +56,8 @@ struct Data {
   Eigen::MatrixXd mass_matrix;  // M
   Eigen::VectorXd forces;       // f, so that M qdd = f
   Eigen::VectorXd mass_times_acceleration;  // M qdd (compute_mass_times_acceleration)
+  Eigen::VectorXd acceleration;             // qdd = M^-1 f (compute_forward_dynamics)
+  Eigen::LDLT<Eigen::MatrixXd> mass_factorization;  // of M, where the model has no forward_dynamics
   Eigen::MatrixXd dforces_dq, dforces_dqd, dMqdd_dq, dforces_du;
   double kinetic_energy = 0, potential_energy = 0;
   Eigen::MatrixXd output_position;          // 3 x nout
@@ -76,6 +78,12 @@ void compute_dynamics(const Model& model, Data& data, double t, const Eigen::Vec
 bool compute_mass_times_acceleration(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
                                      const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
                                      const Eigen::VectorXd& u);
+// qdd = M^-1 f at one state, into data.acceleration: by the model's straight-line factorization
+// when it has that entry (rigid robots: no general LDL^T of a dynamic matrix), else from
+// compute_dynamics and data.mass_factorization. Returns whether data.mass_matrix (and the
+// factorization) were computed too.
+bool compute_forward_dynamics(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
+                              const Eigen::VectorXd& qd, const Eigen::VectorXd& u);
 void compute_jacobians(const Model& model, Data& data, double t, const Eigen::VectorXd& q,
                        const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
                        const Eigen::VectorXd& u);

@@ -83,9 +83,9 @@ int Cvode::right_hand_side(double t, const double* y, double* ydot) {
   qdt_ = Eigen::Map<const Eigen::VectorXd>(y + n, n);
   u_trial_ = u_;
   if (provider_) provider_->evaluate(t, qt_, qdt_, u_trial_);
-  compute_dynamics(model_, data_, t, qt_, qdt_, u_trial_);
-  ldlt_.compute(data_.mass_matrix);
-  qdd_ = ldlt_.solve(data_.forces);
+  // qdd by the model's straight-line factorization of M where it has one (rigid robots)
+  compute_forward_dynamics(model_, data_, t, qt_, qdt_, u_trial_);
+  qdd_ = data_.acceleration;
   if (!qdd_.allFinite()) return 1;  // recoverable: CVODE retries with a smaller step
   for (int i = 0; i < n; ++i) {
     ydot[i] = qdt_[i];
@@ -96,7 +96,9 @@ int Cvode::right_hand_side(double t, const double* y, double* ydot) {
 
 int Cvode::jacobian(double t, const double* y, double* J) {
   const int n = model_.nq;
-  right_hand_side(t, y, scratch_.data());  // refreshes M, f and qdd at this state
+  right_hand_side(t, y, scratch_.data());  // refreshes qdd at this state
+  compute_dynamics(model_, data_, t, qt_, qdt_, u_trial_);  // and M, for the solves below
+  ldlt_.compute(data_.mass_matrix);
   compute_jacobians(model_, data_, t, qt_, qdt_, qdd_, u_trial_);
   Eigen::Map<Eigen::MatrixXd> jac(J, 2 * n, 2 * n);
   jac.setZero();

@@ -1,6 +1,6 @@
 // The imported KUKA iiwa (tests/data/urdf/iiwa_simplified.urdf through robomill import-urdf into
 // tests/models/iiwa_simplified.toml) against MuJoCo 2.2.2, the independent reference: its mass
-// matrix and bias forces at a few states, from MuJoCo reading the same URDF itself and from the
+// matrix, bias forces and accelerations at a few states, from MuJoCo reading the same URDF itself and from the
 // hand-written MJCF that bench/bench_vs_mujoco.cpp times (tests/data/mjcf/iiwa_simplified.xml).
 // Compiled only when the build finds libmujoco-dev.
 #include <catch2/catch.hpp>
@@ -41,15 +41,20 @@ void check_state(const Model& model, const mjModel* m, const Eigen::VectorXd& q,
   Eigen::MatrixXd mass(n, n);
   mj_fullM(m, mass.data(), d->qM);
   const Eigen::VectorXd forces = -Eigen::Map<Eigen::VectorXd>(d->qfrc_bias, n);
+  const Eigen::VectorXd acceleration = Eigen::Map<Eigen::VectorXd>(d->qacc, n);  // no actuator, no contact
   mj_deleteData(d);
   INFO("q = " << q.transpose() << ", qd = " << qd.transpose());
-  CHECK(relative_error(data.mass_matrix, mass) < 1e-10);
-  CHECK(relative_error(data.forces, forces) < 1e-10);
+  CHECK(relative_error(data.mass_matrix, mass) < 1e-12);
+  CHECK(relative_error(data.forces, forces) < 1e-12);
+  // and qdd: the model's straight-line L D L^T (forward_dynamics) against MuJoCo's factorization
+  REQUIRE(model.functions.forward_dynamics != nullptr);
+  CHECK_FALSE(compute_forward_dynamics(model, data, 0.0, q, qd, Eigen::VectorXd::Zero(model.nu)));
+  CHECK(relative_error(data.acceleration, acceleration) < 1e-12);
   CHECK(forces.cwiseAbs().maxCoeff() > 1.0);  // gravity and rates at work: not a comparison of zeros
 }
 }  // namespace
 
-TEST_CASE("the imported iiwa's M and f equal MuJoCo's", "[mujoco][urdf]") {
+TEST_CASE("the imported iiwa's M, f and qdd equal MuJoCo's", "[mujoco][urdf]") {
   const std::string source = ROBOMILL_SOURCE_DIR;
   const Model model =
       load_model_library(compile_model_file(source + "/tests/models/iiwa_simplified.toml").library);
@@ -70,7 +75,7 @@ TEST_CASE("the imported iiwa's M and f equal MuJoCo's", "[mujoco][urdf]") {
   }
 }
 
-TEST_CASE("the rigid 3R arm's M and f equal MuJoCo's", "[mujoco]") {
+TEST_CASE("the rigid 3R arm's M, f and qdd equal MuJoCo's", "[mujoco]") {
   Model model = load_model("planar3r_rigid");
   set_parameter(model, "g_plane", 9.81);  // as tests/data/mjcf/planar3r_rigid.xml
   set_parameter(model, "Kb", 0.0);        // no back-EMF: MuJoCo would need it as joint damping

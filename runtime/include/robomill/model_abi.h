@@ -16,9 +16,9 @@
 #define ROBOMILL_MODEL_ABI_H
 
 /* 2: dynamics_and_jacobians added at the end. 3: every frame's pose (frames) and the parameter
- * checks added at the end. 4: mass_times_acceleration added at the end. A library of another
- * version is refused. */
-#define ROBOMILL_ABI_VERSION 4
+ * checks added at the end. 4: mass_times_acceleration added at the end. 5: forward_dynamics added at
+ * the end. A library of another version is refused. */
+#define ROBOMILL_ABI_VERSION 5
 
 /* Kinds of parameter checks: what the model's structure asks of a quantity of the parameters. */
 #define ROBOMILL_CHECK_POSITIVE 1    /* a beam's length, area, E, G, density, I, J: > 0 */
@@ -95,6 +95,10 @@ typedef struct robomill_model_desc {
    * forming M, for the Newton residual M qdd - f of an iteration that keeps its matrix. */
   void (*mass_times_acceleration)(const double* c, double t, const double* q, const double* qd,
                                   const double* qdd, const double* u, double* Mqdd, double* f);
+  /* Optional (NULL: from dynamics and a factorization of M): qdd[n] = M^-1 f at one state, for
+   * explicit uses (an explicit step, the acceleration of a state). */
+  void (*forward_dynamics)(const double* c, double t, const double* q, const double* qd, const double* u,
+                           double* qdd);
 } robomill_model_desc;
 
 /* A shared library built by `robomill compile` exports this one symbol. */
