@@ -9,19 +9,43 @@
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
 //   dynamics (M and f)          82  (26 +, 52 *, 0 /, 4 calls)
+//   forward dynamics (qdd)      93  (29 +, 58 *, 2 /, 4 calls)
 //   M qdd and f (no M)          79  (25 +, 50 *, 0 /, 4 calls)
 //   jacobians                  191  (62 +, 125 *, 0 /, 4 calls)
 //   energy                      30  (7 +, 19 *, 0 /, 4 calls)
 //   outputs                     52  (16 +, 32 *, 0 /, 4 calls)
 //   frames (replay)             19  (5 +, 10 *, 0 /, 4 calls)
 //   constants (once)             3  (1 +, 2 *, 0 /, 0 calls)
-// named temporaries: 248; constant block: 8 values
+// named temporaries: 258; constant block: 8 values
 
 #include <cmath>
 
 #include "robomill/model_abi.h"
 
 namespace double_pendulum_equations {
+// sin and cos without a call into libm, whose sincos costs as much as the arithmetic of M and f
+// on a 7-joint arm: x = k pi/2 + r, |r| <= pi/4 (pi/2 in three parts of at most 33 bits, so that k
+// times each is exact for |k| < 2^19), then the Taylor series of sin r to r^17 and of cos r to r^16
+// (truncation below 1e-19), the quadrant's choice and sign by table (no branch). Once inlined,
+// sin_of(x) and cos_of(x) of one angle share one reduction and one pair of series. libm's beyond
+// |x| = 8e5 (and for NaN).
+inline double sin_cos_quadrant(double x, long shift) {
+  const double k = (x * 0.63661977236758138 + 6755399441055744.0) - 6755399441055744.0;  // nearest integer
+  const double r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) - k * 2.0222662487959506e-21;
+  const double r2 = r * r;
+  const double s = r + r * r2 * (-0.16666666666666666 + r2 * (0.0083333333333333332 + r2 * (-0.00019841269841269841 +
+                   r2 * (2.7557319223985893e-06 + r2 * (-2.505210838544172e-08 + r2 * (1.6059043836821613e-10 +
+                   r2 * (-7.6471637318198164e-13 + r2 * 2.8114572543455206e-15)))))));
+  const double c = 1.0 + r2 * (-0.5 + r2 * (0.041666666666666664 + r2 * (-0.0013888888888888889 +
+                   r2 * (2.4801587301587302e-05 + r2 * (-2.7557319223985888e-07 + r2 * (2.08767569878681e-09 +
+                   r2 * (-1.1470745597729725e-11 + r2 * 4.7794773323873853e-14)))))));
+  const long n = static_cast<long>(k) + shift;  // cos x = sin(x + pi/2)
+  const double value[2] = {s, c}, sign[2] = {1.0, -1.0};
+  return value[n & 1] * sign[(n & 2) >> 1];
+}
+inline double sin_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 0) : std::sin(x); }
+inline double cos_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 1) : std::cos(x); }
+
 namespace {
 
 // Parameter-only quantities, once per parameter set.
@@ -73,10 +97,10 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double Is_tip_dtheta2_f_x = c[5];
   const double M_1_1 = c[7];
   (void)t;
-  const double cos_theta1 = std::cos(theta1);
-  const double sin_theta1 = std::sin(theta1);
-  const double cos_theta2 = std::cos(theta2);
-  const double sin_theta2 = std::sin(theta2);
+  const double cos_theta1 = cos_of(theta1);
+  const double sin_theta1 = sin_of(theta1);
+  const double cos_theta2 = cos_of(theta2);
+  const double sin_theta2 = sin_of(theta2);
   const double w_tip_1_z = theta1_dot + theta2_dot;
   const double v_elbow_x = L1 * theta1_dot;
   const double v_tip_1_x = cos_theta2 * v_elbow_x;
@@ -126,6 +150,29 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   f[1] = f_1;
 }
 
+// qdd = M^-1 f: M and f as dynamics() gives them, then M = L D L^T and two triangular solves in
+// straight-line code (no pivoting: M is symmetric positive definite; the last coordinate eliminated
+// first, so that a tree's zeros stay zero in L), the entries that are zero at every state skipped;
+// 11 operations after dynamics() (3 +, 6 *, 2 /).
+void forward_dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* qdd) {
+  double M[4], f[2];
+  dynamics(c, t, q, qd, u, M, f);
+  // M = L D L^T, coordinate 1 first: LD_i_j = L_ij D_j, L_i_j, D_j and Dinv_j = 1 / D_j
+  const double D_1 = M[3];
+  const double Dinv_1 = 1.0 / D_1;
+  const double LD_0_1 = M[1];
+  const double L_0_1 = LD_0_1 * Dinv_1;
+  const double D_0 = M[0] - LD_0_1 * L_0_1;
+  const double Dinv_0 = 1.0 / D_0;
+  // L y = f, then L^T qdd = D^-1 y
+  const double y_1 = f[1];
+  const double y_0 = f[0] - L_0_1 * y_1;
+  const double x_0 = y_0 * Dinv_0;
+  const double x_1 = y_1 * Dinv_1 - L_0_1 * x_0;
+  qdd[0] = x_0;
+  qdd[1] = x_1;
+}
+
 void mass_times_acceleration(const double* c, double t, const double* q, const double* qd, const double* qdd, const double* u, double* Mqdd, double* f) {
   const double theta1 = q[0];
   const double theta1_dot = qd[0];
@@ -141,10 +188,10 @@ void mass_times_acceleration(const double* c, double t, const double* q, const d
   const double m1 = c[3];
   const double m2 = c[4];
   (void)t;
-  const double cos_theta1 = std::cos(theta1);
-  const double sin_theta1 = std::sin(theta1);
-  const double cos_theta2 = std::cos(theta2);
-  const double sin_theta2 = std::sin(theta2);
+  const double cos_theta1 = cos_of(theta1);
+  const double sin_theta1 = sin_of(theta1);
+  const double cos_theta2 = cos_of(theta2);
+  const double sin_theta2 = sin_of(theta2);
   const double w_tip_1_z = theta1_dot + theta2_dot;
   const double v_elbow_x = L1 * theta1_dot;
   const double v_tip_1_x = cos_theta2 * v_elbow_x;
@@ -211,10 +258,10 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double Is_tip_dtheta2_f_x = c[5];
   const double M_1_1 = c[7];
   (void)t;
-  const double cos_theta1 = std::cos(theta1);
-  const double sin_theta1 = std::sin(theta1);
-  const double cos_theta2 = std::cos(theta2);
-  const double sin_theta2 = std::sin(theta2);
+  const double cos_theta1 = cos_of(theta1);
+  const double sin_theta1 = sin_of(theta1);
+  const double cos_theta2 = cos_of(theta2);
+  const double sin_theta2 = sin_of(theta2);
   const double w_tip_1_z = theta1_dot + theta2_dot;
   const double v_elbow_x = L1 * theta1_dot;
   const double v_tip_1_x = cos_theta2 * v_elbow_x;
@@ -357,11 +404,11 @@ void energy(const double* c, double t, const double* q, const double* qd, double
   const double m1 = c[3];
   const double m2 = c[4];
   (void)t;
-  const double cos_theta1 = std::cos(theta1);
-  const double sin_theta1 = std::sin(theta1);
+  const double cos_theta1 = cos_of(theta1);
+  const double sin_theta1 = sin_of(theta1);
   const double p_elbow_y = -L1 * cos_theta1;
-  const double cos_theta2 = std::cos(theta2);
-  const double sin_theta2 = std::sin(theta2);
+  const double cos_theta2 = cos_of(theta2);
+  const double sin_theta2 = sin_of(theta2);
   const double R_tip_1_00 = cos_theta1 * cos_theta2 - sin_theta1 * sin_theta2;
   const double w_tip_1_z = theta1_dot + theta2_dot;
   const double p_tip_y = -L2 * R_tip_1_00 + p_elbow_y;
@@ -383,12 +430,12 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   const double L1 = c[0];
   const double L2 = c[1];
   (void)t;
-  const double cos_theta1 = std::cos(theta1);
-  const double sin_theta1 = std::sin(theta1);
+  const double cos_theta1 = cos_of(theta1);
+  const double sin_theta1 = sin_of(theta1);
   const double p_elbow_x = L1 * sin_theta1;
   const double p_elbow_y = -L1 * cos_theta1;
-  const double cos_theta2 = std::cos(theta2);
-  const double sin_theta2 = std::sin(theta2);
+  const double cos_theta2 = cos_of(theta2);
+  const double sin_theta2 = sin_of(theta2);
   const double R_tip_1_00 = cos_theta1 * cos_theta2 - sin_theta1 * sin_theta2;
   const double R_tip_1_01 = -cos_theta1 * sin_theta2 - cos_theta2 * sin_theta1;
   const double R_tip_1_10 = cos_theta1 * sin_theta2 + cos_theta2 * sin_theta1;
@@ -443,12 +490,12 @@ void frames(const double* c, double t, const double* q, double* position, double
   const double L1 = c[0];
   const double L2 = c[1];
   (void)t;
-  const double cos_theta1 = std::cos(theta1);
-  const double sin_theta1 = std::sin(theta1);
+  const double cos_theta1 = cos_of(theta1);
+  const double sin_theta1 = sin_of(theta1);
   const double p_elbow_x = L1 * sin_theta1;
   const double p_elbow_y = -L1 * cos_theta1;
-  const double cos_theta2 = std::cos(theta2);
-  const double sin_theta2 = std::sin(theta2);
+  const double cos_theta2 = cos_of(theta2);
+  const double sin_theta2 = sin_of(theta2);
   const double R_tip_1_00 = cos_theta1 * cos_theta2 - sin_theta1 * sin_theta2;
   const double R_tip_1_01 = -cos_theta1 * sin_theta2 - cos_theta2 * sin_theta1;
   const double R_tip_1_10 = cos_theta1 * sin_theta2 + cos_theta2 * sin_theta1;
@@ -505,7 +552,7 @@ const robomill_model_desc description = {
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     2, frame_names, frame_parents, frames,
     4, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
-    mass_times_acceleration};
+    mass_times_acceleration, forward_dynamics};
 
 }  // namespace
 }  // namespace double_pendulum_equations

@@ -9,18 +9,42 @@
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
 //   dynamics (M and f)           5  (1 +, 3 *, 0 /, 1 calls)
+//   forward dynamics (qdd)       7  (1 +, 4 *, 1 /, 1 calls)
 //   jacobians                    4  (0 +, 3 *, 0 /, 1 calls)
 //   energy                       8  (0 +, 7 *, 0 /, 1 calls)
 //   outputs                      9  (0 +, 7 *, 0 /, 2 calls)
 //   frames (replay)              4  (0 +, 2 *, 0 /, 2 calls)
 //   constants (once)             2  (0 +, 2 *, 0 /, 0 calls)
-// named temporaries: 30; constant block: 5 values
+// named temporaries: 34; constant block: 5 values
 
 #include <cmath>
 
 #include "robomill/model_abi.h"
 
 namespace pendulum_equations {
+// sin and cos without a call into libm, whose sincos costs as much as the arithmetic of M and f
+// on a 7-joint arm: x = k pi/2 + r, |r| <= pi/4 (pi/2 in three parts of at most 33 bits, so that k
+// times each is exact for |k| < 2^19), then the Taylor series of sin r to r^17 and of cos r to r^16
+// (truncation below 1e-19), the quadrant's choice and sign by table (no branch). Once inlined,
+// sin_of(x) and cos_of(x) of one angle share one reduction and one pair of series. libm's beyond
+// |x| = 8e5 (and for NaN).
+inline double sin_cos_quadrant(double x, long shift) {
+  const double k = (x * 0.63661977236758138 + 6755399441055744.0) - 6755399441055744.0;  // nearest integer
+  const double r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) - k * 2.0222662487959506e-21;
+  const double r2 = r * r;
+  const double s = r + r * r2 * (-0.16666666666666666 + r2 * (0.0083333333333333332 + r2 * (-0.00019841269841269841 +
+                   r2 * (2.7557319223985893e-06 + r2 * (-2.505210838544172e-08 + r2 * (1.6059043836821613e-10 +
+                   r2 * (-7.6471637318198164e-13 + r2 * 2.8114572543455206e-15)))))));
+  const double c = 1.0 + r2 * (-0.5 + r2 * (0.041666666666666664 + r2 * (-0.0013888888888888889 +
+                   r2 * (2.4801587301587302e-05 + r2 * (-2.7557319223985888e-07 + r2 * (2.08767569878681e-09 +
+                   r2 * (-1.1470745597729725e-11 + r2 * 4.7794773323873853e-14)))))));
+  const long n = static_cast<long>(k) + shift;  // cos x = sin(x + pi/2)
+  const double value[2] = {s, c}, sign[2] = {1.0, -1.0};
+  return value[n & 1] * sign[(n & 2) >> 1];
+}
+inline double sin_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 0) : std::sin(x); }
+inline double cos_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 1) : std::cos(x); }
+
 namespace {
 
 // Parameter-only quantities, once per parameter set.
@@ -56,13 +80,29 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double M_0_0 = c[4];
   (void)t;
   (void)qd;
-  const double sin_theta = std::sin(theta);
+  const double sin_theta = sin_of(theta);
   const double g_bob_x = -g * sin_theta;
   const double F_bob_x = g_bob_x * m;
   const double f_0 = F_bob_x * L + torque;
   for (int i = 0; i < 1; ++i) M[i] = 0.0;
   M[0] = M_0_0;
   f[0] = f_0;
+}
+
+// qdd = M^-1 f: M and f as dynamics() gives them, then M = L D L^T and two triangular solves in
+// straight-line code (no pivoting: M is symmetric positive definite; the last coordinate eliminated
+// first, so that a tree's zeros stay zero in L), the entries that are zero at every state skipped;
+// 2 operations after dynamics() (0 +, 1 *, 1 /).
+void forward_dynamics(const double* c, double t, const double* q, const double* qd, const double* u, double* qdd) {
+  double M[1], f[1];
+  dynamics(c, t, q, qd, u, M, f);
+  // M = L D L^T, coordinate 0 first: LD_i_j = L_ij D_j, L_i_j, D_j and Dinv_j = 1 / D_j
+  const double D_0 = M[0];
+  const double Dinv_0 = 1.0 / D_0;
+  // L y = f, then L^T qdd = D^-1 y
+  const double y_0 = f[0];
+  const double x_0 = y_0 * Dinv_0;
+  qdd[0] = x_0;
 }
 
 void dynamics_and_jacobians(const double* c, double t, const double* q, const double* qd, const double* qdd, const double* u, double* M, double* f, double* dfdq, double* dfdqd, double* dMqdd_dq, double* dfdu) {
@@ -75,8 +115,8 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   (void)t;
   (void)qd;
   (void)qdd;
-  const double cos_theta = std::cos(theta);
-  const double sin_theta = std::sin(theta);
+  const double cos_theta = cos_of(theta);
+  const double sin_theta = sin_of(theta);
   const double g_bob_x = -g * sin_theta;
   const double g_bob_y = -cos_theta * g;
   const double F_bob_x = g_bob_x * m;
@@ -106,7 +146,7 @@ void energy(const double* c, double t, const double* q, const double* qd, double
   const double g = c[1];
   const double m = c[2];
   (void)t;
-  const double cos_theta = std::cos(theta);
+  const double cos_theta = cos_of(theta);
   const double p_bob_y = -L * cos_theta;
   const double v_bob_x = L * theta_dot;
   const double kinetic_energy = 0.5 * (v_bob_x * v_bob_x) * m;
@@ -120,8 +160,8 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   const double theta_dot = qd[0];
   const double L = c[0];
   (void)t;
-  const double cos_theta = std::cos(theta);
-  const double sin_theta = std::sin(theta);
+  const double cos_theta = cos_of(theta);
+  const double sin_theta = sin_of(theta);
   const double p_bob_x = L * sin_theta;
   const double p_bob_y = -L * cos_theta;
   const double sin_theta_dot = cos_theta * theta_dot;
@@ -157,8 +197,8 @@ void frames(const double* c, double t, const double* q, double* position, double
   const double theta = q[0];
   const double L = c[0];
   (void)t;
-  const double cos_theta = std::cos(theta);
-  const double sin_theta = std::sin(theta);
+  const double cos_theta = cos_of(theta);
+  const double sin_theta = sin_of(theta);
   const double p_bob_x = L * sin_theta;
   const double p_bob_y = -L * cos_theta;
   position[0] = p_bob_x;
@@ -199,7 +239,7 @@ const robomill_model_desc description = {
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     1, frame_names, frame_parents, frames,
     2, check_kinds, check_descriptions, check_parameter_offsets, check_parameters, check_values,
-    nullptr};
+    nullptr, forward_dynamics};
 
 }  // namespace
 }  // namespace pendulum_equations

@@ -3,4 +3,27 @@
 #include <cmath>
 
 namespace pendulum_equations {
+// sin and cos without a call into libm, whose sincos costs as much as the arithmetic of M and f
+// on a 7-joint arm: x = k pi/2 + r, |r| <= pi/4 (pi/2 in three parts of at most 33 bits, so that k
+// times each is exact for |k| < 2^19), then the Taylor series of sin r to r^17 and of cos r to r^16
+// (truncation below 1e-19), the quadrant's choice and sign by table (no branch). Once inlined,
+// sin_of(x) and cos_of(x) of one angle share one reduction and one pair of series. libm's beyond
+// |x| = 8e5 (and for NaN).
+inline double sin_cos_quadrant(double x, long shift) {
+  const double k = (x * 0.63661977236758138 + 6755399441055744.0) - 6755399441055744.0;  // nearest integer
+  const double r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) - k * 2.0222662487959506e-21;
+  const double r2 = r * r;
+  const double s = r + r * r2 * (-0.16666666666666666 + r2 * (0.0083333333333333332 + r2 * (-0.00019841269841269841 +
+                   r2 * (2.7557319223985893e-06 + r2 * (-2.505210838544172e-08 + r2 * (1.6059043836821613e-10 +
+                   r2 * (-7.6471637318198164e-13 + r2 * 2.8114572543455206e-15)))))));
+  const double c = 1.0 + r2 * (-0.5 + r2 * (0.041666666666666664 + r2 * (-0.0013888888888888889 +
+                   r2 * (2.4801587301587302e-05 + r2 * (-2.7557319223985888e-07 + r2 * (2.08767569878681e-09 +
+                   r2 * (-1.1470745597729725e-11 + r2 * 4.7794773323873853e-14)))))));
+  const long n = static_cast<long>(k) + shift;  // cos x = sin(x + pi/2)
+  const double value[2] = {s, c}, sign[2] = {1.0, -1.0};
+  return value[n & 1] * sign[(n & 2) >> 1];
+}
+inline double sin_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 0) : std::sin(x); }
+inline double cos_of(double x) { return std::fabs(x) < 8e5 ? sin_cos_quadrant(x, 1) : std::cos(x); }
+
 }  // namespace pendulum_equations
