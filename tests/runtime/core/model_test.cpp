@@ -36,3 +36,29 @@ TEST_CASE("output poses from the frames equal those of outputs() on every shippe
   }
   CHECK(with_frames > 0);  // the frames path was taken, not only the fallback
 }
+
+// Reference: the same model without its forward_dynamics entry, where compute_forward_dynamics
+// falls back to compute_dynamics and Eigen's pivoting LDLT in the Data (a second method for qdd).
+TEST_CASE("compute_forward_dynamics: the generated entry and the fallback give the same qdd", "[model]") {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-2.0, 2.0), input(-5.0, 5.0);
+  for (const std::string& name : {"pendulum", "double_pendulum", "planar3r_rigid", "m20ia_rigid", "kr500_rigid"}) {
+    INFO(name);
+    const Model model = load_model(name);
+    REQUIRE(model.functions.forward_dynamics != nullptr);
+    Model without = model;
+    without.functions.forward_dynamics = nullptr;
+    Data a(model), b(without);
+    double worst = 0;
+    for (int trial = 0; trial < 50; ++trial) {
+      Eigen::VectorXd q(model.nq), qd(model.nq), u(model.nu);
+      for (int i = 0; i < model.nq; ++i) q[i] = angle(rng), qd[i] = rate(rng);
+      for (int i = 0; i < model.nu; ++i) u[i] = input(rng);
+      CHECK_FALSE(compute_forward_dynamics(model, a, 0.1, q, qd, u));
+      CHECK(compute_forward_dynamics(without, b, 0.1, q, qd, u));  // M computed and factorized
+      CHECK((b.mass_matrix * b.acceleration - b.forces).norm() <= 1e-12 * (b.forces.norm() + 1.0));
+      worst = std::max(worst, (a.acceleration - b.acceleration).norm() / b.acceleration.norm());
+    }
+    CHECK(worst < 1e-11);
+  }
+}
