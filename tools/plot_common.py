@@ -199,16 +199,25 @@ def steady_window(t, values, period, count=3, at=0.75):
     return t0, t0 + count * period
 
 
+min_rows_per_pass = 8
+
+
 def zoom_force(ax, runs, count=3, inset=True, what="|F|", compare=True):
     """`count` tooth passes of a steady stretch of the cut, per output row, so the single pulses show
     that a whole-run force panel packs into a block: as an inset on the force panel `ax` (under
     its envelope, where the panel is empty), or drawn into `ax` itself. runs: (t, values, label[,
     plot keywords]);
     the period is read off the first run's force; with two runs to `compare` the title says how
-    far apart they are (coincidence_note). Returns the axes drawn, or None without a period."""
+    far apart they are (coincidence_note). Returns the axes drawn, or None without a period or
+    with fewer than min_rows_per_pass rows per tooth pass."""
     period = next((p for p in (tooth_period(r[0], r[1]) for r in runs) if p), None)
     window = steady_window(runs[0][0], runs[0][1], period, count) if runs else None
     if not window:
+        return None
+    # rows too sparse to draw a pulse (a few per tooth pass) would show aliasing, not the pulses
+    t0 = runs[0][0]
+    row_step = (t0[-1] - t0[0]) / max(len(t0) - 1, 1)
+    if period < min_rows_per_pass * row_step:
         return None
     # start just before a tooth enters, so the window holds whole pulses
     entry = next((e for e in tooth_entries(runs[0][0], runs[0][1]) if e >= window[0]), None)

@@ -24,17 +24,18 @@ def main(out, runs):
     for directory, label in runs:
         c = columns(os.path.join(directory, "timeseries.csv"))
         t = c["t"]
-        ax[0][0].semilogy(t, [max(e, 1e-3) for e in error_3d_um(c)], lw=0.8, label=label)
-        ax[0][1].plot(t, [-1e6 * z for z in c["cut_z"]], lw=0.8, label=label)
+        line, = ax[0][0].semilogy(t, [max(e, 1e-3) for e in error_3d_um(c)], lw=0.8, label=label)
+        colour = line.get_color()  # one colour per run on every panel
+        ax[0][1].plot(t, [-1e6 * z for z in c["cut_z"]], lw=0.8, color=colour, label=label)
         t_f, force, force_label = force_envelope(c, directory)
-        ax[1][0].plot(t_f, force, lw=0.8, label=label)
-        raw.append((t, force_magnitude(c), label))
+        ax[1][0].plot(t_f, force, lw=0.8, color=colour, label=label)
+        raw.append((t, force_magnitude(c), label, {"color": colour}))
         ax[1][0].set_ylabel("cutting force " + force_label)
         surface = os.path.join(directory, "surface.csv")
         if os.path.exists(surface):
             for k, chain in enumerate(outline(surface)):
-                ax[1][1].plot(*zip(*chain), lw=0.8, label=label if k == 0 else None)
-        ax[1][1].plot([1e3 * x for x in c["cut_x"]], [1e3 * y for y in c["cut_y"]], ":", lw=0.8,
+                ax[1][1].plot(*zip(*chain), lw=0.8, color=colour, label=label if k == 0 else None)
+        ax[1][1].plot([1e3 * x for x in c["cut_x"]], [1e3 * y for y in c["cut_y"]], ":", lw=0.8, color=colour,
                       label=label + " tool centre")
     ax[0][0].set_ylabel("tool point 3-D error |p - p_ref| (um)")
     ax[0][1].set_ylabel("tool tip depth below the top face (um)")
@@ -46,8 +47,10 @@ def main(out, runs):
     used = [a for row in ax for a in row]
     if zoom_force(zoom_ax, raw, inset=False, compare=False):
         used.append(zoom_ax)
-    else:  # no tooth passes to count (a slot keeps cutting)
+    else:  # no tooth passes to count (a slot keeps cutting), or too few rows per pass to draw one
         fig.delaxes(zoom_ax)
+        grid.set_height_ratios([1, 1, 1e-3])
+        fig.set_size_inches(13, 8.2)
     finish(fig, used, out, dpi=130)
 
 
