@@ -6,8 +6,8 @@
 // First, at every one of the 65,536 random states, M, the bias forces f and qdd (and the inverse
 // dynamics) of the two must agree to 1e-12 relative (to the largest entry); if they do not, no
 // ratio is printed and the exit code is 1. Then each pair of kernels runs alternately, 7 rounds of
-// all the states each, and the best round of each is reported (the machine is shared: the best
-// round is the least disturbed one):
+// all the states each in chunks of 2048 states, and the best chunk of each is reported (the machine
+// is shared: the best chunk is the least disturbed one):
 //   qdd:     robomill compute_forward_dynamics (the generated straight-line L D L^T of M) vs  mj_forward
 //   M + f:   robomill compute_dynamics                                 vs  mj_fwdPosition + mj_fwdVelocity
 //   inverse: robomill M qdd - f (compute_mass_times_acceleration)      vs  mj_kinematics, mj_comPos, mj_comVel, mj_rne
@@ -30,6 +30,7 @@ using namespace robomill;
 namespace {
 constexpr int kStates = 65536;
 constexpr int kRounds = 7;
+constexpr int kChunk = 2048;
 constexpr double kTolerance = 1e-12;
 
 struct Robot {
@@ -84,23 +85,27 @@ bool check_agreement(Robot& r) {
   return *std::max_element(worst, worst + 4) <= kTolerance;
 }
 
-// Nanoseconds per call of `call(k)` over all states, for one round.
-double time_round(const std::function<double(int)>& call) {
+// Nanoseconds per call of `call(k)` over the states [begin, end).
+double time_chunk(const std::function<double(int)>& call, int begin, int end) {
   double sink = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (int k = 0; k < kStates; ++k) sink += call(k);
+  for (int k = begin; k < end; ++k) sink += call(k);
   const auto stop = std::chrono::steady_clock::now();
   if (sink == 12345.678) std::printf(" ");  // keeps the results alive
-  return std::chrono::duration<double, std::nano>(stop - start).count() / kStates;
+  return std::chrono::duration<double, std::nano>(stop - start).count() / (end - begin);
 }
 
+// Each round times the states in chunks of kChunk (a few milliseconds, about a scheduler slice),
+// the two kernels alternating chunk by chunk; the best chunk of each is the least disturbed on a
+// shared machine.
 void compare(const char* what, const std::string& label, const std::function<double(int)>& ours,
              const std::function<double(int)>& peer, const char* peer_name) {
   double best_ours = 1e300, best_peer = 1e300;
-  for (int round = 0; round < kRounds; ++round) {
-    best_ours = std::min(best_ours, time_round(ours));
-    best_peer = std::min(best_peer, time_round(peer));
-  }
+  for (int round = 0; round < kRounds; ++round)
+    for (int begin = 0; begin < kStates; begin += kChunk) {
+      best_ours = std::min(best_ours, time_chunk(ours, begin, begin + kChunk));
+      best_peer = std::min(best_peer, time_chunk(peer, begin, begin + kChunk));
+    }
   std::printf("| %s, %s vs %s | %.0f ns | %.0f ns | %.1fx |\n", label.c_str(), what, peer_name, best_ours, best_peer,
               best_peer / best_ours);
 }
@@ -217,8 +222,8 @@ int main() {
                 kTolerance);
     return 1;
   }
-  std::printf("\nbest of %d alternated rounds of %d random states, ns per call (MuJoCo %s)\n\n", kRounds, kStates,
-              mj_versionString());
+  std::printf("\nbest chunk of %d states in %d alternated rounds of %d random states, ns per call (MuJoCo %s)\n\n",
+              kChunk, kRounds, kStates, mj_versionString());
   std::printf("| what | robomill | MuJoCo | ratio |\n|---|---|---|---|\n");
   for (Robot* r : {&arm, &iiwa}) time_robot(*r);
   mj_deleteModel(arm.m);
