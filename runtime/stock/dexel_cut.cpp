@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 
@@ -37,12 +38,287 @@ double wrap(double a) {  // to [0, 2 pi)
 }
 }  // namespace
 
-DexelCutter make_dexel_cutter(const EndMill& shape, const milling::ToolGeometry& geometry) {
-  if (shape.shape != EndShape::flat)
-    throw UserError("the cut on the dexel stock models flat end mills so far (ball and bull-nose teeth not yet)");
+void tool_frame(const Vector3d& w, Vector3d& e1, Vector3d& e2) {
+  if (w.z() > -1 + 1e-9) {  // +x turned by the smallest rotation taking +z to w
+    const double s = 1 / (1 + w.z());
+    e1 = Vector3d(1 - w.x() * w.x() * s, -w.x() * w.y() * s, -w.x());
+  } else {
+    e1 = Vector3d::UnitX();  // the tool upside down: any
+  }
+  e1 = (e1 - e1.dot(w) * w).normalized();
+  e2 = w.cross(e1);
+}
+
+Vector3d lead_tilt_axis(const Vector2d& feed, double lead, double tilt) {
+  const Vector2d f = feed.normalized();
+  const Vector3d fx(f.x(), f.y(), 0), left(-f.y(), f.x(), 0);
+  return (std::sin(lead) * std::cos(tilt) * fx + std::sin(tilt) * left +
+          std::cos(lead) * std::cos(tilt) * Vector3d::UnitZ())
+      .normalized();
+}
+
+std::vector<EdgeElement> edge_elements(const DexelCutter& cutter, double size) {
+  const double R = cutter.shape.radius, rc = cutter.shape.corner_radius, a = R - rc, L = cutter.shape.flute_length;
+  const double lag = cutter.lag_per_height;
+  std::vector<EdgeElement> out;
+  if (a > 0) {  // the end edge, from the centre to the corner (flat: to the rim)
+    const int n = std::max(1, int(std::ceil(a / size)));
+    for (int i = 0; i < n; ++i) out.push_back({0, (i + 0.5) * a / n, 0, a / n, a / n, 0});
+  }
+  if (rc > 0) {  // the corner: angular elements on the hemisphere or the torus
+    const int n = std::max(2, int(std::ceil(rc * M_PI / 2 / size)));
+    const double dk = M_PI / 2 / n;
+    for (int i = 0; i < n; ++i) {
+      const double k = (i + 0.5) * dk, r = a + rc * std::sin(k), db = rc * dk;
+      out.push_back({rc * (1 - std::cos(k)), r, k, db, std::hypot(db, r * lag * rc * std::sin(k) * dk), 1});
+    }
+  }
+  if (L > rc) {  // the flank: axial discs
+    const int n = std::max(1, int(std::ceil((L - rc) / size)));
+    const double dz = (L - rc) / n;
+    for (int i = 0; i < n; ++i) out.push_back({rc + (i + 0.5) * dz, R, M_PI / 2, dz, std::hypot(dz, R * lag * dz), 2});
+  }
+  return out;
+}
+
+namespace {
+// The line (iu, iv) of the grid along k: its origin (0 along k) and its index.
+Vector3d line_origin(const DexelStock& stock, const DexelGrid& g, int iu, int iv) {
+  Vector3d o = Vector3d::Zero();
+  o[g.u] = stock.centre(g.u, iu), o[g.v] = stock.centre(g.v, iv);
+  return o;
+}
+
+double signed_angle(const Vector2d& a, const Vector2d& b) { return std::atan2(cross(a, b), a.dot(b)); }
+
+// The parts of [t0, t1] of the line o + t e_k (k its grid's axis) inside the helicoidal wedge of
+// one sub-step of a tooth: the points whose angle about the axis (from e1, counter-clockwise
+// about w), less A + sigma kappa h (h their height above the tip), lies in [0, span] (mod 2 pi).
+// Along a line, the angle relative to the wedge, rho(t), is an arctangent plus a linear term: it
+// has at most two extrema (found in closed form), and on each monotone piece its crossings of the
+// wedge's edges are found by bisection.
+template <class Cut>
+void helicoid_clip(const Vector3d& q0, int k, const Vector3d& w, const Vector3d& e1, const Vector3d& e2, double A,
+                   double sk, double span, double t0, double t1, Cut&& cut) {
+  const Vector2d P0(q0.dot(e1), q0.dot(e2)), Pe(e1[k], e2[k]);
+  const double qw = q0.dot(w), ew = w[k], c = sk * ew;  // a(t) = A + sk (qw + t ew)
+  auto a_of = [&](double t) { return A + sk * (qw + t * ew); };
+  auto p_of = [&](double t) { return Vector2d(P0 + t * Pe); };
+  if (std::abs(c) < 1e-300) {  // the wedge does not turn along the line: two half-planes
+    const double a = a_of(0.5 * (t0 + t1));
+    if (wedge_clip(Vector2d::Zero(), P0, Pe, Vector2d(std::cos(a), std::sin(a)),
+                   Vector2d(std::cos(a + span), std::sin(a + span)), t0, t1))
+      cut(t0, t1);
+    return;
+  }
+  const double m2 = Pe.squaredNorm(), K = cross(P0, Pe);
+  // pieces where rho is monotone (the line through the axis: the angle jumps by pi at its foot)
+  double cuts[4];
+  int nc = 0;
+  if (m2 > 1e-24) {
+    const double ts = -P0.dot(Pe) / m2;
+    if (std::abs(K) < 1e-12 * std::sqrt(m2)) {
+      cuts[nc++] = ts;
+    } else if (K / c > 0) {  // K / (m2 s^2 + K^2 / m2) = c
+      const double s2 = (K / c - K * K / m2) / m2;
+      if (s2 > 0) cuts[nc++] = ts - std::sqrt(s2), cuts[nc++] = ts + std::sqrt(s2);
+    }
+  }
+  double bounds[6];
+  int nb = 0;
+  bounds[nb++] = t0;
+  for (int i = 0; i < nc; ++i)
+    if (cuts[i] > t0 && cuts[i] < t1) bounds[nb++] = cuts[i];
+  bounds[nb++] = t1;
+  for (int piece = 0; piece + 1 < nb; ++piece) {
+    const double ta = bounds[piece], tb = bounds[piece + 1];
+    if (!(tb > ta)) continue;
+    // rho on the piece, continuous: from its start
+    const double tm = 0.5 * (ta + tb);
+    const Vector2d pm = p_of(tm);
+    if (pm.squaredNorm() < 1e-30) continue;
+    const double rho_m = std::atan2(pm.y(), pm.x()) - a_of(tm);
+    auto rho = [&](double t) {
+      const Vector2d p = p_of(t);
+      return rho_m + (p.squaredNorm() < 1e-30 ? 0.0 : signed_angle(pm, p)) - sk * ew * (t - tm);
+    };
+    const double ra = rho(ta), rb = rho(tb);
+    const bool up = rb >= ra;
+    const double lo = std::min(ra, rb), hi = std::max(ra, rb);
+    // where rho(t) = target on the piece (monotone)
+    auto solve = [&](double target) {
+      if (target <= lo) return up ? ta : tb;
+      if (target >= hi) return up ? tb : ta;
+      double x0 = ta, x1 = tb;
+      for (int i = 0; i < 60 && x1 - x0 > 1e-12; ++i) {
+        const double xm = 0.5 * (x0 + x1);
+        ((rho(xm) < target) == up ? x0 : x1) = xm;
+      }
+      return 0.5 * (x0 + x1);
+    };
+    for (int m = int(std::floor((lo - span) / (2 * M_PI))); 2 * M_PI * m <= hi; ++m) {
+      const double ea = solve(2 * M_PI * m), eb = solve(2 * M_PI * m + span);
+      const double s0 = std::min(ea, eb), s1 = std::max(ea, eb);
+      if (s1 > s0) cut(s0, s1);
+    }
+  }
+}
+
+// The range of c cos(a - psi) over a in [a0, a1].
+void cosine_range(double c, double psi, double a0, double a1, double& lo, double& hi) {
+  if (a1 - a0 >= 2 * M_PI) {
+    lo = -c, hi = c;
+    return;
+  }
+  lo = std::min(c * std::cos(a0 - psi), c * std::cos(a1 - psi));
+  hi = std::max(c * std::cos(a0 - psi), c * std::cos(a1 - psi));
+  if (std::ceil((a0 - psi) / (2 * M_PI)) * 2 * M_PI <= a1 - psi) hi = c;
+  if (std::ceil((a0 - psi - M_PI) / (2 * M_PI)) * 2 * M_PI <= a1 - psi - M_PI) lo = -c;
+}
+
+// Heights [h0, h1] above the tip of the tool's discs that can meet the stock's box.
+bool heights_in_stock(const DexelStock& stock, const EndMill& tool, const ToolPose& pose, double& h0, double& h1) {
+  h0 = 0, h1 = tool.flute_length;
+  for (int k = 0; k < 3; ++k) {
+    const double e = tool.radius * std::sqrt(std::max(0.0, 1 - pose.axis[k] * pose.axis[k]));
+    const double lo = stock.lower()[k] - e - pose.tip[k], hi = stock.upper()[k] + e - pose.tip[k];
+    const double wk = pose.axis[k];
+    if (std::abs(wk) < 1e-12) {
+      if (lo > 0 || hi < 0) return false;
+      continue;
+    }
+    double a = lo / wk, b = hi / wk;
+    if (a > b) std::swap(a, b);
+    h0 = std::max(h0, a), h1 = std::min(h1, b);
+  }
+  return h0 < h1;
+}
+
+void general_remove(DexelStock& stock, const DexelCutter& cutter, double theta0, const ToolPose& pose0,
+                    double theta1, const ToolPose& pose1, double max_angle_step, double overlap) {
+  const double kappa = cutter.lag_per_height, dir = cutter.teeth.direction;
+  const int steps = std::max(1, int(std::ceil(std::abs(theta1 - theta0) / max_angle_step)));
+  const double delta = (theta1 - theta0) / steps, span = std::abs(delta) + overlap;
+  const Vector3d& cell = stock.cell();
+  const double tol = stock.tolerance();
+  const double max_slab_lag = 10 * M_PI / 180;  // the sector boxes of a helical tooth, slab by slab
+  for (int s = 0; s < steps; ++s) {
+    const double ts = theta0 + s * delta, f = double(s + 1) / steps;
+    ToolPose pose;
+    pose.tip = pose0.tip + (pose1.tip - pose0.tip) * f;
+    pose.axis = (pose0.axis + (pose1.axis - pose0.axis) * f).normalized();
+    const Vector3d& w = pose.axis;
+    Vector3d e1, e2;
+    tool_frame(w, e1, e2);
+    double h0, h1;
+    if (!heights_in_stock(stock, cutter.shape, pose, h0, h1)) continue;
+    const int slabs = std::max(1, int(std::ceil((h1 - h0) * kappa / max_slab_lag)));
+    for (int j = 0; j < cutter.teeth.teeth; ++j) {
+      const double tau = cutter.teeth.tooth_angle[size_t(j)];
+      const double A = dir > 0 ? ts - overlap + tau : -(ts + delta + tau), sigma = dir > 0 ? -1.0 : 1.0;
+      for (int sl = 0; sl < slabs; ++sl) {
+        const double hA = h0 + (h1 - h0) * sl / slabs, hB = h0 + (h1 - h0) * (sl + 1) / slabs;
+        const double a0 = A + sigma * kappa * hA, a1 = A + sigma * kappa * hB;
+        const double a_lo = std::min(a0, a1), a_hi = std::max(a0, a1) + span;
+        const double rmax = profile_radius(cutter.shape, hB);
+        Vector3d blo, bhi;
+        for (int k = 0; k < 3; ++k) {
+          double clo, chi;
+          cosine_range(std::hypot(e1[k], e2[k]), std::atan2(e2[k], e1[k]), a_lo, a_hi, clo, chi);
+          blo[k] = pose.tip[k] + std::min(hA * w[k], hB * w[k]) + rmax * std::min(0.0, clo);
+          bhi[k] = pose.tip[k] + std::max(hA * w[k], hB * w[k]) + rmax * std::max(0.0, chi);
+        }
+        for (int k = 0; k < 3; ++k) {
+          const DexelGrid& g = stock.grid(k);
+          auto range = [&](int axis, int& i0, int& i1) {
+            i0 = std::max(0, int(std::ceil((blo[axis] - stock.lower()[axis]) / cell[axis] - 0.5)));
+            i1 = std::min(stock.cells(axis) - 1, int(std::floor((bhi[axis] - stock.lower()[axis]) / cell[axis] - 0.5)));
+          };
+          int iu0, iu1, iv0, iv1;
+          range(g.u, iu0, iu1);
+          range(g.v, iv0, iv1);
+          for (int iv = iv0; iv <= iv1; ++iv)
+            for (int iu = iu0; iu <= iu1; ++iu) {
+              const size_t idx = size_t(iu) + size_t(g.nu) * iv;
+              if (g.top[idx] <= blo[k] + tol || g.bottom[idx] >= bhi[k] - tol) continue;
+              const Vector3d o = line_origin(stock, g, iu, iv);
+              double t0, t1;
+              if (!line_interval(cutter.shape, pose, o, k, t0, t1)) continue;
+              t0 = std::max(t0, blo[k]), t1 = std::min(t1, bhi[k]);
+              // the slab's heights
+              const Vector3d q0 = o - pose.tip;
+              const double qw = q0.dot(w);
+              if (std::abs(w[k]) < 1e-12) {
+                if (qw < hA || qw > hB) continue;
+              } else {
+                double a = (hA - qw) / w[k], b = (hB - qw) / w[k];
+                if (a > b) std::swap(a, b);
+                t0 = std::max(t0, a), t1 = std::min(t1, b);
+              }
+              if (g.top[idx] <= t0 + tol || g.bottom[idx] >= t1 - tol) continue;
+              helicoid_clip(q0, k, w, e1, e2, A, sigma * kappa, span, t0, t1,
+                            [&](double c0, double c1) { stock.cut_line(k, iu, iv, c0, c1); });
+            }
+        }
+      }
+    }
+  }
+}
+
+// The chip at the edge point P (outward normal n): on the four lines around P of the grid whose
+// lines run closest to n, the material inside the tool adjacent to where each enters it on P's
+// side (at most `cap` / |n_k|; none where it runs on past twice that), bilinear, projected on n.
+// `engaged`: the same interpolation of each line's edge ramp (0 to 1 over the first `ramp` of
+// chip), so that an element a surface crosses carries the edge force of its part in the cut.
+double read_chip(const DexelStock& stock, const EndMill& shape, const ToolPose& pose, const Vector3d& P,
+                 const Vector3d& n, double cap, double ramp, double& engaged) {
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(n[i]) > std::abs(n[k])) k = i;
+  const DexelGrid& g = stock.grid(k);
+  const double nk = std::abs(n[k]), tol = stock.tolerance(), max_len = cap / nk;
+  const double fu = (P[g.u] - stock.lower()[g.u]) / stock.cell()[g.u] - 0.5;
+  const double fv = (P[g.v] - stock.lower()[g.v]) / stock.cell()[g.v] - 0.5;
+  const int iu0 = int(std::floor(fu)), iv0 = int(std::floor(fv));
+  const double wu = fu - iu0, wv = fv - iv0;
+  double chip = 0;
+  engaged = 0;
+  for (int b = 0; b < 2; ++b)
+    for (int a = 0; a < 2; ++a) {
+      const int iu = iu0 + a, iv = iv0 + b;
+      if (iu < 0 || iv < 0 || iu >= g.nu || iv >= g.nv) continue;
+      const size_t idx = size_t(iu) + size_t(g.nu) * iv;
+      if (g.line[idx].empty()) continue;
+      double t0, t1;
+      if (!line_interval(shape, pose, line_origin(stock, g, iu, iv), k, t0, t1)) continue;
+      if (g.top[idx] <= t0 + tol || g.bottom[idx] >= t1 - tol) continue;
+      double len = 0;
+      for (const Segment& sgm : g.line[idx]) {
+        if (n[k] < 0) {
+          if (sgm.lo <= t0 + tol && sgm.hi > t0) len = std::min(sgm.hi, t1) - t0;
+        } else if (sgm.lo < t1 && sgm.hi >= t1 - tol) {
+          len = t1 - std::max(sgm.lo, t0);
+        }
+      }
+      // material running on past twice the cap is the other edge's chip seen edge-on: none of this one's
+      if (len > 2 * max_len) continue;
+      const double c = std::min(len, max_len) * nk;
+      if (!(c > tol)) continue;
+      const double wgt = (a ? wu : 1 - wu) * (b ? wv : 1 - wv), x = c / ramp;
+      chip += wgt * c;
+      engaged += wgt * (x < 1 ? x * (4 - 3 * x) : 1.0);
+    }
+  return chip;
+}
+}  // namespace
+
+DexelCutter make_dexel_cutter(const EndMill& shape, const milling::ToolGeometry& geometry, bool centre_cutting) {
   if (geometry.runout_offset != 0) throw UserError("the cut on the dexel stock does not model runout yet");
+  if (shape.shape == EndShape::ball && !centre_cutting)
+    throw UserError("a ball end mill's edge runs to its centre: it cannot be without centre cutting");
   DexelCutter c;
   c.shape = shape;
+  c.centre_cutting = centre_cutting;
   c.teeth = milling::make_tool(geometry, shape.flute_length, shape.flute_length);
   if (std::abs(c.teeth.radius - shape.radius) > 1e-12 * shape.radius)
     throw UserError("the tool's diameter and its solid's radius differ");
@@ -52,6 +328,12 @@ DexelCutter make_dexel_cutter(const EndMill& shape, const milling::ToolGeometry&
 
 void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double theta0, const Vector3d& tip0,
                            double theta1, const Vector3d& tip1, double max_angle_step, double overlap) {
+  if (cutter.shape.shape != EndShape::flat) {
+    ToolPose p0, p1;
+    p0.tip = tip0, p1.tip = tip1;
+    general_remove(stock, cutter, theta0, p0, theta1, p1, max_angle_step, overlap);
+    return;
+  }
   const double R = cutter.shape.radius, L = cutter.shape.flute_length, kappa = cutter.lag_per_height;
   const double dir = cutter.teeth.direction;
   const int steps = std::max(1, int(std::ceil(std::abs(theta1 - theta0) / max_angle_step)));
@@ -152,6 +434,11 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
 
 Eigen::Vector3d dexel_cutting_force(const DexelStock& stock, const DexelCutter& cutter, const milling::CuttingLaw& law,
                                     double theta, const Vector3d& tip, DexelChips& chips) {
+  if (cutter.shape.shape != EndShape::flat) {
+    ToolPose pose;
+    pose.tip = tip;
+    return dexel_cutting_force(stock, cutter, law, theta, pose, chips);
+  }
   const double R = cutter.shape.radius, L = cutter.shape.flute_length;
   const int teeth = cutter.teeth.teeth, rows = stock.cells(2);
   if (chips.chip.rows() != teeth || chips.chip.cols() != rows) chips.chip.resize(teeth, rows);
@@ -212,6 +499,75 @@ Eigen::Vector3d dexel_cutting_force(const DexelStock& stock, const DexelCutter& 
     }
   }
   return force;
+}
+
+void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double theta0, const ToolPose& pose0,
+                           double theta1, const ToolPose& pose1, double max_angle_step, double overlap) {
+  const bool vertical = pose0.axis == Vector3d::UnitZ() && pose1.axis == Vector3d::UnitZ();
+  if (vertical && cutter.shape.shape == EndShape::flat)  // the row-aligned sweep: the same wedges, faster
+    remove_swept_by_teeth(stock, cutter, theta0, pose0.tip, theta1, pose1.tip, max_angle_step, overlap);
+  else
+    general_remove(stock, cutter, theta0, pose0, theta1, pose1, max_angle_step, overlap);
+}
+
+Eigen::Vector3d dexel_cutting_force(const DexelStock& stock, const DexelCutter& cutter, const milling::CuttingLaw& law,
+                                    double theta, const ToolPose& pose, DexelChips& chips) {
+  const double size = stock.cell().minCoeff();
+  if (chips.elements.empty() || chips.element_size != size) {
+    chips.elements = edge_elements(cutter, size);
+    chips.element_size = size;
+  }
+  const int teeth = cutter.teeth.teeth, ne = int(chips.elements.size());
+  if (chips.chip.rows() != teeth || chips.chip.cols() != ne) chips.chip.resize(teeth, ne);
+  chips.chip.setZero();
+  const Vector3d& w = pose.axis;
+  Vector3d e1, e2;
+  tool_frame(w, e1, e2);
+  const double R = cutter.shape.radius;
+  const bool flat = cutter.shape.shape == EndShape::flat;
+  const Vector3d &lo = stock.lower(), &hi = stock.upper(), &cell = stock.cell();
+  Vector3d force = Vector3d::Zero();
+  for (int i = 0; i < ne; ++i) {
+    const EdgeElement& e = chips.elements[size_t(i)];
+    // the element's ring against the stock's box (a cell's margin)
+    const Vector3d c = pose.tip + e.h * w;
+    bool outside = false;
+    for (int k = 0; k < 3 && !outside; ++k) {
+      const double ext = e.r * std::sqrt(std::max(0.0, 1 - w[k] * w[k]));
+      outside = c[k] - ext > hi[k] + cell[k] || c[k] + ext < lo[k] - cell[k];
+    }
+    if (outside) continue;
+    // a flat end mill's sharp corner: material nearer the flank than the end face is the flank's
+    // chip and the reverse (the chip read along a line is split at the corner's bisector)
+    // chip and the reverse (the chip read along a line is split at the corner's bisector); the end
+    // edge is read no nearer the rim than two cells, where the lines would meet the flank's chip
+    const double r_read = flat && e.part == 0 && R > 2 * size ? std::min(e.r, R - 2 * size) : e.r;
+    const double cap = !flat ? std::numeric_limits<double>::infinity() : e.part == 0 ? R - r_read : e.h;
+    const double dS = law.edge_per == milling::EdgeMeasure::edge_length ? e.dS : e.db;
+    const double sk = std::sin(e.kappa), ck = std::cos(e.kappa);
+    for (int j = 0; j < teeth; ++j) {
+      const double phi = edge_angle(cutter, j, e.h, theta);
+      const Vector3d u = std::cos(phi) * e1 + std::sin(phi) * e2;
+      const Vector3d n = sk * u - ck * w;
+      double ramp;
+      const double chip = read_chip(stock, cutter.shape, pose, c + r_read * u, n, cap, law.edge_ramp, ramp);
+      chips.chip(j, i) = chip;
+      if (!(chip > 0)) continue;
+      const double Ft = law.Kte * dS * ramp + law.Ktc * chip * e.db;
+      const double Fr = law.Kre * dS * ramp + law.Krc * chip * e.db;
+      const double Fa = law.Kae * dS * ramp + law.Kac * chip * e.db;
+      const Vector3d t = cutter.teeth.direction * w.cross(u);
+      const Vector3d b = ck * u + sk * w;
+      force += -Ft * t - Fr * n + Fa * b;
+    }
+  }
+  return force;
+}
+
+bool needs_centre_cutting(const DexelStock& stock, const DexelCutter& cutter, const ToolPose& pose) {
+  double engaged;
+  return read_chip(stock, cutter.shape, pose, pose.tip, -pose.axis, std::numeric_limits<double>::infinity(), 1e-6,
+                   engaged) > 10 * stock.tolerance();
 }
 
 }  // namespace robomill::stock
