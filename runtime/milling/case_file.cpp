@@ -148,11 +148,16 @@ void check_real_modes(const std::string& file, const ModalDynamics& modes, const
   }
 }
 
-ToolGeometry read_tool_table(const std::string& file, const toml::table& tool) {
+ToolGeometry read_tool_table(const std::string& file, const toml::table& tool, bool shape_keys) {
   Reader r{{file}};
   ToolGeometry g;
-  check_known_keys(tool, {"diameter", "teeth", "pitch_angles", "helix_angle", "runout_offset",
-                          "runout_angle", "rotation"}, "[tool]", file);
+  if (shape_keys)
+    check_known_keys(tool, {"diameter", "teeth", "pitch_angles", "helix_angle", "runout_offset", "runout_angle",
+                            "rotation", "shape", "corner_radius", "flute_length", "centre_cutting"},
+                     "[tool]", file);
+  else
+    check_known_keys(tool, {"diameter", "teeth", "pitch_angles", "helix_angle", "runout_offset",
+                            "runout_angle", "rotation"}, "[tool]", file);
   g.diameter = r.positive(tool, "diameter", "[tool]");
   // bounded before a surface grid is sized on it (cells of a quarter radius)
   if (g.diameter > 1) r.fail(tool.get("diameter"), "'diameter' of more than 1 m is not a milling tool");
@@ -184,6 +189,41 @@ ToolGeometry read_tool_table(const std::string& file, const toml::table& tool) {
   }
 
   return g;
+}
+
+ToolShape read_tool_shape(const std::string& file, const toml::table& tool, double diameter) {
+  Reader r{{file}};
+  ToolShape t;
+  for (const char* key : {"shape", "corner_radius", "flute_length", "centre_cutting"})
+    if (const toml::node* n = tool.get(key)) t.line = t.line ? std::min(t.line, toml_line(*n)) : toml_line(*n);
+  const std::string shape = r.text(tool, "shape").value_or("flat");
+  if (shape == "ball")
+    t.shape = stock::EndShape::ball;
+  else if (shape == "bull")
+    t.shape = stock::EndShape::bull;
+  else if (shape != "flat")
+    r.fail(tool.get("shape"), "'shape' must be \"flat\", \"ball\" or \"bull\" (got \"" + shape + "\")");
+  const double R = 0.5 * diameter;
+  if (const toml::node* n = tool.get("corner_radius")) {
+    if (t.shape != stock::EndShape::bull)
+      r.fail(n, "'corner_radius' is a bull nose's (shape = \"bull\"); a ball's is its radius, a flat end mill has none");
+    t.corner_radius = r.positive(tool, "corner_radius", "[tool]");
+    if (!(t.corner_radius < R))
+      r.fail(n, "'corner_radius' must be less than the tool's radius (diameter / 2); equal to it is shape = \"ball\"");
+  } else if (t.shape == stock::EndShape::bull) {
+    r.fail(tool.get("shape"), "a bull nose (shape = \"bull\") needs 'corner_radius' (m)");
+  }
+  if (tool.get("flute_length")) {
+    t.flute_length = r.positive(tool, "flute_length", "[tool]");
+    if (t.flute_length > 1) r.fail(tool.get("flute_length"), "'flute_length' of more than 1 m is not a milling tool");
+  }
+  if (const toml::node* n = tool.get("centre_cutting")) {
+    if (!n->is_boolean()) r.fail(n, "'centre_cutting' must be true or false");
+    t.centre_cutting = *n->value<bool>();
+    if (t.shape == stock::EndShape::ball && !t.centre_cutting)
+      r.fail(n, "a ball end mill's edge runs to its centre: 'centre_cutting = false' does not apply to it");
+  }
+  return t;
 }
 
 CuttingLaw read_cutting_table(const std::string& file, const toml::table& cut_law) {
@@ -225,7 +265,8 @@ MillingCase read_milling_case(const std::string& path) {
         k != "workpiece" && k != "simulation" && k != "sdm")
       r.fail(&v, "unknown table or key '" + std::string(k.str()) + "'");
 
-  c.tool = read_tool_table(path, *r.table(root, "tool", true));
+  c.tool = read_tool_table(path, *r.table(root, "tool", true), true);
+  c.shape = read_tool_shape(path, *r.table(root, "tool", true), c.tool.diameter);
   c.law = read_cutting_table(path, *r.table(root, "cutting", true));
 
   c.modes = read_dynamics_table(path, *r.table(root, "dynamics", true), "[dynamics]", &c.mode_lines);
@@ -263,6 +304,9 @@ MillingCase read_milling_case(const std::string& path) {
   if (const toml::table* p = r.table(root, "path", false)) {
     c.has_path = true;
     c.length_line = toml_line(*p);
+    check_known_keys(*p, {"start", "spindle_speed_rpm", "feed_per_tooth", "axial_depth", "max_disc_thickness", "segments",
+                          "lead_deg", "tilt_deg"},
+                     "[path]", path);
     const toml::table* w = r.table(root, "workpiece", true);
     c.workpiece_line = toml_line(*w);
     if (const toml::node* poly = w->get("polygon")) {
@@ -292,6 +336,22 @@ MillingCase read_milling_case(const std::string& path) {
     }
     if (c.dexel && c.tool.runout_offset != 0)
       r.fail(w->get("stock"), "the dexel stock's cut does not model runout yet: remove [tool] runout_offset or use the layered stock");
+    // the tool axis against the feed (docs/milling.md)
+    for (const char* key : {"lead_deg", "tilt_deg"}) {
+      const toml::node* n = p->get(key);
+      if (!n) continue;
+      const double a = r.number(*p, key, "[path]");
+      if (!std::isfinite(a) || std::abs(a) > 60)
+        r.fail(n, "'" + std::string(key) + "' must be from -60 to 60 degrees (more puts the tool's side in the part)");
+      if (!c.dexel)
+        r.fail(n, "'" + std::string(key) +
+                      "' tilts the tool, which the layered surface cannot represent (its discs stay on the workpiece "
+                      "normal): use [workpiece] stock = \"dexel\"");
+      (std::string(key) == "lead_deg" ? c.lead : c.tilt) = a * M_PI / 180;
+    }
+    if (c.shape.flute_length > 0 && c.shape.flute_length < c.axial_depth)
+      r.fail(r.table(root, "tool", true)->get("flute_length"),
+             "'flute_length' is shorter than [path] axial_depth: the shank would be in the material");
     c.spindle_speed = r.positive(*p, "spindle_speed_rpm", "[path]") * 2 * M_PI / 60;
     if (c.spindle_speed > max_spindle_speed_rpm * 2 * M_PI / 60) r.fail(p->get("spindle_speed_rpm"), spindle_speed_too_high);
     if (c.spindle_speed < min_spindle_speed_rpm * 2 * M_PI / 60) r.fail(p->get("spindle_speed_rpm"), spindle_speed_too_low);
@@ -320,6 +380,14 @@ MillingCase read_milling_case(const std::string& path) {
         r.fail(&s, e.what());
       }
     }
+  }
+  if (!c.dexel && c.shape.line) {  // the layered surface's discs are a flat end mill's flank
+    const toml::table& tool = *r.table(root, "tool", true);
+    for (const char* key : {"shape", "corner_radius", "flute_length", "centre_cutting"})
+      if (const toml::node* n = tool.get(key); n && toml_line(*n) == c.shape.line)
+        r.fail(n, "'" + std::string(key) +
+                      "' is a key of the dexel stock's tools: the layered surface models a flat end mill's flank "
+                      "only: use a [path] over a [workpiece] with stock = \"dexel\"");
   }
   if (const toml::table* s = r.table(root, "simulation", false)) {
     check_known_keys(*s, {"tooth_periods", "steps_per_revolution", "steps_per_mode_period", "rho_infinity",
@@ -430,6 +498,7 @@ MillingScenario mill_scenario(const MillingCase& c) {
   }
   sc.dexel = c.dexel;
   sc.resolution = c.resolution;
+  sc.shape = c.shape, sc.lead = c.lead, sc.tilt = c.tilt;
   try {  // the surface grid or the stock's lines, before the run allocates them
     const Tool tool = make_tool(sc.tool, sc.axial_depth, sc.max_disc_thickness);
     if (sc.dexel) {

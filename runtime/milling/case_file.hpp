@@ -49,6 +49,8 @@ struct MillingCase {
   std::vector<Eigen::Vector2d> workpiece;
   bool dexel = false;      // [workpiece] stock = "dexel" (docs/stock.md)
   double resolution = 0;   // m, the dexel stock's cells
+  ToolShape shape;         // [tool] shape, corner_radius, flute_length, centre_cutting
+  double lead = 0, tilt = 0;  // rad, [path] lead_deg, tilt_deg: the tool axis against the feed
   double duration = 0;  // s, 0: the path's own duration
   // numerics
   int tooth_periods = 80;
@@ -77,8 +79,13 @@ ModalDynamics read_dynamics_table(const std::string& file, const toml::table& dy
 // mode, which `what` (a method: "SDM", "the time domain") cannot represent.
 void check_real_modes(const std::string& file, const ModalDynamics& modes, const std::vector<int>& lines,
                       const std::string& what);
-// The [tool] and [cutting] tables, also read by robot machining cases.
-ToolGeometry read_tool_table(const std::string& file, const toml::table& tool);
+// The [tool] and [cutting] tables, also read by robot machining cases. With `shape_keys`, [tool]
+// may hold the keys read_tool_shape reads (the dexel stock's tools).
+ToolGeometry read_tool_table(const std::string& file, const toml::table& tool, bool shape_keys = false);
+// The tool's shape keys of a [tool] table (docs/milling.md): shape = "flat" | "ball" | "bull",
+// corner_radius (m, bull: 0 < r_c < R), flute_length (m, > 0), centre_cutting (flat and bull;
+// a ball's is true). `diameter` as read_tool_table read it. FILE:LINE errors for bad values.
+ToolShape read_tool_shape(const std::string& file, const toml::table& tool, double diameter);
 CuttingLaw read_cutting_table(const std::string& file, const toml::table& cutting);
 
 StabilityProblem stability_problem(const MillingCase& c);

@@ -1,5 +1,7 @@
 #include "milling/simulation.hpp"
 
+#include "stock/shaped_workpiece.hpp"
+
 #include <cmath>
 
 #include "core/error.hpp"
@@ -38,8 +40,21 @@ MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterS
   cut.tool = sc.tool, cut.law = sc.law, cut.spindle_speed = sc.spindle_speed, cut.path = sc.path;
   cut.workpiece = sc.workpiece, cut.axial_depth = sc.axial_depth, cut.max_disc_thickness = sc.max_disc_thickness;
   if (sc.dexel && !sc.precut.empty()) throw UserError("the dexel stock takes a [path] over a [workpiece], not a precut straight cut");
-  out.workpiece = sc.dexel ? stock::make_dexel_workpiece(model, cut, sc.resolution, sc.process.spindle_angle0)
-                           : stock::make_layered_workpiece(model, cut, sc.cell_size, sc.process, sc.precut);
+  // a ball or bull nose, a tilted axis, a flute length or a tool without centre cutting: the
+  // general edge model's workpiece (stock/shaped_workpiece.hpp); a plain flat end mill keeps the
+  // row-aligned one
+  const bool shaped = sc.shape.line != 0 || sc.lead != 0 || sc.tilt != 0;
+  if (sc.dexel && shaped) {
+    stock::ShapedTool st;
+    const double R = 0.5 * sc.tool.diameter;
+    const double L = sc.shape.flute_length > 0 ? sc.shape.flute_length : 2 * sc.tool.diameter;
+    st.shape = stock::make_end_mill(sc.shape.shape, R, sc.shape.corner_radius, L);
+    st.centre_cutting = sc.shape.centre_cutting, st.lead = sc.lead, st.tilt = sc.tilt;
+    out.workpiece = stock::make_shaped_dexel_workpiece(model, cut, st, sc.resolution, sc.process.spindle_angle0);
+  } else {
+    out.workpiece = sc.dexel ? stock::make_dexel_workpiece(model, cut, sc.resolution, sc.process.spindle_angle0)
+                             : stock::make_layered_workpiece(model, cut, sc.cell_size, sc.process, sc.precut);
+  }
   stock::Workpiece& process = *out.workpiece;
   GeneralizedAlphaSettings gs;
   gs.step = out.step;
@@ -79,6 +94,10 @@ MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterS
     }
     try {
       integrator.step(i * out.step);
+    } catch (const stock::CutRefused& e) {  // what the workpiece cannot cut: the rows so far are kept
+      out.integration_failure = e.what();
+      out.refused = true;
+      break;
     } catch (const IntegrationFailure& e) {
       // Newton stalls when a violent vibration makes the teeth jump in and out of the cut within
       // a step; the run ends there and counts as chatter (reported as such).
@@ -93,7 +112,7 @@ MillingResult run_milling(const MillingScenario& sc, bool record, const ChatterS
   ChatterSettings cs = chatter;
   if (cs.feed_per_tooth == 0) cs.feed_per_tooth = sc.path.feed_speed() * tooth_period;
   out.verdict = assess_chatter(out.samples, signal, force, m, cs);
-  if (!out.integration_failure.empty()) out.verdict.chatter = true, out.verdict.kind = "diverged";
+  if (!out.integration_failure.empty() && !out.refused) out.verdict.chatter = true, out.verdict.kind = "diverged";
   out.failed_erasures = out.workpiece->failed_updates();
   return out;
 }

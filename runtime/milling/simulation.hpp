@@ -17,6 +17,15 @@
 
 namespace robomill::milling {
 
+// A tool's shape for the dexel stock ([tool] shape keys, docs/milling.md).
+struct ToolShape {
+  stock::EndShape shape = stock::EndShape::flat;
+  double corner_radius = 0;  // m, a bull nose's (a ball's is its radius)
+  double flute_length = 0;   // m, 0: not given
+  bool centre_cutting = true;
+  int line = 0;              // the line of the first shape key given (0: none given)
+};
+
 struct MillingScenario {
   ModalDynamics modes;
   ToolGeometry tool;
@@ -35,6 +44,9 @@ struct MillingScenario {
   // The workpiece model: the layered surface (default) or the dexel stock of this resolution (m)
   bool dexel = false;
   double resolution = 0;
+  // The dexel stock's tool: its shape and its axis against the feed (lead, tilt, rad)
+  ToolShape shape;
+  double lead = 0, tilt = 0;
 };
 
 struct MillingResult {
@@ -51,7 +63,8 @@ struct MillingResult {
   int steps_per_tooth_period = 0;
   double step = 0;
   long failed_erasures = 0;
-  std::string integration_failure;  // empty unless the integrator gave up (verdict: chatter)
+  std::string integration_failure;  // empty unless the integrator gave up (verdict: chatter) or the cut was refused
+  bool refused = false;             // the workpiece refused the cut (stock::CutRefused): not chatter
   bool interrupted = false;         // `stop` was set: the run ended after its current step
 };
 

@@ -28,12 +28,21 @@
 // dS the disc thickness (edge per axial depth) or its helical length (edge per edge length), w the
 // edge ramp of CuttingLaw.
 #include <Eigen/Dense>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "milling/forces.hpp"
 #include "stock/dexel.hpp"
 
 namespace robomill::stock {
+
+// A cut the stock's model refuses during a run (a plunge of a tool without centre cutting): the
+// run loop ends there, keeps its rows and reports it (exit 3), not as chatter.
+class CutRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct DexelCutter {
   EndMill shape;
