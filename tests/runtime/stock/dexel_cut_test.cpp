@@ -202,6 +202,7 @@ std::vector<EdgePoint> corner_edge(double a, double rc, double R, double depth, 
   return out;
 }
 void check_reference(const Vector3d& got, const Vector3d& want, double rel) {
+  std::printf("  difference %.2f %% of the reference's magnitude\n", 100 * (got - want).norm() / want.norm());
   INFO("dexel (" << got.transpose() << ") N, reference (" << want.transpose() << ") N");
   CHECK((got - want).norm() <= rel * want.norm());
 }
