@@ -304,3 +304,52 @@ TEST_CASE("a plunge's axial force on the dexel stock is the end edge's closed fo
   CHECK(std::hypot(d.mean.x(), d.mean.y()) < 0.01 * closed);
   CHECK(d.centre_needed);
 }
+
+TEST_CASE("the tool frame and the lead and tilt axis", "[stock][dexel_cut]") {
+  // Reference: the definitions by hand. The frame is right-handed and orthonormal, e1 = x on the
+  // vertical axis and +x turned about y for an axis leaning in x; lead turns the axis towards the
+  // feed, tilt towards its left (z x f).
+  Vector3d e1, e2;
+  tool_frame(Vector3d::UnitZ(), e1, e2);
+  CHECK((e1 - Vector3d::UnitX()).norm() < 1e-15);
+  CHECK((e2 - Vector3d::UnitY()).norm() < 1e-15);
+  const double a = 0.4;
+  const Vector3d w(std::sin(a), 0, std::cos(a));
+  tool_frame(w, e1, e2);
+  CHECK((e1 - Vector3d(std::cos(a), 0, -std::sin(a))).norm() < 1e-12);
+  CHECK((e2 - Vector3d::UnitY()).norm() < 1e-12);
+  for (const Vector3d& v : {Vector3d(0.3, -0.5, 0.8), Vector3d(-0.9, 0.1, 0.2)}) {
+    tool_frame(v.normalized(), e1, e2);
+    CHECK(std::abs(e1.dot(v.normalized())) < 1e-12);
+    CHECK(std::abs(e1.norm() - 1) < 1e-12);
+    CHECK((e1.cross(e2) - v.normalized()).norm() < 1e-12);
+  }
+  const Vector2d feed(0, 2);  // along +y
+  CHECK((lead_tilt_axis(feed, a, 0) - Vector3d(0, std::sin(a), std::cos(a))).norm() < 1e-12);
+  CHECK((lead_tilt_axis(feed, 0, a) - Vector3d(-std::sin(a), 0, std::cos(a))).norm() < 1e-12);
+  CHECK(std::abs(lead_tilt_axis(feed, 0.3, -0.2).norm() - 1) < 1e-12);
+}
+
+TEST_CASE("a ramp's axial force on the dexel stock is the end edge's and the flank's closed form", "[stock][dexel_cut]") {
+  // Reference: closed forms of the two edges' thrust. A 10 mm flat end mill (3 teeth, 30 deg)
+  // ramps at 3 deg along +x from the end of a 1 mm deep slot: the end edge cuts the axial feed per
+  // tooth f_a = f tan 3 deg over its whole length (N R (Krc f_a + Kre), as in a plunge); the flank
+  // cuts the slot's chip f sin(phi) over the tip's depth d, whose mean axial force is
+  // N d (2 Kac f + pi Kae) / (2 pi) (Altintas' slot integral of Fa), d the mean depth averaged.
+  const mil::CuttingLaw law = al7075();
+  RigidCut c;
+  c.shape = make_end_mill(EndShape::flat, 0.005, 0, 0.008);
+  c.geometry = pocket_tool(M_PI / 6);
+  c.tip_z = -0.001;
+  c.fa = c.fz * std::tan(3 * M_PI / 180);
+  const CutResult d = rigid_cut(c, law, -0.006);
+  const int N = 3;
+  // the averaged steps: revolutions 3 to 6 (steps 81 to 240), the tip 1 mm + f_a N per revolution deeper
+  const double mean_depth = 0.001 + c.fa * N * (80.5 + 240.5) / 2 / 40;
+  const double end = N * 0.005 * (law.Krc * c.fa + law.Kre);
+  const double flank = N * mean_depth * (2 * law.Kac * c.fz + M_PI * law.Kae) / (2 * M_PI);
+  std::printf("ramp 3 deg from 1 mm: Fz %.2f N (closed form %.2f: end edge %.2f, flank %.2f)\n", d.mean.z(), end + flank,
+              end, flank);
+  CHECK(d.mean.z() == Approx(end + flank).epsilon(0.01));
+  CHECK(d.centre_needed);
+}
