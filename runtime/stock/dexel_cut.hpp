@@ -99,7 +99,7 @@ std::vector<EdgeElement> edge_elements(const DexelCutter& cutter, double size);
 struct DexelChips {
   // Row-aligned model (flat, +z): teeth x stock z rows. General model: teeth x `elements`.
   Eigen::MatrixXd chip;  // m
-  std::vector<EdgeElement> elements;  // filled by the general model (once for a stock)
+  std::vector<EdgeElement> elements;  // filled by the general model (once for a stock): one DexelChips a cutter
   double element_size = 0;
 };
 
