@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <vector>
 
+#include "machining/robot_lobes.hpp"
 #include "machining/robot_machining.hpp"
 #include "test_support.hpp"
 
@@ -143,4 +146,89 @@ TEST_CASE("the pocket is held to the issue's path-accuracy target with feedforwa
   CHECK(held.at("contour_error_arc_rms_m") < 0.5e-6);
   CHECK(held.at("contour_error_line_max_m") < 5e-6);
   CHECK(held.at("contour_error_arc_max_m") < 5e-6);
+}
+
+namespace {
+// The run of a case file (written to `dir`), its summary values and its time series.
+std::map<std::string, double> run_pocket_case(const fs::path& file, const fs::path& out, test::CsvTable* rows = nullptr) {
+  CaseSpec spec = read_case_file(file.string());
+  const machining::MachiningSpec ms = machining::read_machining(spec.file);
+  machining::apply_to_case(ms, spec);
+  const Model model = load_case_model(spec);
+  machining::RobotMachining job(ms, spec, model);
+  REQUIRE(run_simulation(spec, model, out.string(), job.inputs(), &job).status == "complete");
+  std::map<std::string, double> v;
+  for (const auto& [key, value] : job.summary_values()) v[key] = value;
+  if (rows) *rows = test::read_csv(out / "timeseries.csv");
+  return v;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+}  // namespace
+
+TEST_CASE("the joint-compliant arm's pocket: chatter at 6000 rpm as its lobes say, held to the target at 18000 rpm",
+          "[machining][pocket][accuracy][compliant]") {
+  // References: the linearized closed loop's lobes (robomill stability, a second method) for the
+  // verdicts, its closed-loop wrist modes (82.8 and 83.8 Hz, robomill modes) for the chatter
+  // frequency, and issue 21's target (RMS contour error <= 20 um on the lines, <= 50 um in the R5
+  // arcs) with the figures README "Path accuracy" quotes (bench/bench_contour.cpp) for the whole run
+  // of cases/robot6/pocket_al7075_compliant.toml.
+  const fs::path dir = test::scratch_dir("pocket_compliant");
+  const std::string source = std::string(ROBOMILL_SOURCE_DIR) + "/cases/robot6/";
+  for (const char* nc : {"pocket_al7075.nc", "pocket_al7075_18000rpm.nc"})
+    fs::copy_file(source + nc, dir / nc, fs::copy_options::overwrite_existing);
+  const std::string body = test::read_text(source + "pocket_al7075_compliant.toml");
+  // the lobes (straight teeth: the verb's model) at the case's two speeds, along the path
+  std::ofstream(dir / "straight.toml") << replaced(body, "helix_angle = 0.5235987755982988", "helix_angle = 0.0");
+  machining::RobotLobesSettings ls;
+  ls.spindle_speed_rpm = {6000, 18000};
+  ls.depth_max = 0.005;
+  ls.along_path = 3;
+  const machining::RobotLobes lobes = machining::robot_lobes((dir / "straight.toml").string(), ls);
+  for (size_t k = 0; k < lobes.poses.size(); ++k) {
+    REQUIRE(lobes.poses[k].cutting);
+    CHECK(lobes.lobes[k][0].depth == Approx(0.29e-3).epsilon(0.02));  // computed 0.291-0.294 mm
+    CHECK(lobes.lobes[k][1].depth == Approx(2.37e-3).epsilon(0.02));  // computed 2.363-2.369 mm
+  }
+  // 6000 rpm (the program as the user wrote it, the rest of the case as shipped): 1 mm is 3.4 times
+  // the lobe: chatter, on the wrist modes
+  std::ofstream(dir / "slow.toml") << replaced(body, "toolpath = \"pocket_al7075_18000rpm.nc\"", "toolpath = \"pocket_al7075.nc\"");
+  test::CsvTable c;
+  const auto slow = run_pocket_case(dir / "slow.toml", dir / "slow", &c);
+  CHECK(slow.at("chatter") == 1);
+  std::vector<double> t, e;
+  for (size_t r = 0; r < c.rows.size(); ++r)
+    if (c.number(r, "t") > 0.8 && c.number(r, "t") < 1.5) {  // the entry slot's steady part
+      t.push_back(c.number(r, "t"));
+      e.push_back(c.number(r, "tcp_y") - c.number(r, "tcp_ref_y"));
+    }
+  REQUIRE(t.size() > 1000);
+  double mean = 0, best = 0, dominant = 0;
+  for (double v : e) mean += v / double(e.size());
+  for (double f = 20; f <= 400; f += 0.25) {  // Hann-windowed DFT
+    std::complex<double> a = 0;
+    for (size_t k = 0; k < e.size(); ++k)
+      a += (0.5 - 0.5 * std::cos(2 * M_PI * double(k) / double(e.size() - 1))) * (e[k] - mean) *
+           std::polar(1.0, -2 * M_PI * f * t[k]);
+    if (std::abs(a) > best) best = std::abs(a), dominant = f;
+  }
+  INFO("6000 rpm: vibration at " << dominant << " Hz");
+  CHECK(dominant > 80);  // measured 84.3 Hz
+  CHECK(dominant < 87);
+  // 18000 rpm, the case as shipped: 0.42 times the lobe, stable, and within the target
+  const auto held = run_pocket_case(source + "pocket_al7075_compliant.toml", dir / "held");
+  CHECK(held.at("chatter") == 0);
+  CHECK(held.at("contour_error_line_steps") > 30000);  // 12000 steps/s: every step of the lines cut
+  CHECK(held.at("contour_error_arc_steps") > 20000);
+  CHECK(held.at("contour_error_line_rms_m") <= 20e-6);
+  CHECK(held.at("contour_error_arc_rms_m") <= 50e-6);
+  CHECK(held.at("contour_error_line_rms_m") == Approx(10.4e-6).epsilon(0.1));  // as README quotes
+  CHECK(held.at("contour_error_arc_rms_m") == Approx(14.6e-6).epsilon(0.1));
+  CHECK(held.at("contour_error_line_max_m") == Approx(60e-6).epsilon(0.1));
+  CHECK(held.at("contour_error_arc_max_m") == Approx(74e-6).epsilon(0.1));
+  fs::remove_all(dir);
 }
