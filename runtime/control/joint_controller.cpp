@@ -52,7 +52,8 @@ JointController::JointController(const Model& model, const JointControllerSettin
   if (s_.feedforward != FeedforwardKind::none)
     ff_ = std::make_unique<InputFeedforward>(model, s_.feedforward, s_.joints, s_.feedback, s_.inputs, s_.initial_q);
   compensation_out_ = Eigen::VectorXd::Zero(n);
-  if (s_.force_compensation || s_.force_loop || s_.deflection_compensation) {
+  const bool predicted = s_.deflection_compensation && s_.deflection_force == DeflectionForce::predicted;
+  if (s_.force_compensation || s_.force_loop || (s_.deflection_compensation && !predicted)) {
     if (!(s_.force_filter_hz > 0)) throw UserError("controller: force control needs the force sensor's filter_hz (Hz)");
     sensor_ = std::make_unique<ForceSensor>(s_.force_filter_hz, nullptr);
   }
@@ -64,6 +65,10 @@ JointController::JointController(const Model& model, const JointControllerSettin
     if (s_.force_frame < 0 || s_.force_frame >= model.nout) throw UserError("controller: deflection compensation needs the tool frame");
     deflection_ = std::make_unique<DeflectionCompensation>(model, s_.force_frame, s_.feedback, s_.initial_q);
     deflection_pose_ = s_.initial_q;
+    if (predicted) {
+      if (!s_.prediction) throw UserError("controller: the predicted force's deflection compensation needs the cut ([milling])");
+      predicted_ = std::make_unique<PredictedCuttingForce>(*s_.prediction, s_.trajectory);
+    }
   }
   if (s_.force_loop) {
     const double norm = s_.force_loop->direction.norm();
@@ -84,7 +89,10 @@ void JointController::evaluate(double, const Eigen::VectorXd&, const Eigen::Vect
 void JointController::solve_ik(double t, const Eigen::VectorXd& q, Eigen::VectorXd& joints) {
   Eigen::Vector3d p = s_.trajectory.position(t);
   if (s_.force_loop) p += loop_state_.shift * s_.force_loop->direction;  // the admittance's shift
-  p -= deflection_shift_;  // where the tool must be commanded so that it deflects onto the path
+  // where the tool must be commanded so that it deflects onto the path: the predicted force is
+  // known ahead, so its shift moves over the hold (and the feedforward sees that motion)
+  if (predicted_ && t != sample_time_) p -= deflection_->compliance() * predicted_->force(t);
+  else p -= deflection_shift_;
   const Eigen::Matrix3d& R = s_.trajectory.rotation;
   auto stop = [&](const char* what, double residual) {
     char text[160];
@@ -161,10 +169,13 @@ void JointController::accept(double t, const Eigen::VectorXd& q, const Eigen::Ve
     }
   }
   if (deflection_) {
-    // the compliance at the last set point's static pose, the force carried to mid-hold
+    // the compliance at the last set point's static pose; the sensed force carried to mid-hold,
+    // or the predicted one at the sample time (and, in solve_ik, over the hold)
     deflection_pose_ = gravity_ ? gravity_->static_pose() : s_.initial_q;
     for (size_t i = 0; i < s_.joints.size(); ++i) deflection_pose_[s_.joints[i]] = setpoint_[i];
-    if (!deflection_->deflection(t, deflection_pose_, sensor_->ahead(), deflection_shift_)) {
+    sample_time_ = t;
+    const Eigen::Vector3d force = predicted_ ? predicted_->force(t) : sensor_->ahead();
+    if (!deflection_->deflection(t, deflection_pose_, force, deflection_shift_)) {
       char text[160];
       std::snprintf(text, sizeof text, "at t = %.9g s the deflection compensation's stiffness is singular", t);
       throw IntegrationFailure(text, t);

@@ -22,6 +22,7 @@
 #include "control/inverse_kinematics.hpp"
 #include "control/numerical_ik.hpp"
 #include "control/pid.hpp"
+#include "control/predicted_force.hpp"
 #include "control/trajectory.hpp"
 #include "core/model.hpp"
 #include "integrators/inputs.hpp"
@@ -29,6 +30,8 @@
 namespace robomill::control {
 
 enum class IkMethod { numerical, planar3r };
+// The force deflection_compensation shifts the set point against.
+enum class DeflectionForce { sensed, predicted };
 
 struct JointControllerSettings {
   std::vector<int> joints;    // coordinates the inverse kinematics sets
@@ -51,9 +54,12 @@ struct JointControllerSettings {
   Eigen::VectorXd hold;
   // Input feedforward from the set point's motion (control/feedforward.hpp)
   FeedforwardKind feedforward = FeedforwardKind::none;
-  // The set point shifted against the tool's static deflection under the sensed force
-  // (control/deflection_compensation.hpp; needs the force sensor and force_frame)
+  // The set point shifted against the tool's static deflection under the sensed force (needs the
+  // force sensor and force_frame) or the force predicted from the programmed engagement
+  // (control/deflection_compensation.hpp, control/predicted_force.hpp; needs `prediction`)
   bool deflection_compensation = false;
+  DeflectionForce deflection_force = DeflectionForce::sensed;
+  std::optional<CutPrediction> prediction;
   // Force-aware control: the sensor's cut-off (0: no sensor), compensation and the force loop; the
   // Jacobian is the one of output frame `force_frame` (the tool frame).
   double force_filter_hz = 0;
@@ -77,6 +83,7 @@ class JointController : public InputProvider {
   const Eigen::VectorXd& motion_feedforward() const { return motion_feedforward_; }  // [controller] feedforward part
   const Eigen::VectorXd& joint_rate_setpoint() const { return rate_; }  // over the coming hold (feedforward only)
   const Eigen::Vector3d& deflection_shift() const { return deflection_shift_; }  // m, taken off the set point
+  const PredictedCuttingForce* predicted_force() const { return predicted_.get(); }  // null unless predicted
   const JointControllerSettings& settings() const { return s_; }
   long samples() const { return samples_; }
   // The sample at the start time when it is the initial time (the integrator reports accepted
@@ -100,7 +107,9 @@ class JointController : public InputProvider {
   void solve_ik(double t, const Eigen::VectorXd& q, Eigen::VectorXd& joints);
   std::unique_ptr<InputFeedforward> ff_;
   std::unique_ptr<DeflectionCompensation> deflection_;
-  Eigen::Vector3d deflection_shift_ = Eigen::Vector3d::Zero();
+  std::unique_ptr<PredictedCuttingForce> predicted_;
+  Eigen::Vector3d deflection_shift_ = Eigen::Vector3d::Zero();  // at the sample time
+  double sample_time_ = 0;
   Eigen::VectorXd deflection_pose_;
   Eigen::VectorXd half_, full_, rate_, acceleration_, reference_, motion_feedforward_;
   JointControllerSettings s_;

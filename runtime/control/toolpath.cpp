@@ -211,6 +211,13 @@ Toolpath Toolpath::read(const std::string& path, const Eigen::Vector3d& start, c
   return tp;
 }
 
+double Toolpath::travelled(double elapsed) const {
+  if (segments_.empty() || elapsed <= 0) return 0;
+  const ToolpathSegment& s = segments_[size_t(segment_index(elapsed))];
+  const double local = elapsed - s.start_time;
+  return local >= s.duration ? s.length : trapezoid(local, s.length, s.peak_speed, acceleration_);
+}
+
 Eigen::Vector3d Toolpath::position(double elapsed) const {
   if (segments_.empty() || elapsed <= 0) return start_;
   // binary search for the segment under way (no allocation)

@@ -59,6 +59,8 @@ class Toolpath {
   // The index of the move under way `elapsed` s after the motion started (0 before it, the last
   // after the end); -1 for a program without moves.
   long segment_index(double elapsed) const;
+  // The arc length travelled along the move under way `elapsed` s after the motion started (m).
+  double travelled(double elapsed) const;
   std::optional<double> spindle_speed_rpm;  // the program's S word, if any
   std::string file;
 

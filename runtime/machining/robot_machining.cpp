@@ -16,6 +16,7 @@
 #include "core/parameter_checks.hpp"
 #include "core/toml_input.hpp"
 #include "milling/case_file.hpp"
+#include "machining/predicted_cut.hpp"
 #include "milling/chatter.hpp"
 
 namespace robomill::machining {
@@ -56,6 +57,9 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     s.deflection_compensation = c.deflection_compensation;
     if (c.deflection_compensation && !spec.milling)
       fail("controller.deflection_compensation", "[controller] deflection_compensation needs [milling]: its sensor measures the cutting force");
+    s.deflection_force = c.deflection_force;
+    if (c.deflection_compensation && c.deflection_force == control::DeflectionForce::predicted)
+      s.prediction = predicted_cut(*spec.milling, [&](const std::string& what) { fail("controller.deflection_compensation", what); });
     s.force_filter_hz = c.force_filter_hz;
     s.force_compensation = c.force_compensation;
     s.force_loop = c.force_loop;

@@ -31,6 +31,7 @@ struct ControllerSpec {
   bool gravity_compensation = false;
   control::FeedforwardKind feedforward = control::FeedforwardKind::none;
   bool deflection_compensation = false;
+  control::DeflectionForce deflection_force = control::DeflectionForce::sensed;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // [trajectory], m/s, ground axes
   double motion_duration = 0;                          // s, 0: unbounded
   std::optional<double> motion_start;                  // s, [trajectory] start_time (default: the controller's)

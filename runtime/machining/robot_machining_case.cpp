@@ -274,17 +274,31 @@ MachiningSpec read_machining(const std::string& path) {
       // true: the force sensor of force_compensation / force, else one low-passed at 100 Hz; or
       // { filter_hz = ... }
       if (const toml::table* dt = d->as_table()) {
-        check_known_keys(*dt, {"filter_hz"}, "[controller] deflection_compensation", path);
-        const double hz = r.positive(*dt, "filter_hz", "deflection_compensation");
-        if (c.force_filter_hz > 0 && hz != c.force_filter_hz)
-          r.fail(dt->get("filter_hz"), "deflection_compensation: 'filter_hz' differs from the force tables': the controller has one force sensor");
-        c.force_filter_hz = hz;
+        // { force = "sensed" (default) | "predicted", filter_hz = ... (sensed only) }
+        check_known_keys(*dt, {"filter_hz", "force"}, "[controller] deflection_compensation", path);
+        if (dt->get("force")) {
+          const std::string force = r.text(*dt, "force").value_or("");
+          if (force == "predicted") c.deflection_force = control::DeflectionForce::predicted;
+          else if (force != "sensed")
+            r.fail(dt->get("force"), "deflection_compensation: 'force' must be \"sensed\" or \"predicted\"");
+        }
+        if (c.deflection_force == control::DeflectionForce::predicted) {
+          if (dt->get("filter_hz"))
+            r.fail(dt->get("filter_hz"), "deflection_compensation: 'filter_hz' is the force sensor's; the predicted force needs none");
+        } else if (dt->get("filter_hz")) {
+          const double hz = r.positive(*dt, "filter_hz", "deflection_compensation");
+          if (c.force_filter_hz > 0 && hz != c.force_filter_hz)
+            r.fail(dt->get("filter_hz"), "deflection_compensation: 'filter_hz' differs from the force tables': the controller has one force sensor");
+          c.force_filter_hz = hz;
+        } else if (!(c.force_filter_hz > 0)) {
+          c.force_filter_hz = default_deflection_filter_hz;
+        }
         c.deflection_compensation = true;
       } else if (d->is_boolean()) {
         c.deflection_compensation = *d->value<bool>();
         if (c.deflection_compensation && !(c.force_filter_hz > 0)) c.force_filter_hz = default_deflection_filter_hz;
       } else {
-        r.fail(d, "'deflection_compensation' must be true, false or { filter_hz = ... } (Hz, the force sensor's cut-off)");
+        r.fail(d, "'deflection_compensation' must be true, false or { force = \"sensed\" | \"predicted\", filter_hz = ... } (Hz, the force sensor's cut-off)");
       }
     }
     if (const toml::node* f = ctl->get("feedforward")) {
