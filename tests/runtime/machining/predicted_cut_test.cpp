@@ -74,11 +74,11 @@ TEST_CASE("the predicted force's deflection compensation holds the joint-complia
                 << " um, C F_predicted " << on.shift.transpose() * 1e6 << " um, compensated " << on.error.transpose() * 1e6 << " um");
   CHECK(on.force.x() == Approx(book.x()).epsilon(0.03));
   CHECK(on.force.y() == Approx(book.y()).epsilon(0.03));
-  // the shift is the deflection the run shows (measured within 1.6 %) ...
+  // the shift is the deflection the run shows (measured within 1.2 %) ...
   CHECK(on.shift.norm() > 8e-5);  // m: the joint springs give way by about 110 um in the slot
   CHECK((off.error - on.shift).norm() < 0.05 * on.shift.norm());
   // ... and taking it off the set point leaves the force's own error, C (F - F_predicted), and the
-  // slot's vibration about it: measured 1.2 % of the deflection
+  // slot's vibration about it: measured 0.2 % of the deflection
   CHECK(on.error.norm() < 0.05 * on.shift.norm());
   // the whole run: within the target (sensed: 10.4 and 14.6 um)
   CHECK(on.summary.at("chatter") == 0);
