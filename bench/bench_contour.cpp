@@ -5,7 +5,8 @@
 // (cases/robot6/pocket_al7075_accurate.toml); and on the joint-compliant arm
 // (cases/robot6/pocket_al7075_compliant.toml) step by step from the rigid arm's accurate
 // controller at 6000 rpm to the case as shipped: 18000 rpm, 0.2 m/s^2, then the controller's terms
-// one by one. Counters in micrometres; README "Path accuracy".
+// one by one, and the case with the predicted force instead of the sensed one for the
+// deflection compensation. Counters in micrometres; README "Path accuracy".
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -85,6 +86,7 @@ const int registered = [] {
       {"compliant/18000rpm_inverse_dynamics", {no_deflection, no_force}},
       {"compliant/18000rpm_id_deflection", {no_force}},
       {"compliant/shipped", {}},
+      {"compliant/predicted_force", {{"deflection_compensation = true", "deflection_compensation = { force = \"predicted\" }"}}},
   };
   for (const auto& [name, edits] : rows)
     benchmark::RegisterBenchmark(name.c_str(), pocket, compliant, std::string(), edits)->Unit(benchmark::kSecond)->Iterations(1);
