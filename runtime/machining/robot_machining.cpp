@@ -185,12 +185,12 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
     if (frame < 0) fail("milling.tool_frame", "[milling] model " + model.name + " has no output frame '" + m.tool_frame + "'");
     std::array<int, 3> forces;
     for (int i = 0; i < 3; ++i) forces[i] = input(m.forces[i], "milling.forces");
-    // The tool modes in series need their coordinates integrated with the robot's: the linearized
-    // loop (`robomill stability`) takes them, the time-domain run does not (yet), and says so.
-    if (m.tool_modes.size() > 0 && !linearized)
-      fail("milling.tool_modes",
-           "[milling.tool_modes] (spindle and tool modes in series) is taken by `robomill stability`; the time-domain "
-           "robot run does not integrate them: leave them out of this run, or put them into the model file as bodies");
+    // The tool modes in series at the tool point, integrated inside the robot's step (tool_modes.hpp)
+    if (m.tool_modes.size() > 0 && !linearized) {
+      const std::string problem = tool_mode_step_problem(m.tool_modes, cs.integrator.step, m.spindle_speed);
+      if (!problem.empty()) fail("milling.tool_modes", problem);
+      tool_modes_ = std::make_unique<SeriesToolModes>(m.tool_modes);
+    }
     milling::Tool tool;
     // in space the discs are layers of the box down to the modelled depth
     // (by default two layers of axial_depth + depth_tolerance: no boundary within the tolerance
@@ -270,6 +270,7 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
         fail("milling.workpiece_pose", text);
       }
     }
+    if (tool_modes_) process_->set_tip_compliance(tool_modes_.get());
     process_->start(0, q0, qd0);
     stack_.add(process_.get());
     if (controller_ && controller_->force_sensor()) {
@@ -278,6 +279,7 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       stack_.add(controller_.get());
     }
     recorder_ = std::make_unique<Recorder>(model, frame, *process_, 2 * M_PI / (tool.teeth * m.spindle_speed));
+    recorder_->tip = tool_modes_ != nullptr;
     if (trajectory_.toolpath && !trajectory_.toolpath->segments().empty()) {
       recorder_->toolpath = trajectory_.toolpath.get();
       recorder_->motion_start = trajectory_.start_time;
@@ -303,6 +305,8 @@ std::vector<std::string> RobotMachining::column_names() const {
     for (const char* n : {"cut_x", "cut_y", "chip_thickness_max"}) names.push_back(n);
   if (process_ && process_->spatial()) names.push_back("cut_z");
   if (process_ && trajectory_.toolpath) names.push_back("contour_error");
+  if (tool_modes_)
+    for (const std::string& n : tool_modes_->column_names()) names.push_back(n);
   return names;
 }
 
@@ -335,6 +339,7 @@ void RobotMachining::column_values(double t, std::vector<double>& v) const {
     if (trajectory_.toolpath)
       v.push_back(trajectory_.toolpath->distance(c, t - trajectory_.start_time, !process_->spatial()));
   }
+  if (tool_modes_) tool_modes_->column_values(v);
 }
 
 void RobotMachining::warn_short_moves(const control::Toolpath& tp, double acceleration) {
@@ -470,7 +475,7 @@ void RobotMachining::Recorder::accept(double t, const Eigen::VectorXd& q, const 
     next_sample_ = t;
   }
   if (t < next_sample_ - 1e-6 * tooth_period_) return;
-  if (process_.spatial()) {  // in the cutting plane
+  if (process_.spatial() || tip) {  // in the cutting plane; with tool modes the tip
     tool_point.push_back(process_.accepted_centre().head<2>());
   } else {
     compute_output_poses(model_, data_, t, q, qd);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "control/joint_controller.hpp"
+#include "machining/tool_modes.hpp"
 #include "milling/lobes.hpp"
 #include "milling/process.hpp"
 #include "simulate/case_file.hpp"
@@ -125,7 +126,7 @@ double motion_start_time(const ControllerSpec& c);
 
 // The providers and output columns of one run. Checks every name against the model and the
 // integrator against the 30-steps-per-revolution rule before anything runs.
-// `linearized`: checked for `robomill stability`, which also takes [milling.tool_modes] (a run refuses them).
+// `linearized`: checked for `robomill stability` (the tool modes are not set up for a run then).
 class RobotMachining : public OutputColumns {
  public:
   RobotMachining(const MachiningSpec& spec, const CaseSpec& case_spec, const Model& model, bool linearized = false);
@@ -156,6 +157,7 @@ class RobotMachining : public OutputColumns {
   std::optional<MachiningScene> scene_;  // when milling
   std::unique_ptr<milling::Surface> surface_;
   std::unique_ptr<milling::MillingProcess> process_;
+  std::unique_ptr<SeriesToolModes> tool_modes_;  // [milling.tool_modes], in series at the tool point
   std::vector<double> initial_area_;
   double disc_thickness_ = 0;
   std::vector<std::string> warnings_;
@@ -177,6 +179,7 @@ class RobotMachining : public OutputColumns {
     const control::Toolpath* toolpath = nullptr;
     double motion_start = 0;
     bool in_plane = false;
+    bool tip = false;  // sample the tip (the process's centre, with the tool modes), not the frame
     std::array<double, 2> contour_squares{0, 0}, contour_max{0, 0};
     std::array<long, 2> contour_steps{0, 0};
     double tooth_period() const { return tooth_period_; }

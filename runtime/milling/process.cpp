@@ -93,22 +93,37 @@ Eigen::Vector3d MillingProcess::force_at(double t, const Eigen::Vector3d& c) {
 void MillingProcess::start(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
   accepted_t_ = t;
   accepted_centre_ = tool_centre(t, q, qd);
+  if (compliance_)  // the tip, at rest at the start
+    accepted_centre_ += (spatial_ ? placement_.rotation : Eigen::Matrix3d(Eigen::Matrix3d::Identity())).transpose() * compliance_->deflection();
   accepted_force_ = force_at(t, accepted_centre_);
+  if (compliance_) compliance_->start(t, accepted_force_);
 }
 
 void MillingProcess::evaluate(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                               Eigen::VectorXd& u) {
-  const Eigen::Vector3d c = tool_centre(t, q, qd);
+  Eigen::Vector3d c = tool_centre(t, q, qd);
+  const Eigen::Vector3d F = force_at_tip(t, c);
+  for (int i = 0; i < 3; ++i) u[inputs_[i]] = F[i];
+}
+
+Eigen::Vector3d MillingProcess::force_at_tip(double t, Eigen::Vector3d& c) {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d G = Eigen::Matrix3d::Zero();
+  const Eigen::Matrix3d R = spatial_ ? placement_.rotation : Eigen::Matrix3d(Eigen::Matrix3d::Identity());  // workpiece axes
+  if (compliance_) compliance_->deflection_map(t, a, G), c += R.transpose() * a;
   // At the state just accepted the surface has lost what the teeth swept up to now, so the cut
   // there would find the teeth at the edge of their own swath (a third of the force on the
   // pocket): that state's force is the one it was integrated with, kept by accept(). The
   // integrator's restart at a controller sample and the output row both ask for it here.
-  if (t == accepted_t_ && c == accepted_centre_) {
-    for (int i = 0; i < 3; ++i) u[inputs_[i]] = accepted_force_[i];
-    return;
-  }
-  const Eigen::Vector3d F = force_at(t, c);
-  for (int i = 0; i < 3; ++i) u[inputs_[i]] = F[i];
+  if (t == accepted_t_ && c == accepted_centre_) return accepted_force_;
+  if (!compliance_ || G.isZero(0)) return force_at(t, c);
+  Eigen::Matrix3d dforce = Eigen::Matrix3d::Zero();  // ground force per tip coordinate
+  const Eigen::Vector3d base = c;
+  return solve_tip_force(base, R.transpose() * G, accepted_force_, [&](const Eigen::Vector3d& tip) {
+    const Eigen::Vector3d F = force_at(t, tip);
+    dforce.noalias() = R * ws_.dforce_dcentre;
+    return F;
+  }, dforce, c);
 }
 
 bool MillingProcess::input_jacobians(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
@@ -120,25 +135,32 @@ bool MillingProcess::input_jacobians(double t, const Eigen::VectorXd& q, const E
 bool MillingProcess::force_jacobian(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                     Eigen::MatrixXd& du_dq, Eigen::MatrixXd& du_dqd) {
   compute_outputs(model_, data_, t, q, qd);  // the output Jacobian
-  const Eigen::Vector3d c = tool_centre(t, q, qd);
-  force_at(t, c);
+  Eigen::Vector3d c = tool_centre(t, q, qd);
+  force_at_tip(t, c);
   if (du_dq.rows() != model_.nu || du_dq.cols() != model_.nq) du_dq.resize(model_.nu, model_.nq);
   if (du_dqd.rows() != model_.nu || du_dqd.cols() != model_.nq) du_dqd.resize(model_.nu, model_.nq);
   du_dq.setZero();
   du_dqd.setZero();  // the force depends on the position only
   const auto J = data_.output_jacobian.block(0, frame_ * model_.nq, 3, model_.nq);
-  if (spatial_) {  // ground force of the ground tool point: R dF/dc R^T
-    dforce_ground_.noalias() = placement_.rotation * ws_.dforce_dcentre * placement_.rotation.transpose();
-    for (int i = 0; i < 3; ++i) du_dq.row(inputs_[i]) = dforce_ground_.row(i) * J;
-    return true;
+  // ground force per ground tool point: R dF/dc R^T in space
+  dforce_ground_ = spatial_ ? Eigen::Matrix3d(placement_.rotation * ws_.dforce_dcentre * placement_.rotation.transpose())
+                            : ws_.dforce_dcentre;
+  if (compliance_) {  // the tip moves with the frame and by G dF: dF = D (J dq + G dF)
+    Eigen::Vector3d a;
+    Eigen::Matrix3d G;
+    compliance_->deflection_map(t, a, G);
+    dforce_ground_ = (Eigen::Matrix3d::Identity() - dforce_ground_ * G).partialPivLu().solve(dforce_ground_);
   }
-  for (int i = 0; i < 3; ++i) du_dq.row(inputs_[i]) = ws_.dforce_dcentre.row(i) * J;
+  for (int i = 0; i < 3; ++i) du_dq.row(inputs_[i]) = dforce_ground_.row(i) * J;
   return true;
 }
 
 void MillingProcess::accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-  const Eigen::Vector3d c = tool_centre(t, q, qd);
-  accepted_force_ = force_at(t, c);
+  Eigen::Vector3d c = tool_centre(t, q, qd);
+  accepted_force_ = force_at_tip(t, c);
+  if (!accepted_force_.allFinite())
+    throw IntegrationFailure("at t = " + std::to_string(t) + " s the tool tip and the cutting force on the tool modes did not converge", t);
+  if (compliance_) compliance_->accept(t, accepted_force_);
   if (spatial_ || axis_checked_) check_spatial(t, c);
   if (spatial_)
     for (int k = 0; k < tool_.discs; ++k)

@@ -14,6 +14,7 @@
 #include "milling/forces.hpp"
 #include "milling/path.hpp"
 #include "milling/surface.hpp"
+#include "milling/tip_compliance.hpp"
 
 namespace robomill::milling {
 
@@ -68,6 +69,9 @@ class MillingProcess : public InputProvider {
   // A planar workpiece (no height): only the tool axis is checked, along +-z of the ground within
   // max_tilt, at every accepted step.
   void check_axis(const Eigen::Vector3d& tool_axis, double max_tilt);
+  // A compliance in series at the tool point (tip_compliance.hpp): the tip, where the teeth cut,
+  // is the frame's centre plus its deflection under the force; set before start().
+  void set_tip_compliance(TipCompliance* compliance) { compliance_ = compliance; }
 
   // The state the surface was last updated at (call once before integrating).
   void start(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
@@ -80,7 +84,8 @@ class MillingProcess : public InputProvider {
   bool force_jacobian(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                       Eigen::MatrixXd& du_dq, Eigen::MatrixXd& du_dqd);
 
-  // Tool centre in workpiece coordinates (spatial: its z is the tip's height above the top face).
+  // Tool centre in workpiece coordinates (spatial: its z is the tip's height above the top face),
+  // of the frame (without a tip compliance's deflection; accepted_centre() has it).
   Eigen::Vector3d tool_centre(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
   // Spatial: angle between the tool axis and the workpiece's inward normal at the last
   // tool_centre() call, rad.
@@ -132,6 +137,9 @@ class MillingProcess : public InputProvider {
   }
   void check_spatial(double t, const Eigen::Vector3d& centre) const;
   Eigen::Vector3d force_at(double t, const Eigen::Vector3d& centre);  // ground axes
+  // The force at the tip: `centre`, the frame's, becomes the tip's (with a tip compliance).
+  Eigen::Vector3d force_at_tip(double t, Eigen::Vector3d& centre);
+  TipCompliance* compliance_ = nullptr;
   Eigen::Vector3d accepted_centre_ = Eigen::Vector3d::Zero(), accepted_force_ = Eigen::Vector3d::Zero();
 };
 
