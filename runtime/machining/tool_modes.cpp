@@ -35,18 +35,21 @@ void SeriesToolModes::update_maps(double h) {
   for (size_t k = 0; k < modes_.size(); ++k) {
     const milling::Mode& m = modes_[k].mode;
     // Van Loan: exp([[A h, b h, 0], [0, 0, 1], [0, 0, 0]]) holds Phi = e^{A h}, the response to a
-    // unit force over the step (g0 + g1) and to a unit ramp from 0 to 1 (g1), x = (q, q')
+    // unit force over the step (g0 + g1) and to a unit ramp from 0 to 1 (g1), in the state
+    // (q, q' / w), whose block A h has entries of the order of w h (in (q, q') they would span
+    // h to w^2 h, 1e8 apart at 1.5 kHz, and the scaling and squaring would lose digits)
+    const double w = m.natural_frequency();
     Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-    M(0, 1) = h;
-    M(1, 0) = -m.stiffness / m.mass * h;
+    M(0, 1) = w * h;
+    M(1, 0) = -w * h;
     M(1, 1) = -m.damping / m.mass * h;
-    M(1, 2) = h / m.mass;
+    M(1, 2) = h / (m.mass * w);
     M(2, 3) = 1;
     const Eigen::Matrix4d E = M.exp();
     StepMap& s = maps_[k];
-    s.Phi = E.topLeftCorner<2, 2>();
-    s.g1 = E.block<2, 1>(0, 3);
-    s.g0 = E.block<2, 1>(0, 2) - s.g1;
+    s.Phi << E(0, 0), E(0, 1) / w, w * E(1, 0), E(1, 1);
+    s.g1 << E(0, 3), w * E(1, 3);
+    s.g0 = Eigen::Vector2d(E(0, 2), w * E(1, 2)) - s.g1;
   }
 }
 

@@ -117,13 +117,19 @@ Eigen::Vector3d MillingProcess::force_at_tip(double t, Eigen::Vector3d& c) {
   // integrator's restart at a controller sample and the output row both ask for it here.
   if (t == accepted_t_ && c == accepted_centre_) return accepted_force_;
   if (!compliance_ || G.isZero(0)) return force_at(t, c);
-  Eigen::Matrix3d dforce = Eigen::Matrix3d::Zero();  // ground force per tip coordinate
+  struct Cut : TipForce {
+    MillingProcess& p;
+    double t;
+    const Eigen::Matrix3d& R;
+    Cut(MillingProcess& p, double t, const Eigen::Matrix3d& R) : p(p), t(t), R(R) {}
+    Eigen::Vector3d at(const Eigen::Vector3d& tip) override {
+      const Eigen::Vector3d F = p.force_at(t, tip);
+      jacobian.noalias() = R * p.ws_.dforce_dcentre;
+      return F;
+    }
+  } cut(*this, t, R);
   const Eigen::Vector3d base = c;
-  return solve_tip_force(base, R.transpose() * G, accepted_force_, [&](const Eigen::Vector3d& tip) {
-    const Eigen::Vector3d F = force_at(t, tip);
-    dforce.noalias() = R * ws_.dforce_dcentre;
-    return F;
-  }, dforce, c);
+  return solve_tip_force(base, R.transpose() * G, accepted_force_, cut, c);
 }
 
 bool MillingProcess::input_jacobians(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
