@@ -1,8 +1,6 @@
 #include "milling/tip_compliance.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace robomill::milling {
 
@@ -15,13 +13,11 @@ Eigen::Vector3d solve_tip_force(const Eigen::Vector3d& base, const Eigen::Matrix
   const auto converged = [&](const Eigen::Vector3d& r, const Eigen::Vector3d& F) {
     return r.norm() <= 1e-12 * (F.norm() + 1.0) || (S * r).norm() <= tip_round_off;  // N: a pN floor at no force
   };
-  static const bool debug = std::getenv("RM_TIP_DEBUG") != nullptr;
   Eigen::Vector3d F = guess;
   for (int i = 0; i < 20; ++i) {
     centre = base + S * F;
     const Eigen::Vector3d at_tip = force.at(centre);
     const Eigen::Vector3d r = F - at_tip;
-    if (debug) std::fprintf(stderr, "  it %d F %.12g %.12g %.12g r %.3g\n", i, F.x(), F.y(), F.z(), r.norm());
     if (converged(r, at_tip)) return at_tip;
     const Eigen::Matrix3d J = Eigen::Matrix3d::Identity() - force.jacobian * S;
     F -= J.partialPivLu().solve(r);
@@ -35,7 +31,6 @@ Eigen::Vector3d solve_tip_force(const Eigen::Vector3d& base, const Eigen::Matrix
     centre = base + S * (Fa + l * jump);
     return (force.at(centre) - (Fa + l * jump)).dot(jump);
   };
-  if (debug) std::fprintf(stderr, "  bracket pull(1) %.3g jump %.3g\n", pull(1), jump.norm());
   if (!(pull(1) < 0)) return Eigen::Vector3d::Constant(std::nan(""));
   const double span = (S * jump).norm();  // m, the tip's travel across the segment
   double lo = 0, hi = 1;

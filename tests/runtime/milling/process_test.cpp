@@ -430,3 +430,47 @@ TEST_CASE("sub-steps after a Newton failure cut as the same run at the sub-step 
   // the recovered run's rows are every other row of the reference: the same mean within the ripple
   CHECK((recovered.mean - reference.mean).head<2>().norm() <= 0.01 * reference.mean.head<2>().norm());
 }
+
+namespace {
+// A massless compliance C in series at the tool point (m/N, ground axes): the tip deflects by C F.
+struct SeriesSpring : TipCompliance {
+  Eigen::Matrix3d C;
+  void deflection_map(double, Eigen::Vector3d& a, Eigen::Matrix3d& G) override { a.setZero(), G = C; }
+  Eigen::Vector3d deflection() const override { return Eigen::Vector3d::Zero(); }
+  void start(double, const Eigen::Vector3d&) override {}
+  void accept(double, const Eigen::Vector3d&) override {}
+};
+}  // namespace
+
+TEST_CASE("with a compliance in series the force is the tip's, and its Jacobian follows", "[milling][process]") {
+  // References: the force at the tip the compliance puts it at (F = force at frame + C F, the
+  // process without the compliance evaluated there), and central differences of evaluate for
+  // (I - D C)^-1 D J, the tip moving with the frame and by C dF.
+  Setup s(1e7);
+  SeriesSpring spring;
+  spring.C << 4e-8, 1e-8, 0, 1e-8, 3e-8, 0, 0, 0, 1e-8;
+  MillingProcess p(s.model, 0, {0, 1, 2}, s.tool, s.law, *s.surface, s.speed, s.path);
+  MillingProcess plain(s.model, 0, {0, 1, 2}, s.tool, s.law, *s.surface, s.speed, s.path);
+  p.set_tip_compliance(&spring);
+  Eigen::VectorXd q(2), qd = Eigen::VectorXd::Zero(2), u = Eigen::VectorXd::Zero(3), v = u;
+  q << 2e-6, -1e-6;
+  p.start(0, q, qd);
+  plain.start(0, q, qd);
+  const double t = 0.94e-3;  // inside the cut
+  p.evaluate(t, q, qd, u);
+  // the tip C F further: the plain process with the modal coordinates moved by C F (x, y modes)
+  const Eigen::Vector3d F = u.head<3>(), shift = spring.C * F;
+  plain.evaluate(t, q + shift.head<2>(), qd, v);
+  CHECK(F.norm() > 10);
+  CHECK((v - u).norm() <= 1e-9 * F.norm());
+  Eigen::MatrixXd J, Jd;
+  REQUIRE(p.force_jacobian(t, q, qd, J, Jd));
+  for (int j = 0; j < 2; ++j) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(2), up = u, um = u;
+    e[j] = 1e-9;
+    p.evaluate(t, q + e, qd, up);
+    p.evaluate(t, q - e, qd, um);
+    const Eigen::VectorXd fd = (up - um) / 2e-9;
+    CHECK((J.col(j) - fd).norm() <= 1e-4 * J.norm());
+  }
+}
