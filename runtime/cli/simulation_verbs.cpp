@@ -58,6 +58,9 @@ void add_simulation_verbs(CLI::App& app) {
     if (machining && machining->surface())
       plot("plot_surface.py", (std::filesystem::path(*out) / "surface.csv").string(),
            (std::filesystem::path(*out) / "surface.png").string(), plot_mode(*plots));
+    else if (machining && machining->workpiece())  // the dexel stock (docs/stock.md)
+      plot("plot_stock_height.py", (std::filesystem::path(*out) / "stock_height.csv").string(),
+           (std::filesystem::path(*out) / "stock_height.png").string(), plot_mode(*plots));
     std::fflush(stdout);
     if (s.status == "interrupted")
       throw UserError("interrupted at t = " + std::to_string(s.end_time) + " s; " + *out +

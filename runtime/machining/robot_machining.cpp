@@ -191,99 +191,156 @@ RobotMachining::RobotMachining(const MachiningSpec& spec, const CaseSpec& cs, co
       fail("milling.tool_modes",
            "[milling.tool_modes] (spindle and tool modes in series) is taken by `robomill stability`; the time-domain "
            "robot run does not integrate them: leave them out of this run, or put them into the model file as bodies");
-    milling::Tool tool;
-    // in space the discs are layers of the box down to the modelled depth
-    // (by default two layers of axial_depth + depth_tolerance: no boundary within the tolerance
-    // below the programmed depth, where the tip wanders)
-    const double depth_limit = !m.box ? m.axial_depth
-                               : m.max_depth > 0 ? m.max_depth
-                                                 : std::min(2 * (m.axial_depth + m.depth_tolerance), m.box->z());
-    try {
-      tool = milling::make_tool(m.tool, depth_limit, m.max_disc_thickness);
-    } catch (const UserError& e) {
-      fail("milling.axial_depth", std::string("[milling] ") + e.what());
-    }
-    try {  // (a workpiece too large for its grid is told at the workpiece)
-      milling::Surface::check_grid(m.workpiece, tool.discs, tool.radius / 4);
-    } catch (const UserError& e) {
-      fail("milling.workpiece", std::string("[milling] ") + e.what());
-    }
-    surface_ = std::make_unique<milling::Surface>(m.workpiece, tool.discs, tool.radius / 4);
-    MachiningScene scene;
-    scene.tool_frame = m.tool_frame;
-    scene.tool_axis = m.tool_axis;
-    scene.tool_radius = tool.radius;
-    scene.depth_limit = depth_limit;
-    scene.axial_depth = m.axial_depth;
-    scene.discs = tool.discs;
-    scene.box = m.box.has_value();
-    if (m.box) {
-      scene.size = *m.box;
-      scene.origin = m.pose_origin;
-      scene.rotation = m.pose_rotation;
-    } else {
-      const auto& w = m.workpiece;  // Surface::rectangle(width, height): [0, width] x [-height, 0]
-      double lx = 0, ly = 0;
-      for (const auto& p : w) lx = std::max(lx, p.x()), ly = std::max(ly, -p.y());
-      scene.size = Eigen::Vector3d(lx, ly, 0);
-      scene.origin = Eigen::Vector3d(m.workpiece_origin.x(), m.workpiece_origin.y(), 0);
-    }
-    scene_ = scene;
-    for (int k = 0; k < tool.discs; ++k) initial_area_.push_back(surface_->area(k));
-    disc_thickness_ = tool.disc_thickness;
-    milling::ProcessSettings ps;
-    ps.surface_angle_step = m.surface_angle_step;
-    // the model's tool frame is in the base frame; the surface lives in workpiece coordinates
-    process_ = std::make_unique<milling::MillingProcess>(
-        model, frame, forces, tool, m.law, *surface_, m.spindle_speed,
-        m.box ? milling::ToolPath() : milling::ToolPath::fixed(-m.workpiece_origin), ps);
-    char text[300];
-    if (m.box) {
-      milling::SpatialPlacement placement;
-      placement.rotation = m.pose_rotation;
-      placement.origin = m.pose_origin;
-      placement.tool_axis = m.tool_axis;
-      placement.depth_limit = depth_limit;
-      placement.max_tilt = m.max_tilt;
-      placement.plunge_tolerance = m.plunge_tolerance > 0 ? m.plunge_tolerance : 0.1 * tool.disc_thickness;
-      placement.depth_tolerance = m.depth_tolerance;
-      process_->place(placement);
-    } else {
-      process_->check_axis(m.tool_axis, m.max_tilt);
-    }
-    const Eigen::Vector3d c0 = process_->tool_centre(0, q0, qd0);
-    if (process_->tilt() > m.max_tilt) {
-      std::snprintf(text, sizeof text,
-                    "[milling] the tool axis starts %.3g deg from the workpiece normal (limit max_tilt_deg = %.3g): the "
-                    "2.5-D cut needs the tool along the normal (check 'tool_axis' and the pose)",
-                    process_->tilt() * 180 / M_PI, m.max_tilt * 180 / M_PI);
-      fail(m.box ? "milling.workpiece_pose" : "milling.tool_axis", text);
-    }
-    if (m.box && -c0.z() > m.depth_tolerance) {  // (within the tolerance of the top face: on it)
-      const double db = depth_limit / tool.discs;
-      const int tip_disc = std::clamp(int(std::floor((depth_limit + c0.z() + m.depth_tolerance) / db)), 0, tool.discs - 1);
-      if (-c0.z() > depth_limit || process_->footprint_in_material(tip_disc, c0.head<2>())) {
-        std::snprintf(text, sizeof text,
-                      "[milling] the tool starts inside the material (its tip %.4g mm below the top face, over the "
-                      "workpiece): start it above the top face or beside the workpiece (plunging is not modelled)",
-                      -c0.z() * 1e3);
-        fail("milling.workpiece_pose", text);
-      }
-    }
-    process_->start(0, q0, qd0);
-    stack_.add(process_.get());
+    if (m.dexel)
+      make_dexel(spec, model, frame, forces, q0, qd0);
+    else
+      make_layered(spec, model, frame, forces, q0, qd0);
+    stack_.add(workpiece_.get());
     if (controller_ && controller_->force_sensor()) {
-      controller_->set_force_source(&process_->accepted_force(), 0);
+      controller_->set_force_source(&workpiece_->accepted_force(), 0);
       stack_.add(controller_->force_sensor());
       stack_.add(controller_.get());
     }
-    recorder_ = std::make_unique<Recorder>(model, frame, *process_, 2 * M_PI / (tool.teeth * m.spindle_speed));
+    recorder_ = std::make_unique<Recorder>(model, frame, *workpiece_, 2 * M_PI / (m.tool.teeth * m.spindle_speed));
     if (trajectory_.toolpath && !trajectory_.toolpath->segments().empty()) {
       recorder_->toolpath = trajectory_.toolpath.get();
       recorder_->motion_start = trajectory_.start_time;
-      recorder_->in_plane = !process_->spatial();
+      recorder_->in_plane = !workpiece_->spatial();
     }
     stack_.add(recorder_.get());
+  }
+}
+
+void RobotMachining::make_layered(const MachiningSpec& spec, const Model& model, int frame, const std::array<int, 3>& forces,
+                                  const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0) {
+  auto fail = [&](const std::string& key, const std::string& what) { throw UserError(spec.where(key) + ": " + what); };
+  const MillingSpec& m = *spec.milling;
+  milling::Tool tool;
+  // in space the discs are layers of the box down to the modelled depth
+  // (by default two layers of axial_depth + depth_tolerance: no boundary within the tolerance
+  // below the programmed depth, where the tip wanders)
+  const double depth_limit = !m.box ? m.axial_depth
+                             : m.max_depth > 0 ? m.max_depth
+                                               : std::min(2 * (m.axial_depth + m.depth_tolerance), m.box->z());
+  try {
+    tool = milling::make_tool(m.tool, depth_limit, m.max_disc_thickness);
+  } catch (const UserError& e) {
+    fail("milling.axial_depth", std::string("[milling] ") + e.what());
+  }
+  try {  // (a workpiece too large for its grid is told at the workpiece)
+    milling::Surface::check_grid(m.workpiece, tool.discs, tool.radius / 4);
+  } catch (const UserError& e) {
+    fail("milling.workpiece", std::string("[milling] ") + e.what());
+  }
+  auto surface = std::make_unique<milling::Surface>(m.workpiece, tool.discs, tool.radius / 4);
+  MachiningScene scene;
+  scene.tool_frame = m.tool_frame;
+  scene.tool_axis = m.tool_axis;
+  scene.tool_radius = tool.radius;
+  scene.depth_limit = depth_limit;
+  scene.axial_depth = m.axial_depth;
+  scene.discs = tool.discs;
+  scene.box = m.box.has_value();
+  if (m.box) {
+    scene.size = *m.box;
+    scene.origin = m.pose_origin;
+    scene.rotation = m.pose_rotation;
+  } else {
+    const auto& w = m.workpiece;  // Surface::rectangle(width, height): [0, width] x [-height, 0]
+    double lx = 0, ly = 0;
+    for (const auto& p : w) lx = std::max(lx, p.x()), ly = std::max(ly, -p.y());
+    scene.size = Eigen::Vector3d(lx, ly, 0);
+    scene.origin = Eigen::Vector3d(m.workpiece_origin.x(), m.workpiece_origin.y(), 0);
+  }
+  scene_ = scene;
+  milling::ProcessSettings ps;
+  ps.surface_angle_step = m.surface_angle_step;
+  // the model's tool frame is in the base frame; the surface lives in workpiece coordinates
+  auto process = std::make_unique<milling::MillingProcess>(
+      model, frame, forces, tool, m.law, *surface, m.spindle_speed,
+      m.box ? milling::ToolPath() : milling::ToolPath::fixed(-m.workpiece_origin), ps);
+  char text[300];
+  if (m.box) {
+    milling::SpatialPlacement placement;
+    placement.rotation = m.pose_rotation;
+    placement.origin = m.pose_origin;
+    placement.tool_axis = m.tool_axis;
+    placement.depth_limit = depth_limit;
+    placement.max_tilt = m.max_tilt;
+    placement.plunge_tolerance = m.plunge_tolerance > 0 ? m.plunge_tolerance : 0.1 * tool.disc_thickness;
+    placement.depth_tolerance = m.depth_tolerance;
+    process->place(placement);
+  } else {
+    process->check_axis(m.tool_axis, m.max_tilt);
+  }
+  const Eigen::Vector3d c0 = process->tool_centre(0, q0, qd0);
+  if (process->tilt() > m.max_tilt) {
+    std::snprintf(text, sizeof text,
+                  "[milling] the tool axis starts %.3g deg from the workpiece normal (limit max_tilt_deg = %.3g): the "
+                  "2.5-D cut needs the tool along the normal (check 'tool_axis' and the pose)",
+                  process->tilt() * 180 / M_PI, m.max_tilt * 180 / M_PI);
+    fail(m.box ? "milling.workpiece_pose" : "milling.tool_axis", text);
+  }
+  if (m.box && -c0.z() > m.depth_tolerance) {  // (within the tolerance of the top face: on it)
+    const double db = depth_limit / tool.discs;
+    const int tip_disc = std::clamp(int(std::floor((depth_limit + c0.z() + m.depth_tolerance) / db)), 0, tool.discs - 1);
+    if (-c0.z() > depth_limit || process->footprint_in_material(tip_disc, c0.head<2>())) {
+      std::snprintf(text, sizeof text,
+                    "[milling] the tool starts inside the material (its tip %.4g mm below the top face, over the "
+                    "workpiece): start it above the top face or beside the workpiece (plunging is not modelled)",
+                    -c0.z() * 1e3);
+      fail("milling.workpiece_pose", text);
+    }
+  }
+  surface_ = surface.get();
+  workpiece_ = stock::make_layered_workpiece(std::move(surface), std::move(process));
+  workpiece_->start(0, q0, qd0);
+}
+
+void RobotMachining::make_dexel(const MachiningSpec& spec, const Model& model, int frame, const std::array<int, 3>& forces,
+                                const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0) {
+  auto fail = [&](const std::string& key, const std::string& what) { throw UserError(spec.where(key) + ": " + what); };
+  const MillingSpec& m = *spec.milling;  // a box (the reader refuses the dexel stock on a plane)
+  stock::PlacedStock p;
+  p.force_inputs = forces;
+  p.tool_frame = frame;
+  p.tool = m.tool;
+  p.law = m.law;
+  p.spindle_speed = m.spindle_speed;
+  p.size = *m.box;
+  p.rotation = m.pose_rotation;
+  p.origin = m.pose_origin;
+  p.tool_axis = m.tool_axis;
+  p.resolution = m.resolution;
+  try {
+    p.shape = stock::make_end_mill(m.shape, 0.5 * m.tool.diameter, m.corner_radius, m.flute_length);
+    (void)stock::make_dexel_cutter(p.shape, p.tool);  // what the cut on the stock models so far
+  } catch (const UserError& e) {
+    fail("milling.tool", std::string("[milling.tool] ") + e.what());
+  }
+  try {
+    stock::DexelStock::check_size(p.size, p.resolution);
+  } catch (const UserError& e) {
+    fail("milling.resolution", std::string("[milling] ") + e.what());
+  }
+  MachiningScene scene;
+  scene.tool_frame = m.tool_frame;
+  scene.tool_axis = m.tool_axis;
+  scene.tool_radius = p.shape.radius;
+  scene.depth_limit = p.size.z();
+  scene.axial_depth = m.axial_depth;
+  scene.discs = 0;
+  scene.box = true;
+  scene.dexel = true;
+  scene.size = p.size;
+  scene.origin = p.origin;
+  scene.rotation = p.rotation;
+  scene_ = scene;
+  workpiece_ = stock::make_placed_dexel_workpiece(model, p);
+  try {
+    workpiece_->start(0, q0, qd0);
+  } catch (const UserError& e) {
+    fail("milling.workpiece_pose", std::string("[milling] ") + e.what());
   }
 }
 
@@ -299,10 +356,10 @@ std::vector<std::string> RobotMachining::column_names() const {
     if (controller_->settings().deflection_compensation)
       for (const char* n : {"deflection_shift_x", "deflection_shift_y", "deflection_shift_z"}) names.push_back(n);
   }
-  if (process_)
+  if (workpiece_)
     for (const char* n : {"cut_x", "cut_y", "chip_thickness_max"}) names.push_back(n);
-  if (process_ && process_->spatial()) names.push_back("cut_z");
-  if (process_ && trajectory_.toolpath) names.push_back("contour_error");
+  if (workpiece_ && workpiece_->spatial()) names.push_back("cut_z");
+  if (workpiece_ && trajectory_.toolpath) names.push_back("contour_error");
   return names;
 }
 
@@ -326,14 +383,14 @@ void RobotMachining::column_values(double t, std::vector<double>& v) const {
       v.insert(v.end(), {d.x(), d.y(), d.z()});
     }
   }
-  if (process_) {
-    const Eigen::Vector3d& c = process_->accepted_centre();  // tool centre, workpiece coordinates
-    v.insert(v.end(), {c.x(), c.y(), process_->force_workspace().chip_thickness.maxCoeff()});
-    if (process_->spatial()) v.push_back(c.z());  // tool tip above the top face (negative: cutting depth)
+  if (workpiece_) {
+    const Eigen::Vector3d& c = workpiece_->accepted_centre();  // tool centre, workpiece coordinates
+    v.insert(v.end(), {c.x(), c.y(), workpiece_->max_chip_thickness()});
+    if (workpiece_->spatial()) v.push_back(c.z());  // tool tip above the top face (negative: cutting depth)
     // the tool centre's distance from the programmed path (the workpiece frame is the program's;
     // a planar workpiece's on XY), where the set point's lag is not an error
     if (trajectory_.toolpath)
-      v.push_back(trajectory_.toolpath->distance(c, t - trajectory_.start_time, !process_->spatial()));
+      v.push_back(trajectory_.toolpath->distance(c, t - trajectory_.start_time, !workpiece_->spatial()));
   }
 }
 
@@ -354,23 +411,14 @@ void RobotMachining::warn_short_moves(const control::Toolpath& tp, double accele
   if (told > 10) std::fprintf(stderr, "warning: %d more moves never reach their feed (summary.json lists them)\n", told - 10);
 }
 
-double RobotMachining::removed_volume() const {
-  double removed = 0;
-  // in space a layer the tip only reached into counts by the mean fraction of it reached
-  for (int k = 0; k < surface_->discs(); ++k)
-    removed += (initial_area_[k] - surface_->area(k)) * disc_thickness_ *
-               (process_->spatial() ? process_->mean_engagement(k) : 1.0);
-  return removed;
-}
-
 std::vector<std::pair<std::string, double>> RobotMachining::summary_values() const {
   std::vector<std::pair<std::string, double>> out;
   if (controller_) {
     out.emplace_back("controller_samples", double(controller_->samples()));
     if (controller_->settings().force_loop) out.emplace_back("force_setpoint_N", controller_->settings().force_loop->setpoint);
   }
-  if (surface_) {
-    out.emplace_back("removed_volume_m3", removed_volume());
+  if (workpiece_) {
+    out.emplace_back("removed_volume_m3", workpiece_->removed_volume());
     out.emplace_back("peak_cutting_force_N", recorder_->peak_force);
     // Chatter verdict (milling/chatter.hpp) on the tool point's advance per tooth period,
     // Y_k = X_k - X_k-1: the feed and any slow drift of the robot's servo loop cancel in the
@@ -401,7 +449,7 @@ std::vector<std::pair<std::string, double>> RobotMachining::summary_values() con
       out.emplace_back("chatter_samples", double(X.size()));
       out.emplace_back("chatter_confidence", std::nan(""));
     }
-    out.emplace_back("failed_surface_updates", double(surface_->failed_erasures()));
+    out.emplace_back("failed_surface_updates", double(workpiece_->failed_updates()));
     if (recorder_->toolpath) {  // the contour error while cutting, on lines and on arcs (m)
       const char* kinds[2] = {"line", "arc"};
       for (int k = 0; k < 2; ++k) {
@@ -438,11 +486,12 @@ std::vector<std::pair<std::string, double>> RobotMachining::summary_values() con
 
 std::vector<std::pair<std::string, std::string>> RobotMachining::summary_texts() const {
   std::vector<std::pair<std::string, std::string>> out;
-  if (surface_) {
+  if (workpiece_) {
+    if (scene_->dexel) out.emplace_back("stock", "dexel");  // (layered runs' summaries as before)
     if (recorder_->tool_point.size() < 24)
       out.emplace_back("chatter_reason", "no verdict: the tool cut during " + std::to_string(recorder_->tool_point.size()) +
                                              " tooth periods, fewer than the 24 the verdict needs");
-    if (!(removed_volume() > 0))
+    if (!(workpiece_->removed_volume() > 0))
       out.emplace_back("cut_warning", "the run removed no material: the tool did not meet the workpiece before the run ended (check the "
                                       "workpiece's pose, the program's frame and its feeds, F in mm/min)");
   }
@@ -455,23 +504,23 @@ std::vector<std::pair<std::string, std::string>> RobotMachining::summary_texts()
 }
 
 void RobotMachining::Recorder::accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-  peak_force = std::max(peak_force, process_.accepted_force().norm());
-  if (toolpath && process_.force_workspace().chip_thickness.maxCoeff() > 0) {
+  peak_force = std::max(peak_force, workpiece_.accepted_force().norm());
+  if (toolpath && workpiece_.max_chip_thickness() > 0) {
     const double elapsed = t - motion_start;
     const int arc = toolpath->segments()[size_t(toolpath->segment_index(elapsed))].arc ? 1 : 0;
-    const double e = toolpath->distance(process_.accepted_centre(), elapsed, in_plane);
+    const double e = toolpath->distance(workpiece_.accepted_centre(), elapsed, in_plane);
     contour_squares[arc] += e * e;
     contour_max[arc] = std::max(contour_max[arc], e);
     ++contour_steps[arc];
   }
   if (!cutting_) {
-    if (process_.force_workspace().chip_thickness.maxCoeff() <= 0) return;
+    if (workpiece_.max_chip_thickness() <= 0) return;
     cutting_ = true;
     next_sample_ = t;
   }
   if (t < next_sample_ - 1e-6 * tooth_period_) return;
-  if (process_.spatial()) {  // in the cutting plane
-    tool_point.push_back(process_.accepted_centre().head<2>());
+  if (workpiece_.spatial()) {  // in the cutting plane
+    tool_point.push_back(workpiece_.accepted_centre().head<2>());
   } else {
     compute_output_poses(model_, data_, t, q, qd);
     tool_point.push_back(data_.output_position.col(frame_).head<2>());
@@ -480,11 +529,11 @@ void RobotMachining::Recorder::accept(double t, const Eigen::VectorXd& q, const 
 }
 
 void RobotMachining::write_outputs(const std::string& out_dir) const {
-  if (!surface_) return;
-  if (!(removed_volume() > 0))
+  if (!workpiece_) return;
+  if (!(workpiece_->removed_volume() > 0))
     std::fprintf(stderr, "warning: the run removed no material: the tool did not meet the workpiece before the run ended (check the "
                          "workpiece's pose, the program's frame and its feeds, F in mm/min)\n");
-  milling::write_surface_csv(*surface_, (std::filesystem::path(out_dir) / "surface.csv").string());
+  workpiece_->write_outputs(out_dir);  // surface.csv, or stock.stl and stock_height.csv
   if (trajectory_.toolpath) write_toolpath_csv((std::filesystem::path(out_dir) / "toolpath.csv").string());
 }
 

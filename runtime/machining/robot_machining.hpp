@@ -16,6 +16,8 @@
 #include "milling/process.hpp"
 #include "simulate/case_file.hpp"
 #include "simulate/simulation.hpp"
+#include "stock/end_mill.hpp"
+#include "stock/workpiece.hpp"
 
 namespace robomill::machining {
 
@@ -68,6 +70,13 @@ struct MillingSpec {
   // axes): the tip deflects by the robot's tool-point deflection plus theirs under the same force.
   milling::ModalDynamics tool_modes;
   std::vector<int> tool_mode_lines;
+  // [milling] stock = "dexel" (docs/stock.md): the tri-dexel stock of the box at `resolution` (m)
+  // instead of the layered surface; the tool's solid from [milling.tool] shape, corner_radius,
+  // flute_length.
+  bool dexel = false;
+  double resolution = 0;  // m
+  stock::EndShape shape = stock::EndShape::flat;
+  double corner_radius = 0, flute_length = 0;  // m
 };
 
 struct MachiningSpec {
@@ -86,6 +95,7 @@ struct MachiningScene {
   Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();  // tool frame axes, spindle to tip
   double tool_radius = 0, depth_limit = 0, axial_depth = 0;  // m; the discs span depth_limit
   int discs = 0;
+  bool dexel = false;  // the dexel stock (stock.stl, stock_height.csv) instead of the layered surface
   bool box = false;  // in space: [0, lx] x [-ly, 0] x [-lz, 0]; planar: [0, lx] x [-ly, 0] at z = 0
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  // lx, ly, lz (planar: lz = 0), m
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // workpiece frame in ground
@@ -139,11 +149,13 @@ class RobotMachining : public OutputColumns {
   // told on stderr when the job is made.
   const std::vector<std::string>& warnings() const { return warnings_; }
 
-  // surface.csv (workpiece coordinates) when milling, and toolpath.csv (the programmed path in
+  // surface.csv (workpiece coordinates) when milling on the layered surface, stock.stl and
+  // stock_height.csv on the dexel stock, and toolpath.csv (the programmed path in
   // the same coordinates) for a G-code case; nothing otherwise. Call after the run, also after a
   // failed one: it holds what was cut.
   void write_outputs(const std::string& out_dir) const;
-  const milling::Surface* surface() const { return surface_.get(); }
+  const milling::Surface* surface() const { return surface_; }  // the layered surface, else null
+  const stock::Workpiece* workpiece() const { return workpiece_.get(); }
   const control::JointController* controller() const { return controller_.get(); }
   const std::optional<MachiningScene>& scene() const { return scene_; }
 
@@ -154,20 +166,23 @@ class RobotMachining : public OutputColumns {
   std::vector<int> task_;
   control::LineTrajectory trajectory_;
   std::optional<MachiningScene> scene_;  // when milling
-  std::unique_ptr<milling::Surface> surface_;
-  std::unique_ptr<milling::MillingProcess> process_;
-  std::vector<double> initial_area_;
-  double disc_thickness_ = 0;
+  std::unique_ptr<stock::Workpiece> workpiece_;  // what the tool cuts, when milling
+  const milling::Surface* surface_ = nullptr;    // the layered one's surface (owned by workpiece_)
   std::vector<std::string> warnings_;
-  double removed_volume() const;
+  // The layered surface, its process placed on the box or checked on the plane (FILE:LINE refusals).
+  void make_layered(const MachiningSpec& spec, const Model& model, int frame, const std::array<int, 3>& forces,
+                    const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0);
+  // The dexel stock of the box.
+  void make_dexel(const MachiningSpec& spec, const Model& model, int frame, const std::array<int, 3>& forces,
+                  const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0);
   void write_toolpath_csv(const std::string& path) const;
   void warn_short_moves(const control::Toolpath& toolpath, double acceleration);
   // After each accepted step: the largest cutting force (rows may miss the peaks) and, once per
   // tooth period from the first contact on, the tool point for the chatter verdict.
   class Recorder : public InputProvider {
    public:
-    Recorder(const Model& model, int frame, const milling::MillingProcess& process, double tooth_period)
-        : model_(model), data_(model), frame_(frame), process_(process), tooth_period_(tooth_period) {}
+    Recorder(const Model& model, int frame, const stock::Workpiece& workpiece, double tooth_period)
+        : model_(model), data_(model), frame_(frame), workpiece_(workpiece), tooth_period_(tooth_period) {}
     void evaluate(double, const Eigen::VectorXd&, const Eigen::VectorXd&, Eigen::VectorXd&) override {}
     void accept(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
     double peak_force = 0;
@@ -185,7 +200,7 @@ class RobotMachining : public OutputColumns {
     const Model& model_;
     Data data_;
     int frame_;
-    const milling::MillingProcess& process_;
+    const stock::Workpiece& workpiece_;
     double tooth_period_, next_sample_ = 0;
     bool cutting_ = false;
   };

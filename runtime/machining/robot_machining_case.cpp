@@ -144,6 +144,54 @@ void check_feeds_per_tooth(const MachiningSpec& spec) {
   }
 }
 
+
+// A dexel run's flute length when [milling.tool] gives none, in tool diameters: a standard-length
+// end mill's flutes (docs/case-file.md).
+constexpr double default_flute_diameters = 3;
+
+// [milling] stock, resolution and [milling.tool] shape, corner_radius, flute_length (the dexel
+// stock's, docs/stock.md); the layered surface's own keys are refused with the dexel stock and
+// the dexel stock's with the layered surface (nothing read is left unused).
+void read_stock_keys(const Reader& r, const std::string& path, const toml::table& m, const toml::table& tool, MillingSpec& s) {
+  (void)path;
+  const std::string stock = r.text(m, "stock").value_or("layered");
+  if (stock != "layered" && stock != "dexel") r.fail(m.get("stock"), "'stock' must be \"layered\" or \"dexel\" (got \"" + stock + "\")");
+  s.dexel = stock == "dexel";
+  if (s.dexel) {
+    const toml::node* wp = m.get("workpiece");
+    if (!wp || !wp->as_table() || !wp->as_table()->get("size"))
+      r.fail(m.get("stock"), "the dexel stock needs a box workpiece: workpiece = { size = [lx, ly, lz] } with its workpiece_pose");
+    for (const char* k : {"max_disc_thickness", "surface_angle_step", "max_depth", "depth_tolerance", "max_tilt_deg", "plunge_tolerance"})
+      if (m.get(k))
+        r.fail(m.get(k), std::string("'") + k + "' is the layered surface's (its layers, chords and 2.5-D limits): the dexel stock has "
+                             "'resolution' (docs/stock.md)");
+    if (m.get("resolution")) s.resolution = r.positive(m, "resolution", "[milling]");
+  } else if (m.get("resolution")) {
+    r.fail(m.get("resolution"), "'resolution' is the dexel stock's: it needs stock = \"dexel\"");
+  }
+  if (auto shape = r.text(tool, "shape")) {
+    if (*shape == "flat")
+      s.shape = stock::EndShape::flat;
+    else if (*shape == "ball")
+      s.shape = stock::EndShape::ball;
+    else if (*shape == "bull")
+      s.shape = stock::EndShape::bull;
+    else
+      r.fail(tool.get("shape"), "'shape' must be \"flat\", \"ball\" or \"bull\" (got \"" + *shape + "\")");
+    if (!s.dexel && s.shape != stock::EndShape::flat)
+      r.fail(tool.get("shape"), "the layered surface models a flat end mill: a ball or bull-nose tool needs [milling] stock = \"dexel\"");
+  }
+  if (tool.get("corner_radius")) {
+    if (s.shape != stock::EndShape::bull) r.fail(tool.get("corner_radius"), "'corner_radius' is a bull nose's: it needs shape = \"bull\"");
+    s.corner_radius = r.positive(tool, "corner_radius", "[milling.tool]");
+  } else if (s.shape == stock::EndShape::bull) {
+    r.fail(&tool, "a bull-nose tool (shape = \"bull\") needs 'corner_radius' (m)");
+  }
+  if (tool.get("flute_length")) {
+    if (!s.dexel) r.fail(tool.get("flute_length"), "'flute_length' is the dexel stock's (the layered surface cuts over its layers): it needs [milling] stock = \"dexel\"");
+    s.flute_length = r.positive(tool, "flute_length", "[milling.tool]");
+  }
+}
 }  // namespace
 
 std::string MachiningSpec::where(const std::string& key) const {
@@ -338,12 +386,12 @@ MachiningSpec read_machining(const std::string& path) {
                           "max_disc_thickness", "surface_angle_step", "workpiece",
                           "workpiece_origin", "workpiece_pose", "tool_axis", "max_depth", "max_tilt_deg",
                           "plunge_tolerance", "depth_tolerance", "tool", "cutting", "steps_per_revolution",
-                          "tool_modes"},
+                          "tool_modes", "stock", "resolution"},
                      "[milling]", path);
     MillingSpec s;
     remember(*m, "milling", {"tool_frame", "forces", "spindle_speed_rpm", "axial_depth", "steps_per_revolution",
                              "workpiece", "workpiece_pose", "tool_axis", "max_depth", "max_disc_thickness",
-                             "depth_tolerance", "max_tilt_deg"});
+                             "depth_tolerance", "max_tilt_deg", "tool", "stock", "resolution"});
     if (const toml::node* n = m->get("tool_frame")) {
       if (!n->is_string()) r.fail(n, "'tool_frame' must be the name of an output frame");
       s.tool_frame = *n->value<std::string>();
@@ -402,8 +450,21 @@ MachiningSpec read_machining(const std::string& path) {
     const toml::table* cutting = r.table(*m, "cutting");
     if (!tool) r.fail(m, "[milling] needs a [milling.tool] table");
     if (!cutting) r.fail(m, "[milling] needs a [milling.cutting] table");
-    s.tool = milling::read_tool_table(path, *tool);
+    read_stock_keys(r, path, *m, *tool, s);
+    {  // the tool table's other keys, as every case reads them (the stock's three taken out above)
+      toml::table rest = *tool;
+      for (const char* k : {"shape", "corner_radius", "flute_length"}) rest.erase(k);
+      s.tool = milling::read_tool_table(path, rest);
+    }
     s.law = milling::read_cutting_table(path, *cutting);
+    if (s.dexel) {
+      if (s.resolution > 0.25 * s.tool.diameter)
+        r.fail(m->get("resolution"), "'resolution' is more than a quarter of the tool diameter (the default is a hundredth)");
+      if (s.resolution == 0) s.resolution = s.tool.diameter / 100;
+      if (s.flute_length == 0) s.flute_length = default_flute_diameters * s.tool.diameter;
+      if (s.shape == stock::EndShape::bull && !(s.corner_radius < 0.5 * s.tool.diameter))
+        r.fail(tool->get("corner_radius"), "'corner_radius' of a bull nose must be less than the tool's radius (diameter / 2)");
+    }
     // the tilt the 2.5-D surface represents (milling/process.hpp): max_tilt_deg at most that
     const double tilt_bound = milling::max_representable_tilt(0.5 * s.tool.diameter, s.axial_depth, s.depth_tolerance);
     if (s.max_tilt > tilt_bound) {

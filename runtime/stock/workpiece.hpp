@@ -28,6 +28,10 @@ class Workpiece : public InputProvider {
   virtual const Eigen::Vector3d& accepted_centre() const = 0;  // m, the tool centre (tip for the stock)
   virtual double removed_volume() const = 0;                   // m^3
   virtual long failed_updates() const = 0;                     // layered: failed erasures
+  virtual double max_chip_thickness() const = 0;  // m, the accepted step's largest chip (0: not cutting)
+  // Whether accepted_centre() is in a placed box's frame, its z the tip's height above the top
+  // face (else the centre in the plane).
+  virtual bool spatial() const = 0;
   // The machined workpiece into a run directory: surface.csv (layered) or stock.stl and
   // stock_height.csv (dexel).
   virtual void write_outputs(const std::string& dir) const = 0;
@@ -50,6 +54,49 @@ struct PlanarCut {
 std::unique_ptr<Workpiece> make_layered_workpiece(const Model& model, const PlanarCut& cut, double cell_size,
                                                   const milling::ProcessSettings& settings,
                                                   const std::vector<std::vector<Eigen::Vector2d>>& regions);
+
+// A robot's layered workpiece: the surface and the process on it (which refers to it) as the robot
+// loop made and placed them. Its removed volume is summed by layer, in space each layer weighted
+// by the mean fraction of it the tip reached into (MillingProcess::mean_engagement).
+std::unique_ptr<Workpiece> make_layered_workpiece(std::unique_ptr<milling::Surface> surface,
+                                                  std::unique_ptr<milling::MillingProcess> process);
+
+// A robot's dexel stock: a box [0, lx] x [-ly, 0] x [-lz, 0] in the workpiece frame (top face z =
+// 0), placed in ground by `rotation` and `origin`; the tool's tip is the output frame's origin and
+// its axis the frame's `tool_axis` (spindle to tip), so a tilted tool is whatever the robot holds.
+struct PlacedStock {
+  std::array<int, 3> force_inputs{0, 1, 2};
+  int tool_frame = 0;
+  EndMill shape;
+  milling::ToolGeometry tool;
+  milling::CuttingLaw law;
+  double spindle_speed = 0;  // rad/s
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // lx, ly, lz, m
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // workpiece axes in ground
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();        // workpiece origin in ground, m
+  Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();    // tool frame axis, spindle to tip
+  double resolution = 0;        // m
+  double plunge_tolerance = 0;  // m, descent along the axis per accepted step below which no plunge is looked for
+  double spindle_angle0 = 0;    // rad at t = 0
+};
+
+// The largest angle between the tool axis and the workpiece normal that the cut on the stock
+// takes as the normal while it models an axis along the normal only (stock/dexel_cut.hpp): the
+// rim of the end face then lies within a tenth of a z cell of the tip's plane (rad).
+double max_untilted_angle(const PlacedStock& s);
+
+// Throws UserError for what the cut on the stock does not model (make_dexel_cutter: a shape,
+// runout). start() throws UserError for a tool that starts in the material or tilted. At run time (IntegrationFailure, exit 3, rows kept) it refuses what the cut does not represent,
+// saying what and where: the tool's shank (above flute_length) in the material, the end face
+// going down along the axis into material (a plunge: the end teeth's cut is not modelled yet),
+// an axis beyond max_untilted_angle while cutting.
+std::unique_ptr<Workpiece> make_placed_dexel_workpiece(const Model& model, const PlacedStock& s);
+
+// Material of the stock inside the tool's solid at `pose`, beyond the plane through
+// `below_of` normal to the axis on the tip's side (nullptr: anywhere in the solid); its first
+// point found in `where` (m). Lines along the grid closest to the tool axis.
+bool material_in_tool(const DexelStock& stock, const EndMill& tool, const ToolPose& pose,
+                      const Eigen::Vector3d* below_of, Eigen::Vector3d* where = nullptr);
 
 // The dexel stock of `resolution` (m; the z cells end at the tip's depth), a flat end mill
 // (stock/dexel_cut.hpp); the stock spans twice the depth below the top face.
