@@ -184,13 +184,19 @@ class RobotLayeredWorkpiece : public Workpiece {
   std::vector<double> initial_area_;
 };
 
-// How far the end face may sit in material before it counts as a plunge (m): tip wander about
-// a floor the flank cut, a tenth of a z cell (10 um at 0.1 mm).
-double end_face_tolerance(const DexelStock& stock) { return 0.1 * stock.cell().z(); }
+// How far the end face may sit in material the program did not take it into before it counts as a
+// plunge (m): the tip's wander about a floor the flank cut, a hundredth of a z cell (1 um at 0.1
+// mm; the robot's tip in cases/robot6/pocket_al7075.toml drifts 0.5 um in depth while it cuts, and
+// sags below the floor it cut at the exact stops). A programmed ramp or helix into the material is
+// refused whatever its slope (PlacedStock::programmed_descent): between the sweeps that clear the
+// end face it goes down a tooth's share of its descent (1.6 um on the 1.8 deg helix of
+// pocket_helix.nc), the end teeth's chip, which the cut on the stock does not model yet.
+double end_face_tolerance(const DexelStock& stock) { return 1e-2 * stock.cell().z(); }
 
-// Whether material lies on the tool's end face `height` above its tip plane, within 0.8 of the
-// radius of its axis (the flank's chip reaches a feed per tooth in from the rim, never there):
-// the end face gone down into material. The lines of the grid closest to the axis, sampled at
+// Whether material lies on the tool's end face `height` above its tip plane, from 0.2 to 0.8 of
+// the radius from its axis (the flank's chip reaches a feed per tooth in from the rim, never
+// there; near the axis the teeth's sweeps, sectors about the moving tip, leave slivers a step's
+// feed wide): the end face gone down into material. The lines of the grid closest to the axis, sampled at
 // most 32 to a diameter (a plunge covers the end face; a single line does not tell it).
 bool end_face_in_material(const DexelStock& stock, const EndMill& tool, const ToolPose& pose, double height,
                           Vector3d& where) {
@@ -199,7 +205,7 @@ bool end_face_in_material(const DexelStock& stock, const EndMill& tool, const To
   for (int i = 1; i < 3; ++i)
     if (std::abs(a[i]) > std::abs(a[k])) k = i;
   const DexelGrid& g = stock.grid(k);
-  const double r = 0.8 * tool.radius;
+  const double r = 0.8 * tool.radius, r_core = 0.2 * tool.radius;
   const Vector3d centre = pose.tip + height * a;
   const int u = g.u, v = g.v;
   auto range = [&](int axis, int& i0, int& i1) {  // the disc's extent across the lines, with the tilt
@@ -219,7 +225,8 @@ bool end_face_in_material(const DexelStock& stock, const EndMill& tool, const To
       p[u] = stock.centre(u, iu), p[v] = stock.centre(v, iv), p[k] = 0;
       // where the line crosses the plane through `centre` normal to the axis
       p[k] = (centre - p).dot(a) / a[k];
-      if ((p - centre).squaredNorm() > r * r) continue;
+      const double r2 = (p - centre).squaredNorm();
+      if (r2 > r * r || r2 < r_core * r_core) continue;
       if (p[k] < g.bottom[idx] || p[k] > g.top[idx]) continue;
       for (const Segment& s : g.line[idx])
         if (s.lo < p[k] && p[k] < s.hi) {
@@ -252,7 +259,7 @@ class PlacedDexelWorkpiece : public Workpiece {
     accepted_pose_ = pose(t, q, qd);
     Vector3d where;
     if (material_in_tool(stock_, s_.shape, accepted_pose_, nullptr, &where) ||
-        material_in_tool(stock_, shank_, shank_pose(accepted_pose_), nullptr, &where)) {
+        material_in_tool(stock_, shank_, shank_pose(cut_pose(accepted_pose_)), nullptr, &where)) {
       char text[300];
       std::snprintf(text, sizeof text,
                     "the tool starts in the material (at x = %.4g mm, y = %.4g mm, z = %.4g mm of the workpiece): start "
@@ -283,8 +290,7 @@ class PlacedDexelWorkpiece : public Workpiece {
     accepted_force_ = force_at(angle(t), p);
     accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
     refuse_what_is_not_modelled(t, p);
-    // the cut's tooth sweeps take the tip with the axis along the normal (max_untilted_angle)
-    remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_.tip, angle(t), p.tip);
+    remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), cut_pose(accepted_pose_).tip, angle(t), cut_pose(p).tip);
     accepted_t_ = t;
     accepted_pose_ = p;
   }
@@ -315,14 +321,22 @@ class PlacedDexelWorkpiece : public Workpiece {
     q.tip += s_.shape.flute_length * p.axis;
     return q;
   }
-  // The force on the tool in ground axes. The cut takes the tip with its axis along the normal
-  // (stock/dexel_cut.hpp; accept() refuses an axis beyond max_untilted_angle while cutting).
-  Vector3d force_at(double theta, const ToolPose& p) {
-    return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, theta, p.tip, chips_);
+  // The pose the cut on the stock takes (stock/dexel_cut.hpp): the tip with its axis along the
+  // normal (accept() refuses an axis beyond max_untilted_angle while cutting). The teeth's sweeps,
+  // the force and the end face's and shank's checks all take this one, so that they agree.
+  static ToolPose cut_pose(const ToolPose& p) {
+    ToolPose c;
+    c.tip = p.tip;
+    return c;
   }
-  void refuse_what_is_not_modelled(double t, const ToolPose& p) {
+  // The force on the tool in ground axes.
+  Vector3d force_at(double theta, const ToolPose& p) {
+    return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, theta, cut_pose(p).tip, chips_);
+  }
+  void refuse_what_is_not_modelled(double t, const ToolPose& pose) {
     char text[500];
     Vector3d w;
+    const ToolPose p = cut_pose(pose);
     // the shank: only when its end reaches below the stock's top
     const Vector3d& a = p.axis;
     const double shank_low = p.tip.z() + s_.shape.flute_length * a.z() - s_.shape.radius * std::sqrt(std::max(0.0, 1 - a.z() * a.z()));
@@ -334,20 +348,32 @@ class PlacedDexelWorkpiece : public Workpiece {
                     t, s_.shape.flute_length * 1e3, w.x() * 1e3, w.y() * 1e3, w.z() * 1e3);
       throw IntegrationFailure(text, t);
     }
+    if (s_.programmed_descent) {
+      const std::string move = s_.programmed_descent(t);
+      if (!move.empty() && material_in_tool(stock_, s_.shape, p, nullptr, &w)) {
+        std::snprintf(text, sizeof text,
+                      "at t = %.9g s the tool goes down along its axis into the material (%s) at x = %.4g mm, y = %.4g "
+                      "mm, z = %.4g mm of the workpiece: a ramp or a helix needs the end teeth's cut (bottom cutting), "
+                      "which is not modelled on the dexel stock yet: enter the material from the side",
+                      t, move.c_str(), w.x() * 1e3, w.y() * 1e3, w.z() * 1e3);
+        throw IntegrationFailure(text, t);
+      }
+    }
     if (end_face_in_material(stock_, s_.shape, p, end_face_tolerance(stock_), w)) {
       std::snprintf(text, sizeof text,
                     "at t = %.9g s the tool plunges: its end face is more than %.3g um deep in material at x = %.4g mm, "
                     "y = %.4g mm, z = %.4g mm of the workpiece (tip at z = %.4g mm), and the end teeth's cut (bottom "
-                    "cutting) is not modelled on the dexel stock yet: enter the material from the side",
+                    "cutting) is not modelled on the dexel stock yet: enter the material from the side (or the tip "
+                    "sags that far: a stiffer robot or controller)",
                     t, end_face_tolerance(stock_) * 1e6, w.x() * 1e3, w.y() * 1e3, w.z() * 1e3, p.tip.z() * 1e3);
       throw IntegrationFailure(text, t);
     }
-    if (tilt(p) > max_tilt_ && (accepted_chip_ > 0 || material_in_tool(stock_, s_.shape, p, nullptr, &w))) {
+    if (tilt(pose) > max_tilt_ && (accepted_chip_ > 0 || material_in_tool(stock_, s_.shape, pose, nullptr, &w))) {
       std::snprintf(text, sizeof text,
                     "at t = %.9g s the tool cuts with its axis %.3g deg from the workpiece normal at x = %.4g mm, y = "
                     "%.4g mm: the cut on the dexel stock models a tool along the normal so far (within %.3g deg; "
                     "tilted teeth are not modelled yet)",
-                    t, tilt(p) * 180 / M_PI, p.tip.x() * 1e3, p.tip.y() * 1e3, max_tilt_ * 180 / M_PI);
+                    t, tilt(pose) * 180 / M_PI, p.tip.x() * 1e3, p.tip.y() * 1e3, max_tilt_ * 180 / M_PI);
       throw IntegrationFailure(text, t);
     }
   }

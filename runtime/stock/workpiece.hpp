@@ -7,6 +7,7 @@
 // workpiece is cut once per accepted step (accept), the state it was last cut at set by start().
 #include <Eigen/Dense>
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -76,8 +77,11 @@ struct PlacedStock {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();        // workpiece origin in ground, m
   Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();    // tool frame axis, spindle to tip
   double resolution = 0;        // m
-  double plunge_tolerance = 0;  // m, descent along the axis per accepted step below which no plunge is looked for
   double spindle_angle0 = 0;    // rad at t = 0
+  // What the programmed motion does at time t when it goes down along the tool axis (a ramp or a
+  // helix, e.g. "pocket_helix.nc:9: the G3 move goes down 0.6 mm"), else empty: such a move into
+  // the material is a plunge however slowly it descends. Empty function: no programmed motion.
+  std::function<std::string(double t)> programmed_descent;
 };
 
 // The largest angle between the tool axis and the workpiece normal that the cut on the stock
