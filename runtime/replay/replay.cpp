@@ -189,6 +189,7 @@ void write_scene_json(const std::string& run_dir, const machining::MachiningScen
   j["axial_depth"] = s.axial_depth;
   j["discs"] = s.discs;
   j["workpiece"] = s.box ? "box" : "planar";
+  j["stock"] = s.dexel ? "dexel" : "layered";
   j["size"] = {s.size.x(), s.size.y(), s.size.z()};
   j["origin"] = {s.origin.x(), s.origin.y(), s.origin.z()};
   nlohmann::json R = nlohmann::json::array();
@@ -375,6 +376,32 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
                    ",\"points\":" + std::to_string(surface_points) + ",\"merged\":" + std::to_string(merge) + "}";
   }
 
+  // The dexel stock's height map (stock_height.csv: x_m, y_m, height_m, x fastest; nan where no
+  // material is left): the machined part's top at the end of the run, drawn as the workpiece's
+  // surface, every k-th line so that a side has at most 250 points.
+  std::string stock_json = "null";
+  if (milling && fs::exists(dir / "stock_height.csv")) {
+    const fs::path path = dir / "stock_height.csv";
+    const Table h = read_csv(path);
+    if (h.column("x_m") != 0 || h.column("y_m") != 1 || h.column("height_m") != 2 || h.rows.empty())
+      throw UserError(path.string() + ":1: expected x_m,y_m,height_m and rows");
+    size_t nx = 1;
+    while (nx < h.rows.size() && h.rows[nx][0] > h.rows[nx - 1][0]) ++nx;
+    const size_t ny = h.rows.size() / nx;
+    if (nx * ny != h.rows.size() || nx < 2 || ny < 2) throw UserError(path.string() + ": not a regular grid with x fastest");
+    const size_t step = std::max<size_t>(1, size_t(std::ceil(double(std::max(nx, ny)) / 250)));
+    NumberList heights(6);
+    size_t mx = 0, my = 0;
+    for (size_t j = 0; j < ny; j += step, ++my)
+      for (size_t i = 0; i < nx; i += step) heights.add(h.rows[j * nx + i][2]);
+    for (size_t i = 0; i < nx; i += step) ++mx;
+    char head_text[300];
+    std::snprintf(head_text, sizeof head_text, "{\"nx\":%zu,\"ny\":%zu,\"x0\":%.9g,\"y0\":%.9g,\"dx\":%.9g,\"dy\":%.9g,\"h\":", mx, my,
+                  h.rows[0][0], h.rows[0][1], double(step) * (h.rows[1][0] - h.rows[0][0]),
+                  double(step) * (h.rows[nx][1] - h.rows[0][1]));
+    stock_json = head_text + heights.str() + "}";
+  }
+
   nlohmann::json summary;
   if (fs::exists(dir / "summary.json")) summary = read_json(dir / "summary.json");
   nlohmann::json head;
@@ -391,7 +418,7 @@ std::string write_replay(const std::string& run_dir, const ReplaySettings& setti
   std::string data = head.dump();
   data.pop_back();  // the big arrays, written compactly
   data += ",\"t\":" + times.str() + ",\"pose\":" + poses.str() + ",\"setpoint\":" + (has_setpoint ? setpoint.str() : "null") +
-          ",\"surface\":" + surface_json + "}";
+          ",\"surface\":" + surface_json + ",\"stock_height\":" + stock_json + "}";
 
   const fs::path template_path = fs::path(tools_directory()) / "replay" / "replay.html";
   std::string page = read_text(template_path);

@@ -186,8 +186,9 @@ class RobotLayeredWorkpiece : public Workpiece {
 
 // How far the end face may sit in material the program did not take it into before it counts as a
 // plunge (m): the tip's wander about a floor the flank cut, a hundredth of a z cell (1 um at 0.1
-// mm; the robot's tip in cases/robot6/pocket_al7075.toml drifts 0.5 um in depth while it cuts, and
-// sags below the floor it cut at the exact stops). A programmed ramp or helix into the material is
+// mm; the robot's tip in cases/robot6/pocket_al7075.toml sags 12 um in the R5 corner, 0.5 um a
+// tooth period, so the end face sits that deep in the floor the teeth cut a tooth period before).
+// A programmed ramp or helix into the material is
 // refused whatever its slope (PlacedStock::programmed_descent): between the sweeps that clear the
 // end face it goes down a tooth's share of its descent (1.6 um on the 1.8 deg helix of
 // pocket_helix.nc), the end teeth's chip, which the cut on the stock does not model yet.

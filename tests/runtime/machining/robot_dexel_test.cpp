@@ -10,6 +10,7 @@
 
 #include "loaded_case.hpp"
 #include "machining/robot_machining.hpp"
+#include "replay/replay.hpp"
 #include "stock/stock_output.hpp"
 #include "test_support.hpp"
 
@@ -23,6 +24,7 @@ struct Run {
   double removed = 0;                                    // m^3, summary.json's
   double swept = 0;  // m^3, the flat end mill's swept volume along the tool tip's own path
   std::map<std::string, double> summary_values;
+  double deepest_tip = 0;  // m, the lowest cut_z while over the box
   fs::path dir;
 };
 
@@ -59,7 +61,9 @@ Run run_pocket(bool dexel) {
   }
   Run r;
   r.dir = test::scratch_dir(dexel ? "robot_pocket_dexel" : "robot_pocket_layered");
+  lc.spec.record_frames = dexel;  // for the replay
   machining::RobotMachining job(lc.machining, lc.spec, lc.model);
+  if (dexel) replay::write_scene_json(r.dir.string(), *job.scene());
   r.summary = run_simulation(lc.spec, lc.model, r.dir.string(), job.inputs(), &job);
   job.write_outputs(r.dir.string());
   const test::CsvTable c = test::read_csv(r.dir / "timeseries.csv");
@@ -68,6 +72,8 @@ Run run_pocket(bool dexel) {
   std::vector<Eigen::Vector3d> tips;
   for (size_t row = 0; row < c.rows.size(); ++row) {
     tips.emplace_back(c.number(row, "cut_x"), c.number(row, "cut_y"), c.number(row, "cut_z"));
+    if (tips.back().x() > 0 && tips.back().x() < 0.06 && tips.back().y() < 0 && tips.back().y() > -0.04)
+      r.deepest_tip = std::min(r.deepest_tip, tips.back().z());
     const double x = 1e3 * (c.number(row, "tcp_x") - origin.x()), y = 1e3 * (c.number(row, "tcp_y") - origin.y());
     // the entry slot along y = -20 mm, the tool whole in the material and at its feed
     if (!(x > 3 && x < 13 && std::abs(y + 20) < 0.5)) continue;
@@ -105,6 +111,20 @@ TEST_CASE("the robot's G-code pocket on the dexel stock: the layered surface's s
   CHECK(fs::exists(dexel.dir / "stock_height.csv"));
   CHECK_FALSE(fs::exists(dexel.dir / "surface.csv"));
   CHECK(dexel.summary_values.at("failed_surface_updates") == 0);
+  // the replay draws the stock's height map: every third of the 600 x 400 lines, its deepest
+  // point the deepest tip's (the floor the tool left, within the 1 um the end face may wander)
+  const std::string page = test::read_text(replay::write_replay(dexel.dir.string()));
+  const size_t at = page.find("\"stock_height\":{\"nx\":200,\"ny\":134,");
+  REQUIRE(at != std::string::npos);
+  const size_t h0 = page.find("\"h\":[", at) + 5, h1 = page.find(']', h0);
+  double deepest = 0;
+  for (size_t i = h0; i < h1;) {
+    const size_t j = std::min(page.find(',', i), h1);
+    const std::string v = page.substr(i, j - i);
+    if (v != "null") deepest = std::min(deepest, std::stod(v));
+    i = j + 1;
+  }
+  CHECK(deepest == Approx(dexel.deepest_tip).margin(2e-6));
   fs::remove_all(layered.dir);
   fs::remove_all(dexel.dir);
 }
