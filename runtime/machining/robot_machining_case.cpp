@@ -184,6 +184,9 @@ void read_stock_keys(const Reader& r, const std::string& path, const toml::table
   if (tool.get("corner_radius")) {
     if (s.shape != stock::EndShape::bull) r.fail(tool.get("corner_radius"), "'corner_radius' is a bull nose's: it needs shape = \"bull\"");
     s.corner_radius = r.positive(tool, "corner_radius", "[milling.tool]");
+    const std::optional<double> diameter = tool.get("diameter") ? r.number(tool, "diameter") : std::nullopt;
+    if (diameter && !(s.corner_radius < 0.5 * *diameter))
+      r.fail(tool.get("corner_radius"), "'corner_radius' of a bull nose must be less than the tool's radius (diameter / 2)");
   } else if (s.shape == stock::EndShape::bull) {
     r.fail(&tool, "a bull-nose tool (shape = \"bull\") needs 'corner_radius' (m)");
   }
@@ -201,7 +204,7 @@ std::string MachiningSpec::where(const std::string& key) const {
 }
 
 MachiningSpec read_machining(const std::string& path) {
-  const toml::table root = parse_case_file(path);
+  toml::table root = parse_case_file(path);  // (the stock's tool keys are taken out of it once read)
   Reader r{{path}};
   MachiningSpec spec;
   spec.file = path;
@@ -451,19 +454,16 @@ MachiningSpec read_machining(const std::string& path) {
     if (!tool) r.fail(m, "[milling] needs a [milling.tool] table");
     if (!cutting) r.fail(m, "[milling] needs a [milling.cutting] table");
     read_stock_keys(r, path, *m, *tool, s);
-    {  // the tool table's other keys, as every case reads them (the stock's three taken out above)
-      toml::table rest = *tool;
-      for (const char* k : {"shape", "corner_radius", "flute_length"}) rest.erase(k);
-      s.tool = milling::read_tool_table(path, rest);
-    }
+    // the rest of the tool table as every case reads it: the stock's three keys, read, are taken
+    // out of the parsed table first (a milling case's [tool] does not have them)
+    for (const char* k : {"shape", "corner_radius", "flute_length"}) const_cast<toml::table*>(tool)->erase(k);
+    s.tool = milling::read_tool_table(path, *tool);
     s.law = milling::read_cutting_table(path, *cutting);
     if (s.dexel) {
       if (s.resolution > 0.25 * s.tool.diameter)
         r.fail(m->get("resolution"), "'resolution' is more than a quarter of the tool diameter (the default is a hundredth)");
       if (s.resolution == 0) s.resolution = s.tool.diameter / 100;
       if (s.flute_length == 0) s.flute_length = default_flute_diameters * s.tool.diameter;
-      if (s.shape == stock::EndShape::bull && !(s.corner_radius < 0.5 * s.tool.diameter))
-        r.fail(tool->get("corner_radius"), "'corner_radius' of a bull nose must be less than the tool's radius (diameter / 2)");
     }
     // the tilt the 2.5-D surface represents (milling/process.hpp): max_tilt_deg at most that
     const double tilt_bound = milling::max_representable_tilt(0.5 * s.tool.diameter, s.axial_depth, s.depth_tolerance);
