@@ -194,6 +194,12 @@ void read_stock_keys(const Reader& r, const std::string& path, const toml::table
     if (!s.dexel) r.fail(tool.get("flute_length"), "'flute_length' is the dexel stock's (the layered surface cuts over its layers): it needs [milling] stock = \"dexel\"");
     s.flute_length = r.positive(tool, "flute_length", "[milling.tool]");
   }
+  // The robot loop's cut on the stock is the row-aligned one of a vertical flat end mill; the
+  // general edge model (ball, bull nose, any axis, end teeth: stock/dexel_cut.hpp) runs in
+  // `robomill mill` and is not joined to the robot loop yet (docs/stock.md, "Robot runs").
+  if (s.dexel && s.shape != stock::EndShape::flat)
+    r.fail(&tool, "[milling.tool] the cut on the dexel stock models flat end mills so far in robot cases (ball and "
+                  "bull-nose tools run in robomill mill cases, docs/stock.md)");
 }
 }  // namespace
 
