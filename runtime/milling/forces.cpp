@@ -50,6 +50,11 @@ Tool make_tool(const ToolGeometry& g, double axial_depth, double max_disc_thickn
     t.disc_height.push_back(z);
     t.disc_lag.push_back(z * std::tan(g.helix_angle) / t.radius);
   }
+  for (int k = 0; k < t.discs; ++k)
+    for (int j = 0; j < t.teeth; ++j) {
+      const double a = tooth_direction(t, j, k, 0.0);
+      t.tooth_offset.emplace_back(std::cos(a), std::sin(a));
+    }
   return t;
 }
 
@@ -69,6 +74,7 @@ Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Sur
   const Eigen::Vector2d centre = runout_centre(tool, theta, tool_centre.head<2>());
   const bool again = ws.freeze && theta == ws.frozen_angle;
   if (ws.freeze) ws.frozen_angle = theta;
+  const Eigen::Vector2d turn(std::cos(tool.direction * theta), std::sin(tool.direction * theta));
   for (int k = 0; k < tool.discs; ++k) {
     const double e = ws.engagement.empty() ? 1.0 : ws.engagement[size_t(k)];
     const double db = tool.disc_thickness * e;
@@ -78,8 +84,7 @@ Eigen::Vector3d cutting_force(const Tool& tool, const CuttingLaw& law, const Sur
         ws.chip_thickness(j, k) = 0;
         continue;
       }
-      const double psi = tooth_direction(tool, j, k, theta);
-      const Eigen::Vector2d radial(std::cos(psi), std::sin(psi));
+      const Eigen::Vector2d radial = tooth_radial(tool, j, k, turn);
       const Eigen::Vector2d tangential = tool.direction * Eigen::Vector2d(-radial.y(), radial.x());
       ChipHit hit;
       ChipHit& kept = ws.frozen[size_t(k) * tool.teeth + j];

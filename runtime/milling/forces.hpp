@@ -38,6 +38,10 @@ struct Tool {
   double edge_length = 0;           // m, helical edge length per disc (dS of Eq. 4)
   std::vector<double> disc_height;  // m, centre of disc k above the tool tip
   std::vector<double> disc_lag;     // rad, helix lag of disc k behind the bottom disc
+  // Unit vector of tooth j on disc k at spindle angle 0 (index k * teeth + j): a tooth's radial
+  // direction at any angle is this turned by direction * theta, one sine and cosine per spindle
+  // angle instead of one per tooth and disc.
+  std::vector<Eigen::Vector2d> tooth_offset;
 };
 
 // Validates the geometry (throws UserError) and splits the axial depth into discs no thicker than
@@ -65,6 +69,13 @@ struct CuttingLaw {
 // (theta grows with time in the direction of rotation).
 inline double tooth_direction(const Tool& tool, int j, int k, double spindle_angle) {
   return tool.direction * (spindle_angle + tool.tooth_angle[j] - tool.disc_lag[k]);
+}
+
+// Unit radial vector of tooth j on disc k, given (cos, sin) of direction * spindle_angle: the
+// tooth's offset turned by it (equal to the cosine and sine of tooth_direction to round-off).
+inline Eigen::Vector2d tooth_radial(const Tool& tool, int j, int k, const Eigen::Vector2d& turn) {
+  const Eigen::Vector2d& o = tool.tooth_offset[size_t(k) * tool.teeth + j];
+  return Eigen::Vector2d(turn.x() * o.x() - turn.y() * o.y(), turn.y() * o.x() + turn.x() * o.y());
 }
 
 // Centre of the tool on the workpiece plane once runout is applied.

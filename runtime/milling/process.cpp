@@ -156,13 +156,21 @@ void MillingProcess::accept(double t, const Eigen::VectorXd& q, const Eigen::Vec
 
 bool MillingProcess::material_on_rings(int disc, const Eigen::Vector2d& centre,
                                        std::initializer_list<double> radii) const {
+  // 16 points a ring, every other ring turned by half a step (the directions computed once)
+  static const std::array<std::array<Eigen::Vector2d, 16>, 2> direction = [] {
+    std::array<std::array<Eigen::Vector2d, 16>, 2> d;
+    for (int turned = 0; turned < 2; ++turned)
+      for (int i = 0; i < 16; ++i) {
+        const double a = 2 * M_PI * (i + 0.5 * turned) / 16;
+        d[size_t(turned)][size_t(i)] = Eigen::Vector2d(std::cos(a), std::sin(a));
+      }
+    return d;
+  }();
   if (surface_.contains(disc, centre)) return true;
   int ring = 0;
-  for (double r : radii) {  // 16 points a ring, every other ring turned by half a step
-    for (int i = 0; i < 16; ++i) {
-      const double a = 2 * M_PI * (i + 0.5 * (ring % 2)) / 16;
-      if (surface_.contains(disc, centre + r * tool_.radius * Eigen::Vector2d(std::cos(a), std::sin(a)))) return true;
-    }
+  for (double r : radii) {
+    for (const Eigen::Vector2d& u : direction[size_t(ring % 2)])
+      if (surface_.contains(disc, centre + r * tool_.radius * u)) return true;
     ++ring;
   }
   return false;

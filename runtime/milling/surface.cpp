@@ -61,6 +61,7 @@ Surface::Surface(const std::vector<Vector2d>& polygon_in, int discs, double cell
   disc_.resize(discs);
   for (auto& d : disc_) {
     d.cell.resize(size_t(nx_) * ny_);
+    d.known.assign(size_t(nx_) * ny_, -1);
     int first = -1, last = -1;
     for (size_t i = 0; i < polygon.size(); ++i) {
       const Vector2d& p0 = polygon[i];
@@ -93,14 +94,14 @@ int Surface::new_node(Disc& d, const Vector2d& p) {
   return int(d.point.size()) - 1;
 }
 
-int Surface::cell_index(double v, int n) {
+inline int Surface::cell_index(double v, int n) {
   // floor(v) clamped to [0, n - 1]; the comparisons first, so no huge or NaN value is converted
   if (!(v >= 1)) return 0;
   if (v >= n - 1) return n - 1;
   return int(v);
 }
 
-void Surface::cell_range(const Vector2d& lo, const Vector2d& hi, int& i0, int& i1, int& j0,
+inline void Surface::cell_range(const Vector2d& lo, const Vector2d& hi, int& i0, int& i1, int& j0,
                          int& j1) const {
   i0 = cell_index((lo.x() - origin_.x()) * inverse_cell_, nx_);
   i1 = cell_index((hi.x() - origin_.x()) * inverse_cell_, nx_);
@@ -125,8 +126,10 @@ void Surface::unindex_edge(Disc& d, int a) {
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i) {
       auto& c = d.cell[size_t(j) * nx_ + i];
-      auto it = std::find(c.begin(), c.end(), a);
-      if (it != c.end()) {
+      // from the back: the edges an erasure removes are mostly the recent ones (an edge is listed
+      // once per cell, so the one found is the same from either end)
+      auto it = std::find(c.rbegin(), c.rend(), a);
+      if (it != c.rend()) {
         *it = c.back();
         c.pop_back();
       }
@@ -285,13 +288,23 @@ bool Surface::contains(int disc, const Vector2d& p) const {
   if (p.x() < origin_.x() || p.y() < origin_.y() || p.x() > origin_.x() + nx_ * cell_ ||
       p.y() > origin_.y() + ny_ * cell_)
     return false;
+  // A cell no edge meets is wholly in or out of the material: its answer is kept.
+  const size_t row = size_t(j0) * nx_, cell = row + i0;
+  const bool empty = d.cell[cell].empty();
+  if (empty && d.known[cell] >= 0) return d.known[cell] == 1;
   // Crossings of the ray to +x. An edge is listed in every cell of its box, so each crossing is
   // counted in the one cell of the row that holds its x (as index_edge computes cells; x kept
-  // within the edge's box against round-off): no list of the edges seen, no sort. This runs for
-  // every eraser that meets no edge, three steps in four of the paper's cut.
+  // within the edge's box against round-off): no list of the edges seen, no sort. The ray stops
+  // at the first cell without edges whose answer is known (no crossing can be counted in it):
+  // the point is in the material if that cell is and the crossings up to it are even.
   int count = 0;
-  for (int i = i0; i < nx_; ++i)
-    for (int a : d.cell[size_t(j0) * nx_ + i]) {
+  for (int i = i0; i < nx_; ++i) {
+    const auto& c = d.cell[row + i];
+    if (i > i0 && c.empty() && d.known[row + i] >= 0) {
+      count += d.known[row + i];
+      break;
+    }
+    for (int a : c) {
       const Vector2d& pa = d.point[a];
       const Vector2d& pb = d.point[d.next[a]];
       if ((pa.y() > p.y()) == (pb.y() > p.y())) continue;
@@ -299,6 +312,8 @@ bool Surface::contains(int disc, const Vector2d& p) const {
                                   std::min(pa.x(), pb.x()), std::max(pa.x(), pb.x()));
       if (cell_index((x - origin_.x()) * inverse_cell_, nx_) == i && x > p.x()) ++count;
     }
+  }
+  if (empty) d.known[cell] = static_cast<signed char>(count % 2);
   return count % 2 == 1;
 }
 
@@ -308,6 +323,20 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
   if (n < 3) return true;
   Vector2d lo = E[0], hi = E[0];
   for (const auto& p : E) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  struct ForgetCells {  // on every return path: the material may have changed in the box
+    const Surface& s;
+    Disc& d;
+    const Vector2d &lo, &hi;
+    ~ForgetCells() {
+      int i0, i1, j0, j1;
+      s.cell_range(lo, hi, i0, i1, j0, j1);
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          signed char& known = d.known[size_t(j) * s.nx_ + i];
+          if (known == 1) known = -1;  // (free stays free: material is only removed)
+        }
+    }
+  } forget_cells{*this, d, lo, hi};
   ws.candidates.clear();
   gather(disc, lo, hi, ws.candidates);
   // Unique edges meeting the eraser's box, in linear time: a slot per node instead of a sort.
@@ -563,20 +592,23 @@ void erase_swept(const Tool& tool, Surface& surface, double theta0, const Vector
     const double a1 = theta0 + sweep * (piece + 1) / pieces;
     const double a0 = theta0 + sweep * piece / pieces - overlap;
     const int steps = std::max(1, int(std::ceil((a1 - a0) / max_angle_step)));
+    // The tool centre along the arc is the same for every tooth and disc.
+    ws.centres.resize(size_t(steps) + 1);
+    for (int i = 0; i <= steps; ++i) ws.centres[size_t(i)] = centre_at(a0 + (a1 - a0) * i / steps);
+    const Vector2d middle = 0.5 * (centre_at(a0) + centre_at(a1));
+    // Every tip's direction turns by the same angle every chord: a rotation instead of a sine and
+    // cosine per point (the error grows by an ulp a chord, 1e-17 m over a step's arc), and the
+    // teeth's directions at a0 are their offsets turned by the spindle angle (tooth_radial).
+    const Eigen::Rotation2Dd chord(tool.direction * (a1 - a0) / steps);
+    const Vector2d turn0(std::cos(tool.direction * a0), std::sin(tool.direction * a0));
     for (int k = 0; k < tool.discs; ++k)
       for (int j = 0; j < tool.teeth; ++j) {
         if (engagement && !((*engagement)[k] > 0)) continue;
         ws.points.clear();
-        ws.points.push_back(0.5 * (centre_at(a0) + centre_at(a1)));
-        // The tip's direction turns by the same angle every chord: a rotation instead of a sine
-        // and cosine per point (the error grows by an ulp a chord, 1e-17 m over a step's arc).
-        const double psi0 = tooth_direction(tool, j, k, a0);
-        const double turn = tooth_direction(tool, j, k, a1) - psi0;
-        const Eigen::Rotation2Dd chord(turn / steps);
-        Vector2d tip(std::cos(psi0), std::sin(psi0));
+        ws.points.push_back(middle);
+        Vector2d tip = tooth_radial(tool, j, k, turn0);
         for (int i = 0; i <= steps; ++i) {
-          const double th = a0 + (a1 - a0) * i / steps;
-          ws.points.push_back(centre_at(th) + tool.radius * tip);
+          ws.points.push_back(ws.centres[size_t(i)] + tool.radius * tip);
           tip = chord * tip;
         }
         convex_hull(ws.points, ws.hull);

@@ -39,6 +39,7 @@ struct EraseWorkspace {
   std::vector<Crossing> crossings;
   std::vector<int> removed;
   std::vector<Eigen::Vector2d> points, hull;
+  std::vector<Eigen::Vector2d> centres;  // erase_swept: the tool centre at each chord's end
   std::vector<Eigen::Vector2d> sides;  // eraser edge vectors
 };
 
@@ -82,7 +83,8 @@ class Surface {
   // the disc unchanged) in the rare case the intersections are numerically inconsistent.
   bool erase(int disc, const std::vector<Eigen::Vector2d>& convex, EraseWorkspace& ws);
 
-  // Whether a point is inside the material of a disc (cost: one row of grid cells).
+  // Whether a point is inside the material of a disc (cost: one row of grid cells, or none in a
+  // cell without edges whose answer is known). It fills a cache: not for threads sharing a Surface.
   bool contains(int disc, const Eigen::Vector2d& p) const;
 
   // Closed chains of a disc (each listed once, without repeating the first point).
@@ -99,6 +101,9 @@ class Surface {
     std::vector<char> alive;
     std::vector<int> free_nodes;
     std::vector<std::vector<int>> cell;  // start nodes of the edges meeting each cell
+    // Per cell listing no edge (wholly in or out of the material): 1 material, 0 free, -1 not
+    // known yet. An erasure forgets the cells of its box, the only ones whose material changes.
+    mutable std::vector<signed char> known;
   };
   int new_node(Disc& d, const Eigen::Vector2d& p);
   // Every grid lookup goes through these two, so that an edge is found in the cells it was listed in.
