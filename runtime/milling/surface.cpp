@@ -460,6 +460,11 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
     if (!ws.candidate_inside[ci] || !d.alive[a]) continue;
     if (std::binary_search(ws.removed.begin(), ws.removed.end(), a)) continue;
     delete_chain(d, a);
+    // Until the eraser is put back as a hole, the region of a deleted hole reads as material:
+    // the cells of the box may not stay known free.
+    int i0, i1, j0, j1;
+    cell_range(lo, hi, i0, i1, j0, j1);
+    for (int j = j0; j <= j1; ++j) std::fill_n(d.known.begin() + size_t(j) * nx_ + i0, i1 - i0 + 1, -1);
   }
   auto link_to = [&](int from, const Vector2d& to) {  // new nodes from `from` towards `to`
     const Vector2d p0 = d.point[from];
