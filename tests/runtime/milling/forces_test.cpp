@@ -112,6 +112,34 @@ TEST_CASE("make_tool splits the axial depth into discs and checks its input", "[
   CHECK_THROWS_AS(make_tool(g, -1e-3, 1e-3), robomill::UserError);
 }
 
+TEST_CASE("a tooth's radial direction by rotation equals the sine and cosine of its angle", "[milling][forces]") {
+  // Reference: std::cos and std::sin of tooth_direction, the angle of Altintas' tooth position.
+  // The rotation of the tooth's offset is the faster route the force and the erasers take; it must
+  // agree to round-off at any spindle angle (a 6000 rpm run reaches 3800 rad in 6 s), for uneven
+  // pitch, helix lag on several discs and either rotation.
+  ToolGeometry g;
+  g.teeth = 3;
+  g.pitch_angles = {2.0, 2.2, 2 * M_PI - 4.2};
+  g.helix_angle = 0.5235987755982988;
+  for (Rotation rotation : {Rotation::clockwise, Rotation::counter_clockwise}) {
+    g.rotation = rotation;
+    const Tool tool = make_tool(g, 2e-3, 2.5e-4);
+    REQUIRE(tool.discs == 8);
+    REQUIRE(tool.tooth_offset.size() == size_t(tool.teeth * tool.discs));
+    double worst = 0;
+    for (double theta : {0.0, 0.3, -1.7, 12.5, 3769.9, 1e5 + 0.1}) {
+      const Vector2d turn(std::cos(tool.direction * theta), std::sin(tool.direction * theta));
+      for (int k = 0; k < tool.discs; ++k)
+        for (int j = 0; j < tool.teeth; ++j) {
+          const double psi = tooth_direction(tool, j, k, theta);
+          worst = std::max(worst, (tooth_radial(tool, j, k, turn) - Vector2d(std::cos(psi), std::sin(psi))).norm());
+        }
+    }
+    // the angle itself is rounded to an ulp of theta (1.5e-11 rad at 1e5 rad)
+    CHECK(worst < 5e-11);
+  }
+}
+
 TEST_CASE("mean cutting force of a rigid tool equals Altintas' closed-form average force",
           "[milling][forces]") {
   // Reference: Altintas' average force expressions (see altintas_mean_force). Our frame with the
