@@ -312,31 +312,10 @@ void RobotMachining::make_dexel(const MachiningSpec& spec, const Model& model, i
   p.origin = m.pose_origin;
   p.tool_axis = m.tool_axis;
   p.resolution = m.resolution;
-  if (controller_) {  // the set point's motion down the workpiece's z (the program frame's): along the tool's axis
-    const control::LineTrajectory traj = trajectory_;
-    p.programmed_descent = [traj](double t) -> std::string {
-      const double elapsed = t - traj.start_time;
-      if (elapsed < 0) return "";
-      char text[300];
-      if (traj.toolpath) {
-        const long i = traj.toolpath->segment_index(elapsed);
-        if (i < 0) return "";
-        const control::ToolpathSegment& g = traj.toolpath->segments()[size_t(i)];
-        if (!(g.to.z() < g.from.z()) || elapsed > g.start_time + g.duration) return "";
-        std::snprintf(text, sizeof text, "%s:%d: the G%d move goes down %.4g mm", traj.toolpath->file.c_str(), g.line,
-                      g.motion, (g.from.z() - g.to.z()) * 1e3);
-        return text;
-      }
-      if (traj.duration > 0 && elapsed > traj.duration) return "";
-      const double down = -(traj.frame_rotation.transpose() * traj.velocity).z();
-      if (!(down > 0)) return "";
-      std::snprintf(text, sizeof text, "[trajectory] velocity goes down %.4g mm/s", down * 1e3);
-      return text;
-    };
-  }
+  p.centre_cutting = m.centre_cutting;
   try {
     p.shape = stock::make_end_mill(m.shape, 0.5 * m.tool.diameter, m.corner_radius, m.flute_length);
-    (void)stock::make_dexel_cutter(p.shape, p.tool);  // what the cut on the stock models so far
+    (void)stock::make_dexel_cutter(p.shape, p.tool, p.centre_cutting);  // what the cut on the stock models
   } catch (const UserError& e) {
     fail("milling.tool", std::string("[milling.tool] ") + e.what());
   }

@@ -72,11 +72,12 @@ struct MillingSpec {
   std::vector<int> tool_mode_lines;
   // [milling] stock = "dexel" (docs/stock.md): the tri-dexel stock of the box at `resolution` (m)
   // instead of the layered surface; the tool's solid from [milling.tool] shape, corner_radius,
-  // flute_length.
+  // flute_length, centre_cutting (milling/case_file.hpp read_tool_shape).
   bool dexel = false;
   double resolution = 0;  // m
   stock::EndShape shape = stock::EndShape::flat;
   double corner_radius = 0, flute_length = 0;  // m
+  bool centre_cutting = true;  // [milling.tool] centre_cutting: the end teeth reach the axis
 };
 
 struct MachiningSpec {

@@ -149,11 +149,10 @@ void check_feeds_per_tooth(const MachiningSpec& spec) {
 // end mill's flutes (docs/case-file.md).
 constexpr double default_flute_diameters = 3;
 
-// [milling] stock, resolution and [milling.tool] shape, corner_radius, flute_length (the dexel
-// stock's, docs/stock.md); the layered surface's own keys are refused with the dexel stock and
-// the dexel stock's with the layered surface (nothing read is left unused).
+// [milling] stock, resolution and [milling.tool] shape, corner_radius, flute_length,
+// centre_cutting (the dexel stock's, docs/stock.md); the layered surface's own keys are refused
+// with the dexel stock and the dexel stock's with the layered surface (nothing read is left unused).
 void read_stock_keys(const Reader& r, const std::string& path, const toml::table& m, const toml::table& tool, MillingSpec& s) {
-  (void)path;
   const std::string stock = r.text(m, "stock").value_or("layered");
   if (stock != "layered" && stock != "dexel") r.fail(m.get("stock"), "'stock' must be \"layered\" or \"dexel\" (got \"" + stock + "\")");
   s.dexel = stock == "dexel";
@@ -169,31 +168,18 @@ void read_stock_keys(const Reader& r, const std::string& path, const toml::table
   } else if (m.get("resolution")) {
     r.fail(m.get("resolution"), "'resolution' is the dexel stock's: it needs stock = \"dexel\"");
   }
-  if (auto shape = r.text(tool, "shape")) {
-    if (*shape == "flat")
-      s.shape = stock::EndShape::flat;
-    else if (*shape == "ball")
-      s.shape = stock::EndShape::ball;
-    else if (*shape == "bull")
-      s.shape = stock::EndShape::bull;
-    else
-      r.fail(tool.get("shape"), "'shape' must be \"flat\", \"ball\" or \"bull\" (got \"" + *shape + "\")");
-    if (!s.dexel && s.shape != stock::EndShape::flat)
-      r.fail(tool.get("shape"), "the layered surface models a flat end mill: a ball or bull-nose tool needs [milling] stock = \"dexel\"");
-  }
-  if (tool.get("corner_radius")) {
-    if (s.shape != stock::EndShape::bull) r.fail(tool.get("corner_radius"), "'corner_radius' is a bull nose's: it needs shape = \"bull\"");
-    s.corner_radius = r.positive(tool, "corner_radius", "[milling.tool]");
-    const std::optional<double> diameter = tool.get("diameter") ? r.number(tool, "diameter") : std::nullopt;
-    if (diameter && !(s.corner_radius < 0.5 * *diameter))
-      r.fail(tool.get("corner_radius"), "'corner_radius' of a bull nose must be less than the tool's radius (diameter / 2)");
-  } else if (s.shape == stock::EndShape::bull) {
-    r.fail(&tool, "a bull-nose tool (shape = \"bull\") needs 'corner_radius' (m)");
-  }
-  if (tool.get("flute_length")) {
-    if (!s.dexel) r.fail(tool.get("flute_length"), "'flute_length' is the dexel stock's (the layered surface cuts over its layers): it needs [milling] stock = \"dexel\"");
-    s.flute_length = r.positive(tool, "flute_length", "[milling.tool]");
-  }
+  // the tool's shape keys, as a milling case reads them; the layered surface models a flat end
+  // mill's flank only
+  const milling::ToolShape shape = milling::read_tool_shape(path, tool, s.tool.diameter);
+  if (!s.dexel)
+    for (const char* key : {"shape", "corner_radius", "flute_length", "centre_cutting"})
+      if (const toml::node* n = tool.get(key))
+        r.fail(n, "'" + std::string(key) + "' is a key of the dexel stock's tools: the layered surface models a flat end "
+                   "mill's flank only: use [milling] stock = \"dexel\"");
+  s.shape = shape.shape;
+  s.corner_radius = shape.corner_radius;
+  s.flute_length = shape.flute_length;
+  s.centre_cutting = shape.centre_cutting;
 }
 }  // namespace
 
@@ -204,7 +190,7 @@ std::string MachiningSpec::where(const std::string& key) const {
 }
 
 MachiningSpec read_machining(const std::string& path) {
-  toml::table root = parse_case_file(path);  // (the stock's tool keys are taken out of it once read)
+  const toml::table root = parse_case_file(path);
   Reader r{{path}};
   MachiningSpec spec;
   spec.file = path;
@@ -453,11 +439,8 @@ MachiningSpec read_machining(const std::string& path) {
     const toml::table* cutting = r.table(*m, "cutting");
     if (!tool) r.fail(m, "[milling] needs a [milling.tool] table");
     if (!cutting) r.fail(m, "[milling] needs a [milling.cutting] table");
+    s.tool = milling::read_tool_table(path, *tool, true);  // with the dexel stock's shape keys
     read_stock_keys(r, path, *m, *tool, s);
-    // the rest of the tool table as every case reads it: the stock's three keys, read, are taken
-    // out of the parsed table first (a milling case's [tool] does not have them)
-    for (const char* k : {"shape", "corner_radius", "flute_length"}) const_cast<toml::table*>(tool)->erase(k);
-    s.tool = milling::read_tool_table(path, *tool);
     s.law = milling::read_cutting_table(path, *cutting);
     if (s.dexel) {
       if (s.resolution > 0.25 * s.tool.diameter)

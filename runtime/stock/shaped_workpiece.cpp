@@ -66,6 +66,7 @@ class ShapedDexelWorkpiece : public Workpiece {
       throw UserError(text);
     }
     accepted_force_ = dexel_cutting_force(stock_, cutter_, cut_.law, angle(t), accepted_pose_, chips_);
+    accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
   }
   void evaluate(double t, const VectorXd& q, const VectorXd& qd, VectorXd& u) override {
     const ToolPose p = pose(t, q, qd);
@@ -86,6 +87,7 @@ class ShapedDexelWorkpiece : public Workpiece {
       throw CutRefused(text);
     }
     accepted_force_ = dexel_cutting_force(stock_, cutter_, cut_.law, angle(t), p, chips_);
+    accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
     remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_, angle(t), p);
     accepted_t_ = t;
     accepted_pose_ = p;
@@ -94,6 +96,8 @@ class ShapedDexelWorkpiece : public Workpiece {
   const Vector3d& accepted_centre() const override { return accepted_pose_.tip; }
   double removed_volume() const override { return stock_.removed_volume(); }
   long failed_updates() const override { return 0; }
+  double max_chip_thickness() const override { return accepted_chip_; }
+  bool spatial() const override { return false; }
   void write_outputs(const std::string& dir) const override {
     write_stock_stl(stock_, (std::filesystem::path(dir) / "stock.stl").string());
     write_stock_height_csv(stock_, (std::filesystem::path(dir) / "stock_height.csv").string());
@@ -125,7 +129,7 @@ class ShapedDexelWorkpiece : public Workpiece {
   DexelCutter cutter_;
   DexelStock stock_;
   DexelChips chips_;
-  double angle0_ = 0, accepted_t_ = 0;
+  double angle0_ = 0, accepted_t_ = 0, accepted_chip_ = 0;
   Vector2d feed_ = Vector2d::UnitX();
   ToolPose accepted_pose_;
   Vector3d accepted_force_ = Vector3d::Zero();

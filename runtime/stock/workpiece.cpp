@@ -184,67 +184,13 @@ class RobotLayeredWorkpiece : public Workpiece {
   std::vector<double> initial_area_;
 };
 
-// How far the end face may sit in material the program did not take it into before it counts as a
-// plunge (m): the tip's wander about a floor the flank cut, a hundredth of a z cell (1 um at 0.1
-// mm; the robot's tip in cases/robot6/pocket_al7075.toml sags 12 um in the R5 corner, 0.5 um a
-// tooth period, so the end face sits that deep in the floor the teeth cut a tooth period before).
-// A programmed ramp or helix into the material is
-// refused whatever its slope (PlacedStock::programmed_descent): between the sweeps that clear the
-// end face it goes down a tooth's share of its descent (1.6 um on the 1.8 deg helix of
-// pocket_helix.nc), the end teeth's chip, which the cut on the stock does not model yet.
-double end_face_tolerance(const DexelStock& stock) { return 1e-2 * stock.cell().z(); }
-
-// Whether material lies on the tool's end face `height` above its tip plane, from 0.2 to 0.8 of
-// the radius from its axis (the flank's chip reaches a feed per tooth in from the rim, never
-// there; near the axis the teeth's sweeps, sectors about the moving tip, leave slivers a step's
-// feed wide): the end face gone down into material. The lines of the grid closest to the axis, sampled at
-// most 32 to a diameter (a plunge covers the end face; a single line does not tell it).
-bool end_face_in_material(const DexelStock& stock, const EndMill& tool, const ToolPose& pose, double height,
-                          Vector3d& where) {
-  const Vector3d& a = pose.axis;
-  int k = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::abs(a[i]) > std::abs(a[k])) k = i;
-  const DexelGrid& g = stock.grid(k);
-  const double r = 0.8 * tool.radius, r_core = 0.2 * tool.radius;
-  const Vector3d centre = pose.tip + height * a;
-  const int u = g.u, v = g.v;
-  auto range = [&](int axis, int& i0, int& i1) {  // the disc's extent across the lines, with the tilt
-    const double half = r * std::sqrt(std::max(0.0, 1 - a[axis] * a[axis])) + 1e-12;
-    i0 = std::max(0, int(std::ceil((centre[axis] - half - stock.lower()[axis]) / stock.cell()[axis] - 0.5)));
-    i1 = std::min(stock.cells(axis) - 1, int(std::floor((centre[axis] + half - stock.lower()[axis]) / stock.cell()[axis] - 0.5)));
-  };
-  int u0, u1, v0, v1;
-  range(u, u0, u1);
-  range(v, v0, v1);
-  const int stride = std::max(1, int(std::ceil(2 * r / stock.cell()[u] / 32)));
-  for (int iv = v0; iv <= v1; iv += stride)
-    for (int iu = u0; iu <= u1; iu += stride) {
-      const size_t idx = size_t(iu) + size_t(g.nu) * iv;
-      if (g.bottom[idx] > g.top[idx]) continue;
-      Vector3d p;
-      p[u] = stock.centre(u, iu), p[v] = stock.centre(v, iv), p[k] = 0;
-      // where the line crosses the plane through `centre` normal to the axis
-      p[k] = (centre - p).dot(a) / a[k];
-      const double r2 = (p - centre).squaredNorm();
-      if (r2 > r * r || r2 < r_core * r_core) continue;
-      if (p[k] < g.bottom[idx] || p[k] > g.top[idx]) continue;
-      for (const Segment& s : g.line[idx])
-        if (s.lo < p[k] && p[k] < s.hi) {
-          where = p;
-          return true;
-        }
-    }
-  return false;
-}
-
 class PlacedDexelWorkpiece : public Workpiece {
  public:
   PlacedDexelWorkpiece(const Model& model, const PlacedStock& s)
       : model_(model),
         data_(model),
         s_(s),
-        cutter_(make_dexel_cutter(s.shape, s.tool)),
+        cutter_(make_dexel_cutter(s.shape, s.tool, s.centre_cutting)),
         stock_({Eigen::Vector2d(0, 0), Eigen::Vector2d(s.size.x(), 0), Eigen::Vector2d(s.size.x(), -s.size.y()),
                 Eigen::Vector2d(0, -s.size.y())},
                -s.size.z(), 0, s.resolution),
@@ -253,28 +199,18 @@ class PlacedDexelWorkpiece : public Workpiece {
       throw UserError("model " + model.name + " has no output frame " + std::to_string(s.tool_frame));
     for (int i : s.force_inputs)
       if (i < 0 || i >= model.nu) throw UserError("model " + model.name + " has no input " + std::to_string(i));
-    max_tilt_ = max_untilted_angle(s);
   }
   void start(double t, const VectorXd& q, const VectorXd& qd) override {
     accepted_t_ = t;
     accepted_pose_ = pose(t, q, qd);
     Vector3d where;
     if (material_in_tool(stock_, s_.shape, accepted_pose_, nullptr, &where) ||
-        material_in_tool(stock_, shank_, shank_pose(cut_pose(accepted_pose_)), nullptr, &where)) {
+        material_in_tool(stock_, shank_, shank_pose(accepted_pose_), nullptr, &where)) {
       char text[300];
       std::snprintf(text, sizeof text,
                     "the tool starts in the material (at x = %.4g mm, y = %.4g mm, z = %.4g mm of the workpiece): start "
                     "it above the top face or beside the workpiece",
                     where.x() * 1e3, where.y() * 1e3, where.z() * 1e3);
-      throw UserError(text);
-    }
-    if (tilt(accepted_pose_) > max_tilt_) {
-      char text[400];
-      std::snprintf(text, sizeof text,
-                    "the tool axis starts %.3g deg from the workpiece normal: the cut on the dexel stock models a tool "
-                    "along the normal so far (within %.3g deg, a tenth of a cell at the rim; tilted teeth are not "
-                    "modelled yet): check 'tool_axis' and the pose",
-                    tilt(accepted_pose_) * 180 / M_PI, max_tilt_ * 180 / M_PI);
       throw UserError(text);
     }
     accepted_force_ = force_at(angle(t), accepted_pose_);
@@ -283,7 +219,9 @@ class PlacedDexelWorkpiece : public Workpiece {
   void evaluate(double t, const VectorXd& q, const VectorXd& qd, VectorXd& u) override {
     const ToolPose p = pose(t, q, qd);
     // the accepted state's force is the one it was integrated with (milling/process.cpp says why)
-    const Vector3d F = t == accepted_t_ && p.tip == accepted_pose_.tip ? accepted_force_ : force_at(angle(t), p);
+    const Vector3d F = t == accepted_t_ && p.tip == accepted_pose_.tip && p.axis == accepted_pose_.axis
+                           ? accepted_force_
+                           : force_at(angle(t), p);
     for (int i = 0; i < 3; ++i) u[s_.force_inputs[size_t(i)]] = F[i];
   }
   void accept(double t, const VectorXd& q, const VectorXd& qd) override {
@@ -291,7 +229,12 @@ class PlacedDexelWorkpiece : public Workpiece {
     accepted_force_ = force_at(angle(t), p);
     accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
     refuse_what_is_not_modelled(t, p);
-    remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), cut_pose(accepted_pose_).tip, angle(t), cut_pose(p).tip);
+    // A vertical flat end mill (the rim within a hundredth of a z cell of the tip's plane) takes the
+    // row-aligned sweeps, the same wedges as the helicoids' for that axis at a fraction of the cost.
+    if (s_.shape.shape == EndShape::flat && vertical(accepted_pose_) && vertical(p))
+      remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_.tip, angle(t), p.tip);
+    else
+      remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_, angle(t), p);
     accepted_t_ = t;
     accepted_pose_ = p;
   }
@@ -308,7 +251,9 @@ class PlacedDexelWorkpiece : public Workpiece {
 
  private:
   double angle(double t) const { return s_.spindle_angle0 + s_.spindle_speed * t; }
-  static double tilt(const ToolPose& p) { return std::acos(std::clamp(p.axis.z(), -1.0, 1.0)); }
+  bool vertical(const ToolPose& p) const {
+    return s_.shape.radius * std::sqrt(std::max(0.0, 1 - p.axis.z() * p.axis.z())) < 1e-2 * stock_.cell().z();
+  }
   // The tip and the axis (tip to spindle) in the workpiece frame.
   ToolPose pose(double t, const VectorXd& q, const VectorXd& qd) {
     compute_output_poses(model_, data_, t, q, qd);
@@ -322,22 +267,14 @@ class PlacedDexelWorkpiece : public Workpiece {
     q.tip += s_.shape.flute_length * p.axis;
     return q;
   }
-  // The pose the cut on the stock takes (stock/dexel_cut.hpp): the tip with its axis along the
-  // normal (accept() refuses an axis beyond max_untilted_angle while cutting). The teeth's sweeps,
-  // the force and the end face's and shank's checks all take this one, so that they agree.
-  static ToolPose cut_pose(const ToolPose& p) {
-    ToolPose c;
-    c.tip = p.tip;
-    return c;
-  }
-  // The force on the tool in ground axes.
+  // The force on the tool in ground axes: the general edge model (stock/dexel_cut.hpp) at the
+  // robot's pose, the end teeth included.
   Vector3d force_at(double theta, const ToolPose& p) {
-    return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, theta, cut_pose(p).tip, chips_);
+    return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, theta, p, chips_);
   }
-  void refuse_what_is_not_modelled(double t, const ToolPose& pose) {
+  void refuse_what_is_not_modelled(double t, const ToolPose& p) {
     char text[500];
     Vector3d w;
-    const ToolPose p = cut_pose(pose);
     // the shank: only when its end reaches below the stock's top
     const Vector3d& a = p.axis;
     const double shank_low = p.tip.z() + s_.shape.flute_length * a.z() - s_.shape.radius * std::sqrt(std::max(0.0, 1 - a.z() * a.z()));
@@ -349,32 +286,12 @@ class PlacedDexelWorkpiece : public Workpiece {
                     t, s_.shape.flute_length * 1e3, w.x() * 1e3, w.y() * 1e3, w.z() * 1e3);
       throw IntegrationFailure(text, t);
     }
-    if (s_.programmed_descent) {
-      const std::string move = s_.programmed_descent(t);
-      if (!move.empty() && material_in_tool(stock_, s_.shape, p, nullptr, &w)) {
-        std::snprintf(text, sizeof text,
-                      "at t = %.9g s the tool goes down along its axis into the material (%s) at x = %.4g mm, y = %.4g "
-                      "mm, z = %.4g mm of the workpiece: a ramp or a helix needs the end teeth's cut (bottom cutting), "
-                      "which is not modelled on the dexel stock yet: enter the material from the side",
-                      t, move.c_str(), w.x() * 1e3, w.y() * 1e3, w.z() * 1e3);
-        throw IntegrationFailure(text, t);
-      }
-    }
-    if (end_face_in_material(stock_, s_.shape, p, end_face_tolerance(stock_), w)) {
+    if (!cutter_.centre_cutting && needs_centre_cutting(stock_, cutter_, p)) {
       std::snprintf(text, sizeof text,
-                    "at t = %.9g s the tool plunges: its end face is more than %.3g um deep in material at x = %.4g mm, "
-                    "y = %.4g mm, z = %.4g mm of the workpiece (tip at z = %.4g mm), and the end teeth's cut (bottom "
-                    "cutting) is not modelled on the dexel stock yet: enter the material from the side (or the tip "
-                    "sags that far: a stiffer robot or controller)",
-                    t, end_face_tolerance(stock_) * 1e6, w.x() * 1e3, w.y() * 1e3, w.z() * 1e3, p.tip.z() * 1e3);
-      throw IntegrationFailure(text, t);
-    }
-    if (tilt(pose) > max_tilt_ && (accepted_chip_ > 0 || material_in_tool(stock_, s_.shape, pose, nullptr, &w))) {
-      std::snprintf(text, sizeof text,
-                    "at t = %.9g s the tool cuts with its axis %.3g deg from the workpiece normal at x = %.4g mm, y = "
-                    "%.4g mm: the cut on the dexel stock models a tool along the normal so far (within %.3g deg; "
-                    "tilted teeth are not modelled yet)",
-                    t, tilt(pose) * 180 / M_PI, p.tip.x() * 1e3, p.tip.y() * 1e3, max_tilt_ * 180 / M_PI);
+                    "at t = %.9g s the tool (centre_cutting = false) would cut at its centre at x = %.4g mm, y = %.4g mm, "
+                    "z = %.4g mm of the workpiece: its end teeth do not reach the axis (a plunge, a ramp or a helix "
+                    "into the material needs a centre-cutting end mill)",
+                    t, p.tip.x() * 1e3, p.tip.y() * 1e3, p.tip.z() * 1e3);
       throw IntegrationFailure(text, t);
     }
   }
@@ -385,7 +302,7 @@ class PlacedDexelWorkpiece : public Workpiece {
   DexelStock stock_;
   EndMill shank_;  // the cylinder above the flutes, to the far side of the stock
   DexelChips chips_;
-  double max_tilt_ = 0, accepted_t_ = 0, accepted_chip_ = 0;
+  double accepted_t_ = 0, accepted_chip_ = 0;
   ToolPose accepted_pose_;
   Vector3d accepted_force_ = Vector3d::Zero();
 };
@@ -432,11 +349,6 @@ bool material_in_tool(const DexelStock& stock, const EndMill& tool, const ToolPo
       }
     }
   return false;
-}
-
-double max_untilted_angle(const PlacedStock& s) {
-  const double cell_z = s.size.z() / std::max(1.0, std::ceil(s.size.z() / s.resolution - 1e-9));  // as DexelStock's
-  return std::asin(std::min(1.0, 0.1 * cell_z / s.shape.radius));
 }
 
 std::unique_ptr<Workpiece> make_layered_workpiece(std::unique_ptr<milling::Surface> surface,

@@ -7,7 +7,6 @@
 // workpiece is cut once per accepted step (accept), the state it was last cut at set by start().
 #include <Eigen/Dense>
 #include <array>
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -77,23 +76,16 @@ struct PlacedStock {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();        // workpiece origin in ground, m
   Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();    // tool frame axis, spindle to tip
   double resolution = 0;        // m
+  bool centre_cutting = true;   // whether the end teeth reach the axis (stock/dexel_cut.hpp)
   double spindle_angle0 = 0;    // rad at t = 0
-  // What the programmed motion does at time t when it goes down along the tool axis (a ramp or a
-  // helix, e.g. "pocket_helix.nc:9: the G3 move goes down 0.6 mm"), else empty: such a move into
-  // the material is a plunge however slowly it descends. Empty function: no programmed motion.
-  std::function<std::string(double t)> programmed_descent;
 };
 
-// The largest angle between the tool axis and the workpiece normal that the cut on the stock
-// takes as the normal while it models an axis along the normal only (stock/dexel_cut.hpp): the
-// rim of the end face then lies within a tenth of a z cell of the tip's plane (rad).
-double max_untilted_angle(const PlacedStock& s);
-
-// Throws UserError for what the cut on the stock does not model (make_dexel_cutter: a shape,
-// runout). start() throws UserError for a tool that starts in the material or tilted. At run time (IntegrationFailure, exit 3, rows kept) it refuses what the cut does not represent,
-// saying what and where: the tool's shank (above flute_length) in the material, the end face
-// going down along the axis into material (a plunge: the end teeth's cut is not modelled yet),
-// an axis beyond max_untilted_angle while cutting.
+// The cut is the general edge model of stock/dexel_cut.hpp at the robot's pose (any shape and
+// axis, the end teeth included). Throws UserError for what it does not model (make_dexel_cutter:
+// runout); start() throws UserError for a tool that starts in the material. At run time
+// (IntegrationFailure, exit 3, rows kept) it stops, saying what and where, when the tool's shank
+// (above flute_length) meets the material and when a tool without centre cutting would have to
+// cut at its centre (a plunge, a ramp, a helix).
 std::unique_ptr<Workpiece> make_placed_dexel_workpiece(const Model& model, const PlacedStock& s);
 
 // Material of the stock inside the tool's solid at `pose`, beyond the plane through

@@ -128,3 +128,4 @@ TEST_CASE("the robot's G-code pocket on the dexel stock: the layered surface's s
   fs::remove_all(layered.dir);
   fs::remove_all(dexel.dir);
 }
+
