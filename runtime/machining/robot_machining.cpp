@@ -307,6 +307,41 @@ void RobotMachining::make_layered(const MachiningSpec& spec, const Model& model,
   workpiece_->start(0, q0, qd0);
 }
 
+namespace {
+// The run's choice of cut on the dexel stock, said once (docs/stock.md, "Robot runs").
+std::string dexel_cut_models(const stock::PlacedStock& p, const control::LineTrajectory& traj,
+                             const std::vector<int>& descents) {
+  const Eigen::Vector3d axis = p.nominal_axis.isZero() ? Eigen::Vector3d::UnitZ() : p.nominal_axis;
+  char text[400];
+  if (p.shape.shape != stock::EndShape::flat)
+    return std::string("the dexel stock's cut: the general edge model (end teeth included) throughout: a ") +
+           (p.shape.shape == stock::EndShape::ball ? "ball" : "bull-nose") + " end mill";
+  const double tilt = std::acos(std::clamp(axis.normalized().z(), -1.0, 1.0));
+  if (stock::general_model_throughout(p, axis)) {
+    std::snprintf(text, sizeof text,
+                  "the dexel stock's cut: the general edge model (end teeth included) throughout: the programmed tool "
+                  "axis is %.3g deg off the workpiece normal (beyond %.3g deg, where the end edge cuts the floor)",
+                  tilt * 180 / M_PI, stock::max_untilted_angle(p) * 180 / M_PI);
+    return text;
+  }
+  std::string where;
+  if (traj.toolpath) {
+    for (int line : descents) where += (where.empty() ? "" : ", ") + std::to_string(line);
+    where = where.empty() ? std::string("no line of ") + traj.toolpath->file + " goes down"
+                          : traj.toolpath->file + " line" + (descents.size() > 1 ? "s " : " ") + where +
+                                " (going down along the tool axis)";
+  } else {
+    where = p.programmed_descent ? "a descending [trajectory] velocity" : "no programmed motion";
+  }
+  std::snprintf(text, sizeof text,
+                "the dexel stock's cut: the row-aligned flank cut of a vertical flat end mill (no end-edge force), the "
+                "general edge model (end teeth) where the program descends: %s; and any step whose axis wanders past "
+                "%.3g deg",
+                where.c_str(), stock::max_untilted_angle(p) * 180 / M_PI);
+  return text;
+}
+}  // namespace
+
 void RobotMachining::make_dexel(const MachiningSpec& spec, const Model& model, int frame, const std::array<int, 3>& forces,
                                 const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0) {
   auto fail = [&](const std::string& key, const std::string& what) { throw UserError(spec.where(key) + ": " + what); };
@@ -323,6 +358,26 @@ void RobotMachining::make_dexel(const MachiningSpec& spec, const Model& model, i
   p.tool_axis = m.tool_axis;
   p.resolution = m.resolution;
   p.centre_cutting = m.centre_cutting;
+  std::vector<int> descents;  // the program's lines that go down along the tool axis
+  if (controller_) {  // the set point's motion down the workpiece's z (the program frame's): along the tool's axis
+    const control::LineTrajectory traj = trajectory_;
+    p.programmed_descent = [traj](double t) {
+      const double elapsed = t - traj.start_time;
+      if (elapsed < 0) return false;
+      if (traj.toolpath) {
+        const long i = traj.toolpath->segment_index(elapsed);
+        if (i < 0) return false;
+        const control::ToolpathSegment& g = traj.toolpath->segments()[size_t(i)];
+        return g.to.z() < g.from.z() && elapsed <= g.start_time + g.duration;
+      }
+      if (traj.duration > 0 && elapsed > traj.duration) return false;
+      return (traj.frame_rotation.transpose() * traj.velocity).z() < 0;
+    };
+    p.nominal_axis = -(m.pose_rotation.transpose() * trajectory_.rotation * m.tool_axis);
+    if (trajectory_.toolpath)
+      for (const control::ToolpathSegment& g : trajectory_.toolpath->segments())
+        if (g.to.z() < g.from.z()) descents.push_back(g.line);
+  }
   try {
     p.shape = stock::make_end_mill(m.shape, 0.5 * m.tool.diameter, m.corner_radius, m.flute_length);
     (void)stock::make_dexel_cutter(p.shape, p.tool, p.centre_cutting);  // what the cut on the stock models
@@ -353,6 +408,8 @@ void RobotMachining::make_dexel(const MachiningSpec& spec, const Model& model, i
   } catch (const UserError& e) {
     fail("milling.workpiece_pose", std::string("[milling] ") + e.what());
   }
+  cut_models_ = dexel_cut_models(p, trajectory_, descents);
+  std::fprintf(stderr, "note: %s\n", cut_models_.c_str());
 }
 
 std::vector<std::string> RobotMachining::column_names() const {
@@ -502,6 +559,7 @@ std::vector<std::pair<std::string, std::string>> RobotMachining::summary_texts()
   std::vector<std::pair<std::string, std::string>> out;
   if (workpiece_) {
     if (scene_->dexel) out.emplace_back("stock", "dexel");  // (layered runs' summaries as before)
+    if (scene_->dexel) out.emplace_back("stock_cut_models", cut_models_);
     if (recorder_->tool_point.size() < 24)
       out.emplace_back("chatter_reason", "no verdict: the tool cut during " + std::to_string(recorder_->tool_point.size()) +
                                              " tooth periods, fewer than the 24 the verdict needs");

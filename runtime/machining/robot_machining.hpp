@@ -173,6 +173,7 @@ class RobotMachining : public OutputColumns {
   const milling::Surface* surface_ = nullptr;    // the layered one's surface (owned by workpiece_)
   std::unique_ptr<SeriesToolModes> tool_modes_;  // [milling.tool_modes], in series at the tool point
   std::vector<std::string> warnings_;
+  std::string cut_models_;  // the dexel stock's cut: which lines take which model (said once)
   // The layered surface, its process placed on the box or checked on the plane (FILE:LINE refusals).
   void make_layered(const MachiningSpec& spec, const Model& model, int frame, const std::array<int, 3>& forces,
                     const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0);

@@ -199,6 +199,7 @@ class PlacedDexelWorkpiece : public Workpiece {
       throw UserError("model " + model.name + " has no output frame " + std::to_string(s.tool_frame));
     for (int i : s.force_inputs)
       if (i < 0 || i >= model.nu) throw UserError("model " + model.name + " has no input " + std::to_string(i));
+    max_tilt_ = max_untilted_angle(s);
   }
   void start(double t, const VectorXd& q, const VectorXd& qd) override {
     accepted_t_ = t;
@@ -213,7 +214,8 @@ class PlacedDexelWorkpiece : public Workpiece {
                     where.x() * 1e3, where.y() * 1e3, where.z() * 1e3);
       throw UserError(text);
     }
-    accepted_force_ = force_at(angle(t), accepted_pose_);
+    general_throughout_ = general_model_throughout(s_, s_.nominal_axis.isZero() ? accepted_pose_.axis : s_.nominal_axis);
+    accepted_force_ = force_at(t, accepted_pose_);
     accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
   }
   void evaluate(double t, const VectorXd& q, const VectorXd& qd, VectorXd& u) override {
@@ -221,17 +223,18 @@ class PlacedDexelWorkpiece : public Workpiece {
     // the accepted state's force is the one it was integrated with (milling/process.cpp says why)
     const Vector3d F = t == accepted_t_ && p.tip == accepted_pose_.tip && p.axis == accepted_pose_.axis
                            ? accepted_force_
-                           : force_at(angle(t), p);
+                           : force_at(t, p);
     for (int i = 0; i < 3; ++i) u[s_.force_inputs[size_t(i)]] = F[i];
   }
   void accept(double t, const VectorXd& q, const VectorXd& qd) override {
     const ToolPose p = pose(t, q, qd);
-    accepted_force_ = force_at(angle(t), p);
+    accepted_force_ = force_at(t, p);
     accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
     refuse_what_is_not_modelled(t, p);
-    // A vertical flat end mill (the rim within a hundredth of a z cell of the tip's plane) takes the
-    // row-aligned sweeps, the same wedges as the helicoids' for that axis at a fraction of the cost.
-    if (s_.shape.shape == EndShape::flat && vertical(accepted_pose_) && vertical(p))
+    // A vertical flat end mill (the rim within a tenth of a z cell of the tip's plane) takes the
+    // row-aligned sweeps, the same wedges as the helicoids' for that axis at a fraction of the cost
+    // (the whole solid, end face included: a descent's floor too).
+    if (s_.shape.shape == EndShape::flat && tilt(accepted_pose_) <= max_tilt_ && tilt(p) <= max_tilt_)
       remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_.tip, angle(t), p.tip);
     else
       remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_, angle(t), p);
@@ -251,8 +254,10 @@ class PlacedDexelWorkpiece : public Workpiece {
 
  private:
   double angle(double t) const { return s_.spindle_angle0 + s_.spindle_speed * t; }
-  bool vertical(const ToolPose& p) const {
-    return s_.shape.radius * std::sqrt(std::max(0.0, 1 - p.axis.z() * p.axis.z())) < 1e-2 * stock_.cell().z();
+  static double tilt(const ToolPose& p) { return std::acos(std::clamp(p.axis.z(), -1.0, 1.0)); }
+  // Whether the step at t takes the general edge model (its end teeth): see general_model_throughout.
+  bool general_at(double t, const ToolPose& p) const {
+    return general_throughout_ || tilt(p) > max_tilt_ || (s_.programmed_descent && s_.programmed_descent(t));
   }
   // The tip and the axis (tip to spindle) in the workpiece frame.
   ToolPose pose(double t, const VectorXd& q, const VectorXd& qd) {
@@ -268,9 +273,12 @@ class PlacedDexelWorkpiece : public Workpiece {
     return q;
   }
   // The force on the tool in ground axes: the general edge model (stock/dexel_cut.hpp) at the
-  // robot's pose, the end teeth included.
-  Vector3d force_at(double theta, const ToolPose& p) {
-    return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, theta, p, chips_);
+  // robot's pose, the end teeth included, or the row-aligned flank cut with the axis taken as the
+  // normal (no end-edge force).
+  Vector3d force_at(double t, const ToolPose& p) {
+    general_ = general_at(t, p);
+    if (general_) return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, angle(t), p, chips_);
+    return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, angle(t), p.tip, chips_);
   }
   void refuse_what_is_not_modelled(double t, const ToolPose& p) {
     char text[500];
@@ -286,7 +294,8 @@ class PlacedDexelWorkpiece : public Workpiece {
                     t, s_.shape.flute_length * 1e3, w.x() * 1e3, w.y() * 1e3, w.z() * 1e3);
       throw IntegrationFailure(text, t);
     }
-    if (!cutter_.centre_cutting && needs_centre_cutting(stock_, cutter_, p)) {
+    // (on the row-aligned cut the end edge stands clear: the tip's sag does not need the centre)
+    if (general_ && !cutter_.centre_cutting && needs_centre_cutting(stock_, cutter_, p)) {
       std::snprintf(text, sizeof text,
                     "at t = %.9g s the tool (centre_cutting = false) would cut at its centre at x = %.4g mm, y = %.4g mm, "
                     "z = %.4g mm of the workpiece: its end teeth do not reach the axis (a plunge, a ramp or a helix "
@@ -303,6 +312,9 @@ class PlacedDexelWorkpiece : public Workpiece {
   EndMill shank_;  // the cylinder above the flutes, to the far side of the stock
   DexelChips chips_;
   double accepted_t_ = 0, accepted_chip_ = 0;
+  double max_tilt_ = 0;              // rad, max_untilted_angle
+  bool general_throughout_ = false;  // general_model_throughout, set at start()
+  bool general_ = false;             // the model of the last force
   ToolPose accepted_pose_;
   Vector3d accepted_force_ = Vector3d::Zero();
 };
@@ -349,6 +361,15 @@ bool material_in_tool(const DexelStock& stock, const EndMill& tool, const ToolPo
       }
     }
   return false;
+}
+
+double max_untilted_angle(const PlacedStock& s) {
+  const double cell_z = s.size.z() / std::max(1.0, std::ceil(s.size.z() / s.resolution - 1e-9));  // as DexelStock's
+  return std::asin(std::min(1.0, 0.1 * cell_z / s.shape.radius));
+}
+
+bool general_model_throughout(const PlacedStock& s, const Vector3d& axis) {
+  return s.shape.shape != EndShape::flat || std::acos(std::clamp(axis.normalized().z(), -1.0, 1.0)) > max_untilted_angle(s);
 }
 
 std::unique_ptr<Workpiece> make_layered_workpiece(std::unique_ptr<milling::Surface> surface,

@@ -7,6 +7,7 @@
 // workpiece is cut once per accepted step (accept), the state it was last cut at set by start().
 #include <Eigen/Dense>
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -78,14 +79,32 @@ struct PlacedStock {
   double resolution = 0;        // m
   bool centre_cutting = true;   // whether the end teeth reach the axis (stock/dexel_cut.hpp)
   double spindle_angle0 = 0;    // rad at t = 0
+  // Whether the programmed motion goes down along the tool axis at time t (a G1 with Z going down,
+  // a G2/G3 helix, a descending [trajectory] velocity): the end teeth cut the axial feed per tooth
+  // there. Empty function: no programmed motion (never).
+  std::function<bool(double t)> programmed_descent;
+  // The programmed tool axis (tip to spindle, workpiece frame); zero: the axis at the start.
+  Eigen::Vector3d nominal_axis = Eigen::Vector3d::Zero();
 };
 
-// The cut is the general edge model of stock/dexel_cut.hpp at the robot's pose (any shape and
-// axis, the end teeth included). Throws UserError for what it does not model (make_dexel_cutter:
+// The largest angle between the tool axis and the workpiece normal at which a flat end mill's cut
+// takes the axis as the normal (the row-aligned flank cut): its rim then lies within a tenth of a z
+// cell of the tip's plane (rad; 0.115 deg for a 10 mm tool at 0.1 mm).
+double max_untilted_angle(const PlacedStock& s);
+
+// Which cut the stock takes (docs/stock.md, "Robot runs"): a vertical flat end mill (the nominal
+// axis within max_untilted_angle) moving without a programmed descent takes the row-aligned flank
+// cut (no end-edge force: real flat end mills are dished, the end edge stands clear of the floor the
+// corner cut); a programmed descent, a tilted axis, a ball or a bull nose take the general edge
+// model with its end teeth.
+bool general_model_throughout(const PlacedStock& s, const Eigen::Vector3d& axis);
+
+// The cut at every step is the one general_model_throughout and programmed_descent choose (a step
+// whose actual axis wanders past max_untilted_angle takes the general model too). Throws UserError for what it does not model (make_dexel_cutter:
 // runout); start() throws UserError for a tool that starts in the material. At run time
 // (IntegrationFailure, exit 3, rows kept) it stops, saying what and where, when the tool's shank
 // (above flute_length) meets the material and when a tool without centre cutting would have to
-// cut at its centre (a plunge, a ramp, a helix).
+// cut at its centre on the general model (a plunge, a ramp, a helix).
 std::unique_ptr<Workpiece> make_placed_dexel_workpiece(const Model& model, const PlacedStock& s);
 
 // Material of the stock inside the tool's solid at `pose`, beyond the plane through

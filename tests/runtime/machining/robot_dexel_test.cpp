@@ -11,6 +11,7 @@
 #include "loaded_case.hpp"
 #include "machining/robot_machining.hpp"
 #include "replay/replay.hpp"
+#include "stock/dexel_cut.hpp"
 #include "stock/stock_output.hpp"
 #include "test_support.hpp"
 
@@ -50,6 +51,22 @@ double swept_volume(const std::vector<Eigen::Vector3d>& tips, double R) {
   double v = 0;
   for (double f : floor) v -= f * h * h;
   return v;
+}
+
+// The tips, the forces and the times of a run's rows (workpiece frame: cut_x, cut_y, cut_z).
+struct Rows {
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> tip, force;
+};
+Rows read_rows(const fs::path& dir) {
+  const test::CsvTable c = test::read_csv(dir / "timeseries.csv");
+  Rows r;
+  for (size_t row = 0; row < c.rows.size(); ++row) {
+    r.t.push_back(c.number(row, "t"));
+    r.tip.emplace_back(c.number(row, "cut_x"), c.number(row, "cut_y"), c.number(row, "cut_z"));
+    r.force.emplace_back(c.number(row, "Fx"), c.number(row, "Fy"), c.number(row, "Fz"));
+  }
+  return r;
 }
 
 Run run_pocket(bool dexel) {
@@ -129,3 +146,196 @@ TEST_CASE("the robot's G-code pocket on the dexel stock: the layered surface's s
   fs::remove_all(dexel.dir);
 }
 
+namespace {
+// Distance in the plane from p to a programmed move (mm): a line from a to b, or an arc about c of
+// radius r from angle a0 sweeping `sweep` (rad, > 0 counter-clockwise).
+struct Move {
+  Eigen::Vector2d a, b, c;
+  double r = 0, a0 = 0, sweep = 0;
+  bool arc = false;
+  double distance(const Eigen::Vector2d& p) const {
+    if (!arc) {
+      const Eigen::Vector2d d = b - a;
+      const double s = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      return (p - a - s * d).norm();
+    }
+    const Eigen::Vector2d q = p - c;
+    double phi = std::atan2(q.y(), q.x()) - a0;  // the angle along the sweep's direction from a0
+    if (sweep < 0) phi = -phi;
+    phi = std::fmod(std::fmod(phi, 2 * M_PI) + 2 * M_PI, 2 * M_PI);
+    if (phi <= std::abs(sweep)) return std::abs(q.norm() - r);
+    const Eigen::Vector2d e0 = c + r * Eigen::Vector2d(std::cos(a0), std::sin(a0)),
+                          e1 = c + r * Eigen::Vector2d(std::cos(a0 + sweep), std::sin(a0 + sweep));
+    return std::min((p - e0).norm(), (p - e1).norm());
+  }
+};
+Move line(double x0, double y0, double x1, double y1) {
+  Move m;
+  m.a = {x0, y0}, m.b = {x1, y1};
+  return m;
+}
+Move arc(double cx, double cy, double r, double a0_deg, double sweep_deg) {
+  Move m;
+  m.arc = true, m.c = {cx, cy}, m.r = r, m.a0 = a0_deg * M_PI / 180, m.sweep = sweep_deg * M_PI / 180;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("the robot enters the closed pocket by a helix on the dexel stock: volume, the helix's axial force",
+          "[machining][robot6][dexel][helix]") {
+  // The helix-entry pocket (cases/robot6/pocket_helix_dexel.toml), whole, from the case file.
+  // References: (1) the removed volume against the flat end mill swept along the tool tip's own
+  // path (as above) within 0.5 %; (2) against the closed form of the programmed pocket: the flat
+  // turn at the depth leaves a disc of radius 3 + R about the helix's axis (the helix, on the same
+  // radius and above that depth, lies inside it) and the outline the tool's sweep along its moves,
+  // each 1 mm deep: 1 mm times the area of the set within R of the program's moves in the plane
+  // (distances in closed form, the area summed on a 10 um grid), within 0.5 % (the robot's tip
+  // sags a few um below the programmed 1 mm: well under that); (3) the helix's second turn's mean
+  // axial force against the same general edge model on a rigid machine: the tip driven along the
+  // programmed helix (the robot's path and its lag left out) on a fresh stock cut as the robot's
+  // (`robomill mill` would do that on a stiff machine, but its [path] stays at one depth, so the
+  // test drives it), itself against the end edge's plunge thrust N R (Krc f_a + Kre) with f_a the
+  // helix's descent a tooth. Tolerance 2 % for the rigid machine: the thrust is 99 % the end
+  // edge's edge force (Kre R a tooth, independent of the chip), which only needs the end face on
+  // the floor; the robot's tip follows the helix's descent rate once its lag has settled, and the
+  // 1 ms rows sample the 300 Hz tooth passing (averaged over 600 rows). 5 % for the plunge's closed
+  // form: the helix's flank (the wall and the wedge the previous turn left) adds its own thrust.
+  test::LoadedCase lc = test::load_case(test::source("cases/robot6/pocket_helix_dexel.toml"));
+  const fs::path dir = test::scratch_dir("robot_pocket_helix_dexel");
+  machining::RobotMachining job(lc.machining, lc.spec, lc.model);
+  const SimulationSummary summary = run_simulation(lc.spec, lc.model, dir.string(), job.inputs(), &job);
+  job.write_outputs(dir.string());
+  INFO("status " << summary.status << ": " << summary.message);
+  REQUIRE(summary.status == "complete");
+  double removed = 0;
+  for (const auto& [key, value] : job.summary_values())
+    if (key == "removed_volume_m3") removed = value;
+  const Rows rows = read_rows(dir);
+  const double R = 0.5 * lc.machining.milling->tool.diameter;
+  const double swept = swept_volume(rows.tip, R);
+
+  const std::vector<Move> moves = {arc(15, -20, 3, 180, 360),  line(12, -20, 15, -25), arc(20, -25, 5, 180, 90),
+                                   line(20, -30, 35, -30),     arc(35, -25, 5, -90, 90), line(40, -25, 40, -15),
+                                   arc(40, -10, 5, -90, -180)};
+  const double h = 0.01, Rmm = R * 1e3;  // mm
+  long inside = 0;
+  for (double x = 0.5 * h; x < 60; x += h)
+    for (double y = -40 + 0.5 * h; y < 0; y += h) {
+      if (x < 15 - 8.5 || x > 45.5) continue;  // (nothing there)
+      const Eigen::Vector2d p(x, y);
+      if ((p - Eigen::Vector2d(15, -20)).norm() <= 3 + Rmm) {
+        ++inside;
+        continue;
+      }
+      for (const Move& m : moves)
+        if (m.distance(p) <= Rmm) {
+          ++inside;
+          break;
+        }
+    }
+  const double closed_form = double(inside) * h * h * 1e-6 * lc.machining.milling->axial_depth;
+
+  // the helix's second turn (the tip from 0.45 to 0.95 mm deep, before it first reaches the depth)
+  double Fz = 0;
+  long n = 0;
+  size_t end = 0;  // the first row at the depth: where the descent ends
+  for (size_t i = 0; i < rows.t.size() && !end; ++i) {
+    if (rows.tip[i].z() < -0.999e-3) end = i;
+    if (rows.tip[i].z() < -0.45e-3 && rows.tip[i].z() > -0.95e-3) Fz += rows.force[i].z(), ++n;
+  }
+  REQUIRE(n > 500);
+  REQUIRE(end > 20);
+  Fz /= double(n);
+  Eigen::Vector3d before = Eigen::Vector3d::Zero(), after = Eigen::Vector3d::Zero();
+  for (size_t i = end - 20; i < end; ++i) before += rows.force[i] / 20;
+  for (size_t i = end + 20; i < end + 40; ++i) after += rows.force[i] / 20;
+
+  // the rigid machine: the tip on the programmed helix at its feed (15 mm/s along it), the
+  // integrator's step, the force of the general model before each step's sweep, as the robot's
+  const milling::ToolGeometry& tool = lc.machining.milling->tool;
+  const stock::EndMill shape = stock::make_end_mill(stock::EndShape::flat, R, 0, 3 * tool.diameter);
+  const stock::DexelCutter cutter = stock::make_dexel_cutter(shape, tool);
+  stock::DexelStock st({Eigen::Vector2d(0, 0), Eigen::Vector2d(0.06, 0), Eigen::Vector2d(0.06, -0.04), Eigen::Vector2d(0, -0.04)},
+                       -0.02, 0, tool.diameter / 100);
+  stock::DexelChips chips;
+  const double omega = lc.machining.milling->spindle_speed, dt = 2 * M_PI / omega / 40;
+  const double pitch = 0.6e-3, rc = 3e-3, v = 15e-3, turn = std::hypot(2 * M_PI * rc, pitch) / v;  // s a turn
+  auto tip_at = [&](double t) {  // from X12 Y-20 Z0.2, counter-clockwise about (15, -20)
+    const double a = M_PI + 2 * M_PI * t / turn;
+    return Eigen::Vector3d(0.015 + rc * std::cos(a), -0.020 + rc * std::sin(a), 0.2e-3 - pitch * t / turn);
+  };
+  double rigid_Fz = 0;
+  long m = 0;
+  Eigen::Vector3d prev = tip_at(0);
+  for (double t = dt; t <= 2 * turn; t += dt) {
+    const Eigen::Vector3d tip = tip_at(t);
+    if (tip.z() < -0.45e-3 && tip.z() > -0.95e-3) {
+      stock::ToolPose pose;
+      pose.tip = tip;
+      rigid_Fz += stock::dexel_cutting_force(st, cutter, lc.machining.milling->law, omega * t, pose, chips).z(), ++m;
+    }
+    stock::remove_swept_by_teeth(st, cutter, omega * (t - dt), prev, omega * t, tip);
+    prev = tip;
+  }
+  rigid_Fz /= double(m);
+  const milling::CuttingLaw& law = lc.machining.milling->law;
+  const double fa = pitch / (turn * omega / (2 * M_PI) * tool.teeth);  // m of descent a tooth
+  const double plunge = tool.teeth * R * (law.Krc * fa + law.Kre);
+
+  WARN("helix pocket: removed " << removed * 1e9 << " mm^3, swept along the tip " << swept * 1e9
+                                << " mm^3, closed form " << closed_form * 1e9 << " mm^3; second turn's mean Fz: robot "
+                                << Fz << " N, rigid machine " << rigid_Fz << " N, plunge closed form " << plunge
+                                << " N (f_a " << fa * 1e6 << " um); where the descent ends (t = " << rows.t[end]
+                                << " s): 20 ms before (" << before.transpose() << ") N, 20 to 40 ms after ("
+                                << after.transpose() << ") N; steps " << summary.steps);
+  CHECK(removed == Approx(swept).epsilon(0.005));
+  CHECK(removed == Approx(closed_form).epsilon(0.005));
+  CHECK(Fz == Approx(rigid_Fz).epsilon(0.02));
+  CHECK(rigid_Fz == Approx(plunge).epsilon(0.05));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a tilted flat end mill on the robot: the slot's cross-section is the tilted end face's ellipse arc",
+          "[machining][robot6][dexel][tilt]") {
+  // cases/robot6/slot_lead_dexel.toml: a 7 deg lead (the workpiece pitched), a straight slot with the
+  // tip 1 mm deep. Reference: the closed form of the floor the tilted end face leaves across the
+  // feed, z = z_tip - sin(lead) sqrt(R^2 - y^2) (its lowest rim point at each lateral offset y: an
+  // ellipse arc of semi-axes R and R sin(lead)), with the robot's own tip (its mean y and depth
+  // while the rim crosses the section), on stock_height.csv to one cell (0.1 mm).
+  test::LoadedCase lc = test::load_case(test::source("cases/robot6/slot_lead_dexel.toml"));
+  const fs::path dir = test::scratch_dir("robot_slot_lead_dexel");
+  machining::RobotMachining job(lc.machining, lc.spec, lc.model);
+  const SimulationSummary summary = run_simulation(lc.spec, lc.model, dir.string(), job.inputs(), &job);
+  job.write_outputs(dir.string());
+  INFO("status " << summary.status << ": " << summary.message);
+  REQUIRE(summary.status == "complete");
+  const double R = 0.5 * lc.machining.milling->tool.diameter, lead = 7 * M_PI / 180, cell = lc.machining.milling->resolution;
+  const double xs = 3.05e-3;  // the section: a line of cell centres, well behind the slot's end (X12)
+  const Rows rows = read_rows(dir);
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
+  long n = 0;
+  for (const Eigen::Vector3d& c : rows.tip)
+    if (c.x() > xs - R && c.x() < xs) tip += c, ++n;  // (the front rim over the section)
+  REQUIRE(n > 100);
+  tip /= double(n);
+  const test::CsvTable hm = test::read_csv(dir / "stock_height.csv");
+  long checked = 0;
+  double worst = 0;
+  for (size_t row = 0; row < hm.rows.size(); ++row) {
+    if (std::abs(hm.number(row, "x_m") - xs) > 1e-7) continue;
+    const double y = hm.number(row, "y_m") - tip.y();
+    const double z = hm.number(row, "height_m");
+    if (std::abs(y) < R - 2 * cell) {  // inside the walls' cells
+      const double floor = tip.z() - std::sin(lead) * std::sqrt(R * R - y * y);
+      worst = std::max(worst, std::abs(z - floor));
+      CHECK(z == Approx(floor).margin(cell));
+      ++checked;
+    } else if (std::abs(y) > R + 2 * cell) {
+      CHECK(z == Approx(0).margin(1e-9));  // the top face beside the slot
+    }
+  }
+  WARN("tilted slot: " << checked << " cells across, worst " << worst * 1e6 << " um from the ellipse arc (tip y "
+                       << tip.y() * 1e3 << " mm, z " << tip.z() * 1e3 << " mm); steps " << summary.steps);
+  CHECK(checked > 80);
+  fs::remove_all(dir);
+}
