@@ -329,7 +329,7 @@ std::string dexel_cut_models(const stock::PlacedStock& p, const control::LineTra
     for (int line : descents) where += (where.empty() ? "" : ", ") + std::to_string(line);
     where = where.empty() ? std::string("no line of ") + traj.toolpath->file + " goes down"
                           : traj.toolpath->file + " line" + (descents.size() > 1 ? "s " : " ") + where +
-                                " (going down along the tool axis)";
+                                " (going down along the tool axis, or the move after such a descent)";
   } else {
     where = p.programmed_descent ? "a descending [trajectory] velocity" : "no programmed motion";
   }
@@ -367,16 +367,23 @@ void RobotMachining::make_dexel(const MachiningSpec& spec, const Model& model, i
       if (traj.toolpath) {
         const long i = traj.toolpath->segment_index(elapsed);
         if (i < 0) return false;
-        const control::ToolpathSegment& g = traj.toolpath->segments()[size_t(i)];
-        return g.to.z() < g.from.z() && elapsed <= g.start_time + g.duration;
+        // a descent, and the move after it: there the end teeth bear the axial lag the descent's thrust
+        // left in the robot (without them the tip sank 0.3 mm into the helix's floor, docs/stock.md)
+        const auto& segments = traj.toolpath->segments();
+        const control::ToolpathSegment& g = segments[size_t(i)];
+        if (elapsed > g.start_time + g.duration) return false;
+        return g.to.z() < g.from.z() || (i > 0 && segments[size_t(i - 1)].to.z() < segments[size_t(i - 1)].from.z());
       }
       if (traj.duration > 0 && elapsed > traj.duration) return false;
       return (traj.frame_rotation.transpose() * traj.velocity).z() < 0;
     };
     p.nominal_axis = -(m.pose_rotation.transpose() * trajectory_.rotation * m.tool_axis);
-    if (trajectory_.toolpath)
-      for (const control::ToolpathSegment& g : trajectory_.toolpath->segments())
-        if (g.to.z() < g.from.z()) descents.push_back(g.line);
+    if (trajectory_.toolpath) {
+      const auto& segments = trajectory_.toolpath->segments();
+      for (size_t i = 0; i < segments.size(); ++i)
+        if (segments[i].to.z() < segments[i].from.z() || (i > 0 && segments[i - 1].to.z() < segments[i - 1].from.z()))
+          descents.push_back(segments[i].line);
+    }
   }
   try {
     p.shape = stock::make_end_mill(m.shape, 0.5 * m.tool.diameter, m.corner_radius, m.flute_length);
