@@ -54,29 +54,24 @@ class LayeredWorkpiece : public Workpiece {
   std::unique_ptr<milling::MillingProcess> process_;
 };
 
-class DexelWorkpiece : public Workpiece {
+class DexelWorkpiece : public DexelWorkpieceBase {
  public:
   DexelWorkpiece(const Model& model, const PlanarCut& cut, double resolution, double angle0)
-      : model_(model),
-        data_(model),
+      : DexelWorkpieceBase(
+            model, cut.tool_frame, cut.force_inputs,
+            // the flutes up to the top face: the solid over the cut's depth is all that cuts
+            make_dexel_cutter(make_end_mill(EndShape::flat, 0.5 * cut.tool.diameter, 0, cut.axial_depth), cut.tool),
+            DexelStock(cut.workpiece, -2 * cut.axial_depth, 0,
+                       Vector3d(resolution, resolution, cut.axial_depth / std::ceil(cut.axial_depth / resolution - 1e-9)))),
         cut_(cut),
-        // the flutes up to the top face: the solid over the cut's depth is all that cuts
-        cutter_(make_dexel_cutter(make_end_mill(EndShape::flat, 0.5 * cut.tool.diameter, 0, cut.axial_depth), cut.tool)),
-        stock_(cut.workpiece, -2 * cut.axial_depth, 0,
-               Eigen::Vector3d(resolution, resolution, cut.axial_depth / std::ceil(cut.axial_depth / resolution - 1e-9))),
         angle0_(angle0) {
-    if (cut.tool_frame < 0 || cut.tool_frame >= model.nout)
-      throw UserError("model " + model.name + " has no output frame " + std::to_string(cut.tool_frame));
-    for (int i : cut.force_inputs)
-      if (i < 0 || i >= model.nu) throw UserError("model " + model.name + " has no input " + std::to_string(i));
     if (!(cut.spindle_speed > 0)) throw UserError("spindle speed must be positive");
   }
   void start(double t, const VectorXd& q, const VectorXd& qd) override {
-    accepted_t_ = t;
-    accepted_centre_ = tip(t, q, qd);
+    const ToolPose p = pose(t, q, qd);
     // a tool starting in the material would cut its whole footprint at once: the flat end mill's
     // end teeth (plunging) are not modelled on the stock yet
-    const Vector3d& c = accepted_centre_;
+    const Vector3d& c = p.tip;
     const int ix = int(std::floor((c.x() - stock_.lower().x()) / stock_.cell().x()));
     const int iy = int(std::floor((c.y() - stock_.lower().y()) / stock_.cell().y()));
     if (ix >= 0 && iy >= 0 && ix < stock_.cells(0) && iy < stock_.cells(1) && stock_.height(ix, iy) > c.z() + stock_.tolerance()) {
@@ -87,54 +82,67 @@ class DexelWorkpiece : public Workpiece {
                     c.x() * 1e3, c.y() * 1e3);
       throw UserError(text);
     }
-    accepted_force_ = dexel_cutting_force(stock_, cutter_, cut_.law, angle(t), accepted_centre_, chips_);
-    accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
-  }
-  void evaluate(double t, const VectorXd& q, const VectorXd& qd, VectorXd& u) override {
-    const Vector3d c = tip(t, q, qd);
-    // the accepted state's force is the one it was integrated with (milling/process.cpp says why)
-    const Vector3d F = t == accepted_t_ && c == accepted_centre_ ? accepted_force_
-                                                                 : dexel_cutting_force(stock_, cutter_, cut_.law, angle(t), c, chips_);
-    for (int i = 0; i < 3; ++i) u[cut_.force_inputs[size_t(i)]] = F[i];
+    set_accepted(t, p, force(t, p));
   }
   void accept(double t, const VectorXd& q, const VectorXd& qd) override {
-    const Vector3d c = tip(t, q, qd);
-    accepted_force_ = dexel_cutting_force(stock_, cutter_, cut_.law, angle(t), c, chips_);
-    accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
-    remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_centre_, angle(t), c);
-    accepted_t_ = t;
-    accepted_centre_ = c;
+    const ToolPose p = pose(t, q, qd);
+    const Vector3d F = force(t, p);
+    remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_.tip, angle(t), p.tip);
+    set_accepted(t, p, F);
   }
-  const Vector3d& accepted_force() const override { return accepted_force_; }
-  const Vector3d& accepted_centre() const override { return accepted_centre_; }
-  double removed_volume() const override { return stock_.removed_volume(); }
-  long failed_updates() const override { return 0; }
-  double max_chip_thickness() const override { return accepted_chip_; }
   bool spatial() const override { return false; }
-  void write_outputs(const std::string& dir) const override {
-    write_stock_stl(stock_, (std::filesystem::path(dir) / "stock.stl").string());
-    write_stock_height_csv(stock_, (std::filesystem::path(dir) / "stock_height.csv").string());
-  }
 
  private:
   double angle(double t) const { return angle0_ + cut_.spindle_speed * t; }
-  Vector3d tip(double t, const VectorXd& q, const VectorXd& qd) {
+  ToolPose pose(double t, const VectorXd& q, const VectorXd& qd) override {
     compute_output_poses(model_, data_, t, q, qd);
-    Vector3d c = data_.output_position.col(cut_.tool_frame);
-    c.head<2>() += cut_.path.position(t);
-    c.z() = -cut_.axial_depth;  // planar: the tool's height is the cut's
-    return c;
+    ToolPose p;
+    p.tip = data_.output_position.col(tool_frame_);
+    p.tip.head<2>() += cut_.path.position(t);
+    p.tip.z() = -cut_.axial_depth;  // planar: the tool's height is the cut's
+    return p;
   }
-  const Model& model_;
-  Data data_;
+  Vector3d force(double t, const ToolPose& p) override {
+    return dexel_cutting_force(stock_, cutter_, cut_.law, angle(t), p.tip, chips_);
+  }
   PlanarCut cut_;
-  DexelCutter cutter_;
-  DexelStock stock_;
-  DexelChips chips_;
-  double angle0_ = 0, accepted_t_ = 0, accepted_chip_ = 0;
-  Vector3d accepted_centre_ = Vector3d::Zero(), accepted_force_ = Vector3d::Zero();
+  double angle0_ = 0;
 };
 }  // namespace
+
+DexelWorkpieceBase::DexelWorkpieceBase(const Model& model, int tool_frame, const std::array<int, 3>& force_inputs,
+                                       DexelCutter cutter, DexelStock stock)
+    : model_(model),
+      data_(model),
+      tool_frame_(tool_frame),
+      force_inputs_(force_inputs),
+      cutter_(std::move(cutter)),
+      stock_(std::move(stock)) {
+  if (tool_frame < 0 || tool_frame >= model.nout)
+    throw UserError("model " + model.name + " has no output frame " + std::to_string(tool_frame));
+  for (int i : force_inputs)
+    if (i < 0 || i >= model.nu) throw UserError("model " + model.name + " has no input " + std::to_string(i));
+}
+
+void DexelWorkpieceBase::evaluate(double t, const VectorXd& q, const VectorXd& qd, VectorXd& u) {
+  const ToolPose p = pose(t, q, qd);
+  // the accepted state's force is the one it was integrated with (milling/process.cpp says why)
+  const Vector3d F = t == accepted_t_ && p.tip == accepted_pose_.tip && p.axis == accepted_pose_.axis ? accepted_force_
+                                                                                                      : force(t, p);
+  for (int i = 0; i < 3; ++i) u[force_inputs_[size_t(i)]] = F[i];
+}
+
+void DexelWorkpieceBase::set_accepted(double t, const ToolPose& p, const Vector3d& F) {
+  accepted_t_ = t;
+  accepted_pose_ = p;
+  accepted_force_ = F;
+  accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
+}
+
+void DexelWorkpieceBase::write_outputs(const std::string& dir) const {
+  write_stock_stl(stock_, (std::filesystem::path(dir) / "stock.stl").string());
+  write_stock_height_csv(stock_, (std::filesystem::path(dir) / "stock_height.csv").string());
+}
 
 std::unique_ptr<Workpiece> make_layered_workpiece(const Model& model, const PlanarCut& cut, double cell_size,
                                                   const milling::ProcessSettings& settings,
@@ -184,29 +192,21 @@ class RobotLayeredWorkpiece : public Workpiece {
   std::vector<double> initial_area_;
 };
 
-class PlacedDexelWorkpiece : public Workpiece {
+class PlacedDexelWorkpiece : public DexelWorkpieceBase {
  public:
   PlacedDexelWorkpiece(const Model& model, const PlacedStock& s)
-      : model_(model),
-        data_(model),
+      : DexelWorkpieceBase(model, s.tool_frame, s.force_inputs, make_dexel_cutter(s.shape, s.tool, s.centre_cutting),
+                           DexelStock({Eigen::Vector2d(0, 0), Eigen::Vector2d(s.size.x(), 0),
+                                       Eigen::Vector2d(s.size.x(), -s.size.y()), Eigen::Vector2d(0, -s.size.y())},
+                                      -s.size.z(), 0, s.resolution)),
         s_(s),
-        cutter_(make_dexel_cutter(s.shape, s.tool, s.centre_cutting)),
-        stock_({Eigen::Vector2d(0, 0), Eigen::Vector2d(s.size.x(), 0), Eigen::Vector2d(s.size.x(), -s.size.y()),
-                Eigen::Vector2d(0, -s.size.y())},
-               -s.size.z(), 0, s.resolution),
-        shank_(make_end_mill(EndShape::flat, s.shape.radius, 0, s.size.norm() + s.shape.radius)) {
-    if (s.tool_frame < 0 || s.tool_frame >= model.nout)
-      throw UserError("model " + model.name + " has no output frame " + std::to_string(s.tool_frame));
-    for (int i : s.force_inputs)
-      if (i < 0 || i >= model.nu) throw UserError("model " + model.name + " has no input " + std::to_string(i));
-    max_tilt_ = max_untilted_angle(s);
-  }
+        shank_(make_end_mill(EndShape::flat, s.shape.radius, 0, s.size.norm() + s.shape.radius)),
+        max_tilt_(max_untilted_angle(s)) {}
   void start(double t, const VectorXd& q, const VectorXd& qd) override {
-    accepted_t_ = t;
-    accepted_pose_ = pose(t, q, qd);
+    const ToolPose p0 = pose(t, q, qd);
     Vector3d where;
-    if (material_in_tool(stock_, s_.shape, accepted_pose_, nullptr, &where) ||
-        material_in_tool(stock_, shank_, shank_pose(accepted_pose_), nullptr, &where)) {
+    if (material_in_tool(stock_, s_.shape, p0, nullptr, &where) ||
+        material_in_tool(stock_, shank_, shank_pose(p0), nullptr, &where)) {
       char text[300];
       std::snprintf(text, sizeof text,
                     "the tool starts in the material (at x = %.4g mm, y = %.4g mm, z = %.4g mm of the workpiece): start "
@@ -214,22 +214,12 @@ class PlacedDexelWorkpiece : public Workpiece {
                     where.x() * 1e3, where.y() * 1e3, where.z() * 1e3);
       throw UserError(text);
     }
-    general_throughout_ = general_model_throughout(s_, s_.nominal_axis.isZero() ? accepted_pose_.axis : s_.nominal_axis);
-    accepted_force_ = force_at(t, accepted_pose_);
-    accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
-  }
-  void evaluate(double t, const VectorXd& q, const VectorXd& qd, VectorXd& u) override {
-    const ToolPose p = pose(t, q, qd);
-    // the accepted state's force is the one it was integrated with (milling/process.cpp says why)
-    const Vector3d F = t == accepted_t_ && p.tip == accepted_pose_.tip && p.axis == accepted_pose_.axis
-                           ? accepted_force_
-                           : force_at(t, p);
-    for (int i = 0; i < 3; ++i) u[s_.force_inputs[size_t(i)]] = F[i];
+    general_throughout_ = general_model_throughout(s_, s_.nominal_axis.isZero() ? p0.axis : s_.nominal_axis);
+    set_accepted(t, p0, force(t, p0));
   }
   void accept(double t, const VectorXd& q, const VectorXd& qd) override {
     const ToolPose p = pose(t, q, qd);
-    accepted_force_ = force_at(t, p);
-    accepted_chip_ = chips_.chip.size() > 0 ? chips_.chip.maxCoeff() : 0.0;
+    const Vector3d F = force(t, p);
     refuse_what_is_not_modelled(t, p);
     // A vertical flat end mill (the rim within a tenth of a z cell of the tip's plane) takes the
     // row-aligned sweeps, the same wedges as the helicoids' for that axis at a fraction of the cost
@@ -238,19 +228,9 @@ class PlacedDexelWorkpiece : public Workpiece {
       remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_.tip, angle(t), p.tip);
     else
       remove_swept_by_teeth(stock_, cutter_, angle(accepted_t_), accepted_pose_, angle(t), p);
-    accepted_t_ = t;
-    accepted_pose_ = p;
+    set_accepted(t, p, F);
   }
-  const Vector3d& accepted_force() const override { return accepted_force_; }
-  const Vector3d& accepted_centre() const override { return accepted_pose_.tip; }
-  double removed_volume() const override { return stock_.removed_volume(); }
-  long failed_updates() const override { return 0; }
-  double max_chip_thickness() const override { return accepted_chip_; }
   bool spatial() const override { return true; }
-  void write_outputs(const std::string& dir) const override {
-    write_stock_stl(stock_, (std::filesystem::path(dir) / "stock.stl").string());
-    write_stock_height_csv(stock_, (std::filesystem::path(dir) / "stock_height.csv").string());
-  }
 
  private:
   double angle(double t) const { return s_.spindle_angle0 + s_.spindle_speed * t; }
@@ -260,11 +240,11 @@ class PlacedDexelWorkpiece : public Workpiece {
     return general_throughout_ || tilt(p) > max_tilt_ || (s_.programmed_descent && s_.programmed_descent(t));
   }
   // The tip and the axis (tip to spindle) in the workpiece frame.
-  ToolPose pose(double t, const VectorXd& q, const VectorXd& qd) {
+  ToolPose pose(double t, const VectorXd& q, const VectorXd& qd) override {
     compute_output_poses(model_, data_, t, q, qd);
     ToolPose p;
-    p.tip = s_.rotation.transpose() * (data_.output_position.col(s_.tool_frame) - s_.origin);
-    p.axis = -(s_.rotation.transpose() * (data_.output_rotation.block<3, 3>(0, 3 * s_.tool_frame) * s_.tool_axis)).normalized();
+    p.tip = s_.rotation.transpose() * (data_.output_position.col(tool_frame_) - s_.origin);
+    p.axis = -(s_.rotation.transpose() * (data_.output_rotation.block<3, 3>(0, 3 * tool_frame_) * s_.tool_axis)).normalized();
     return p;
   }
   ToolPose shank_pose(const ToolPose& p) const {
@@ -275,7 +255,7 @@ class PlacedDexelWorkpiece : public Workpiece {
   // The force on the tool in ground axes: the general edge model (stock/dexel_cut.hpp) at the
   // robot's pose, the end teeth included, or the row-aligned flank cut with the axis taken as the
   // normal (no end-edge force).
-  Vector3d force_at(double t, const ToolPose& p) {
+  Vector3d force(double t, const ToolPose& p) override {
     general_ = general_at(t, p);
     if (general_) return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, angle(t), p, chips_);
     return s_.rotation * dexel_cutting_force(stock_, cutter_, s_.law, angle(t), p.tip, chips_);
@@ -304,19 +284,11 @@ class PlacedDexelWorkpiece : public Workpiece {
       throw IntegrationFailure(text, t);
     }
   }
-  const Model& model_;
-  Data data_;
   PlacedStock s_;
-  DexelCutter cutter_;
-  DexelStock stock_;
   EndMill shank_;  // the cylinder above the flutes, to the far side of the stock
-  DexelChips chips_;
-  double accepted_t_ = 0, accepted_chip_ = 0;
   double max_tilt_ = 0;              // rad, max_untilted_angle
   bool general_throughout_ = false;  // general_model_throughout, set at start()
   bool general_ = false;             // the model of the last force
-  ToolPose accepted_pose_;
-  Vector3d accepted_force_ = Vector3d::Zero();
 };
 }  // namespace
 

@@ -38,6 +38,43 @@ class Workpiece : public InputProvider {
   virtual void write_outputs(const std::string& dir) const = 0;
 };
 
+// What the dexel workpieces share (the planar row-aligned one, the shaped one of
+// stock/shaped_workpiece.hpp, the robot's placed one): the stock, the cutter, the accepted state
+// and its force, the outputs. A subclass gives the pose of the tool at a state and the force there
+// (pose, force); evaluate() returns the accepted state's force at that state (the one it was
+// integrated with, milling/process.cpp says why) and the force at any other; start() and accept()
+// stay the subclass's (what it refuses, how it sweeps), through set_accepted().
+class DexelWorkpieceBase : public Workpiece {
+ public:
+  void evaluate(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::VectorXd& u) override;
+  const Eigen::Vector3d& accepted_force() const override { return accepted_force_; }
+  const Eigen::Vector3d& accepted_centre() const override { return accepted_pose_.tip; }
+  double removed_volume() const override { return stock_.removed_volume(); }
+  long failed_updates() const override { return 0; }
+  double max_chip_thickness() const override { return accepted_chip_; }
+  // stock.stl and stock_height.csv
+  void write_outputs(const std::string& dir) const override;
+
+ protected:
+  // Throws UserError for a frame or an input the model does not have.
+  DexelWorkpieceBase(const Model& model, int tool_frame, const std::array<int, 3>& force_inputs, DexelCutter cutter,
+                     DexelStock stock);
+  virtual ToolPose pose(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) = 0;
+  virtual Eigen::Vector3d force(double t, const ToolPose& p) = 0;  // N on the tool, the inputs' axes; fills chips_
+  // The state the stock was last cut at, its force and its largest chip (chips_, as force() left it).
+  void set_accepted(double t, const ToolPose& p, const Eigen::Vector3d& F);
+  const Model& model_;
+  Data data_;
+  int tool_frame_ = 0;
+  std::array<int, 3> force_inputs_{0, 1, 2};
+  DexelCutter cutter_;
+  DexelStock stock_;
+  DexelChips chips_;
+  double accepted_t_ = 0, accepted_chip_ = 0;
+  ToolPose accepted_pose_;
+  Eigen::Vector3d accepted_force_ = Eigen::Vector3d::Zero();
+};
+
 // A planar cut (the modal tool of `robomill mill`): the tool's axis is the workpiece normal, its
 // tip axial_depth below the top face; the workpiece is the polygon.
 struct PlanarCut {
