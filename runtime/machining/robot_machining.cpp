@@ -378,18 +378,52 @@ void RobotMachining::make_dexel(const MachiningSpec& spec, const Model& model, i
       return (traj.frame_rotation.transpose() * traj.velocity).z() < 0;
     };
     p.nominal_axis = -(m.pose_rotation.transpose() * trajectory_.rotation * m.tool_axis);
-    if (trajectory_.toolpath) {
-      const auto& segments = trajectory_.toolpath->segments();
-      for (size_t i = 0; i < segments.size(); ++i)
-        if (segments[i].to.z() < segments[i].from.z() || (i > 0 && segments[i - 1].to.z() < segments[i - 1].from.z()))
-          descents.push_back(segments[i].line);
-    }
   }
   try {
     p.shape = stock::make_end_mill(m.shape, 0.5 * m.tool.diameter, m.corner_radius, m.flute_length);
     (void)stock::make_dexel_cutter(p.shape, p.tool, p.centre_cutting);  // what the cut on the stock models
   } catch (const UserError& e) {
     fail("milling.tool", std::string("[milling.tool] ") + e.what());
+  }
+  if (trajectory_.toolpath) {
+    const auto& segments = trajectory_.toolpath->segments();
+    for (size_t i = 0; i < segments.size(); ++i)
+      if (segments[i].to.z() < segments[i].from.z() || (i > 0 && segments[i - 1].to.z() < segments[i - 1].from.z()))
+        descents.push_back(segments[i].line);
+  }
+  // the predicted force (control/predicted_force.hpp) is a flat end mill's with its axis along the
+  // normal: refused where the dexel stock cuts anything else
+  const ControllerSpec* c = spec.controller ? &*spec.controller : nullptr;
+  if (c && c->deflection_compensation && c->deflection_force == control::DeflectionForce::predicted) {
+    const double tilt = std::acos(std::clamp(p.nominal_axis.normalized().z(), -1.0, 1.0));
+    if (m.shape != stock::EndShape::flat)
+      fail("controller.deflection_compensation",
+           "deflection_compensation = { force = \"predicted\" } predicts a flat end mill's force; this tool is a " +
+               std::string(m.shape == stock::EndShape::ball ? "ball" : "bull-nose") +
+               " end mill: use force = \"sensed\"");
+    // a descent into the box (within the tool's radius of its footprint, below its top face), not an approach in air
+    bool descends_into_box = !trajectory_.toolpath && p.programmed_descent && p.programmed_descent(trajectory_.start_time);
+    if (trajectory_.toolpath)
+      for (const control::ToolpathSegment& g : trajectory_.toolpath->segments()) {
+        if (!(g.to.z() < g.from.z()) || !(g.to.z() < 0)) continue;
+        for (int k = 0; k <= 32 && !descends_into_box; ++k) {
+          const Eigen::Vector3d q = g.point(g.length * k / 32);
+          const double dx = std::max({0.0, -q.x(), q.x() - p.size.x()}), dy = std::max({0.0, q.y(), -q.y() - p.size.y()});
+          descends_into_box = q.z() < 0 && std::hypot(dx, dy) < p.shape.radius;
+        }
+      }
+    if (descends_into_box)
+      fail("controller.deflection_compensation",
+           "deflection_compensation = { force = \"predicted\" } predicts the flank's cut at a constant depth; the "
+           "program goes down along the tool axis, where the end teeth's thrust is not predicted: use force = \"sensed\"");
+    if (tilt > stock::max_untilted_angle(p)) {
+      char text[300];
+      std::snprintf(text, sizeof text,
+                    "deflection_compensation = { force = \"predicted\" } takes the tool axis along the workpiece "
+                    "normal; the programmed axis is %.3g deg off it (beyond %.3g deg): use force = \"sensed\"",
+                    tilt * 180 / M_PI, stock::max_untilted_angle(p) * 180 / M_PI);
+      fail("controller.deflection_compensation", text);
+    }
   }
   try {
     stock::DexelStock::check_size(p.size, p.resolution);
