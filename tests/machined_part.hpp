@@ -27,11 +27,13 @@ struct StlMesh {
     for (const auto& t : triangles) n += degenerate(t);
     return n;
   }
-  // Every directed edge a -> b of the triangles with an area met by exactly one b -> a (and no
-  // edge twice the same way): the mesh is closed, each edge between two faces, and consistently
-  // oriented. Vertices compared as floats (a writer that welds its vertices writes the same floats
-  // for the same point).
-  bool closed_and_oriented() const {
+  // The directed edges a -> b of the triangles with an area, counted.
+  struct EdgeCount {
+    size_t faces = 0;
+    size_t unmatched = 0;     // edges used more often one way than the other: the mesh is open there
+    size_t non_manifold = 0;  // edges (either way) used more than once each way: two columns touching along an edge
+  };
+  EdgeCount edges() const {
     using Key = std::array<uint32_t, 6>;  // the two ends' bits
     struct Hash {
       size_t operator()(const Key& k) const {
@@ -46,23 +48,28 @@ struct StlMesh {
       std::memcpy(k.data(), v, sizeof v);
       return k;
     };
-    std::unordered_map<Key, int, Hash> edges;
-    edges.reserve(3 * triangles.size());
-    size_t faces = 0;
+    std::unordered_map<Key, int, Hash> count;
+    count.reserve(3 * triangles.size());
+    EdgeCount out;
     for (const auto& t : triangles) {
       if (degenerate(t)) continue;
-      ++faces;
-      for (int k = 0; k < 3; ++k)
-        if (++edges[key(t[size_t(k)], t[size_t((k + 1) % 3)])] > 1) return false;
+      ++out.faces;
+      for (int k = 0; k < 3; ++k) ++count[key(t[size_t(k)], t[size_t((k + 1) % 3)])];
     }
-    for (const auto& t : triangles) {
-      if (degenerate(t)) continue;
-      for (int k = 0; k < 3; ++k) {
-        const auto r = edges.find(key(t[size_t((k + 1) % 3)], t[size_t(k)]));
-        if (r == edges.end() || r->second != 1) return false;
-      }
+    for (const auto& [k, n] : count) {
+      const Key reverse = {k[3], k[4], k[5], k[0], k[1], k[2]};
+      const auto r = count.find(reverse);
+      if (r == count.end() || r->second != n) ++out.unmatched;
+      if (n > 1 && k < reverse) ++out.non_manifold;
     }
-    return faces > 0;
+    return out;
+  }
+  // Closed and consistently oriented: every directed edge a -> b met as often by b -> a (the
+  // triangles without area left out). Vertices compared as floats (a writer that welds its
+  // vertices writes the same floats for the same point).
+  bool closed_and_oriented() const {
+    const EdgeCount e = edges();
+    return e.faces > 0 && e.unmatched == 0;
   }
   // Enclosed volume by the divergence theorem: the sum of the signed tetrahedra (origin, a, b, c).
   double volume() const {

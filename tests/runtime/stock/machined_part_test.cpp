@@ -25,12 +25,13 @@ TEST_CASE("robomill mill: the ball raster's stock.stl is a closed mesh enclosing
   const double removed = summary["removed_volume_m3"].get<double>();
   const robomill::test::StlMesh part = robomill::test::read_binary_stl(dir / "out" / "stock.stl");
 
-  // (1) Closed and oriented: every directed edge met once by its reverse (the mesh a slicer or a
-  // CAD tool takes as a solid), the triangles without area left out (walls between columns whose
-  // tops differ by less than a float's resolution: the STL stores floats; reported, not checked).
+  // (1) Closed and oriented: every directed edge met as often by its reverse (docs/stock.md's
+  // criterion), the triangles without area left out (walls between columns whose tops differ by
+  // less than a float's resolution: the STL stores floats) and the edges shared by four faces
+  // (columns touching along a vertical edge) counted: both reported, not checked.
   CHECK(part.closed_and_oriented());
-  std::printf("ball raster: stock.stl has %zu triangles without area (of %zu)\n", part.degenerate_count(),
-              part.triangles.size());
+  std::printf("ball raster: stock.stl has %zu triangles, %zu without area, %zu edges shared by four faces\n",
+              part.triangles.size(), part.degenerate_count(), part.edges().non_manifold);
 
   // (2) Reference: conservation of material. The part's volume by the divergence theorem over the
   // STL's triangles equals the stock's (the case's 10 x 9 mm block, its top at z = 0: the box the
