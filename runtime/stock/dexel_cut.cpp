@@ -164,6 +164,51 @@ void helicoid_clip(const Vector3d& q0, int k, const Vector3d& w, const Vector3d&
   }
 }
 
+// One edge of a wedge (a direction (p, q) from the wedge's apex, the line's coordinate first)
+// on the lines parallel to the first axis at offset d across: the half-plane left of the
+// direction (left = true) or right of it bounds the coordinate t - c by d p / q, from below or
+// above by the sign of q; q = 0: all the line or none by the sign of d p.
+struct RowClip {
+  double ratio = 0, q = 0, p = 0;
+  bool left = true;
+  static RowClip of(double p, double q, bool left) {
+    RowClip r;
+    r.p = p, r.q = q, r.left = left;
+    r.ratio = std::abs(q) < 1e-300 ? 0.0 : p / q;
+    return r;
+  }
+  // left: p d - q (t - c) >= 0; right: q (t - c) - p d >= 0
+  bool clip(double c, double d, double& t0, double& t1) const {
+    if (std::abs(q) < 1e-300) return left ? p * d >= 0 : -p * d >= 0;
+    const double t = c + d * ratio;
+    if ((q > 0) == left)
+      t1 = std::min(t1, t);
+    else
+      t0 = std::max(t0, t);
+    return t0 < t1;
+  }
+};
+
+// The box of the sector of radius R about c between angles a and a + span (span < pi; da, db
+// their directions): its two rim ends, the centre and the rim's extremes it passes.
+void sector_box(const Vector2d& c, double R, double a, double span, const Vector2d& da, const Vector2d& db,
+                Vector2d& lo, Vector2d& hi) {
+  if (span >= M_PI) {
+    lo = c - Vector2d(R, R), hi = c + Vector2d(R, R);
+    return;
+  }
+  lo = c.cwiseMin(c + R * da).cwiseMin(c + R * db);
+  hi = c.cwiseMax(c + R * da).cwiseMax(c + R * db);
+  for (long q = long(std::ceil(a / (M_PI / 2))); q * (M_PI / 2) <= a + span; ++q) {
+    switch (((q % 4) + 4) % 4) {
+      case 0: hi.x() = c.x() + R; break;
+      case 1: hi.y() = c.y() + R; break;
+      case 2: lo.x() = c.x() - R; break;
+      default: lo.y() = c.y() - R; break;
+    }
+  }
+}
+
 // The range of c cos(a - psi) over a in [a0, a1].
 void cosine_range(double c, double psi, double a0, double a1, double& lo, double& hi) {
   if (a1 - a0 >= 2 * M_PI) {
@@ -343,6 +388,11 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
   const Vector3d& cell = stock.cell();
   const DexelGrid &gx = stock.grid(0), &gy = stock.grid(1), &gz = stock.grid(2);
   const double tol = stock.tolerance();
+  auto index_range = [&](int axis, double a, double b, int& i0, int& i1) {
+    i0 = std::max(0, int(std::ceil((a - lo[axis]) / cell[axis] - 0.5)));
+    i1 = std::min(stock.cells(axis) - 1, int(std::floor((b - lo[axis]) / cell[axis] - 0.5)));
+  };
+  thread_local std::vector<double> chord_x, chord_y;  // grown once, no allocation a step
   for (int s = 0; s < steps; ++s) {
     const double ts = theta0 + s * delta;
     const Vector3d tip = tip0 + (tip1 - tip0) * (double(s + 1) / steps);
@@ -350,6 +400,23 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
     // heights of the tool inside the stock
     const double h0 = std::max(0.0, lo.z() - tip.z()), h1 = std::min(L, hi.z() - tip.z());
     if (h0 > h1) continue;
+    // the disc's chord on each x and y line (half-width, negative off the disc): shared by the
+    // rows and the teeth of the sub-step
+    int cx0, cx1, cy0, cy1;
+    index_range(0, c.x() - R, c.x() + R, cx0, cx1);
+    index_range(1, c.y() - R, c.y() + R, cy0, cy1);
+    cx0 = std::max(0, cx0 - 1), cx1 = std::min(stock.cells(0) - 1, cx1 + 1);
+    cy0 = std::max(0, cy0 - 1), cy1 = std::min(stock.cells(1) - 1, cy1 + 1);
+    if (cx0 > cx1 || cy0 > cy1) continue;
+    chord_x.resize(size_t(cx1 - cx0 + 1)), chord_y.resize(size_t(cy1 - cy0 + 1));
+    for (int ix = cx0; ix <= cx1; ++ix) {
+      const double dx = stock.centre(0, ix) - c.x();
+      chord_x[size_t(ix - cx0)] = std::abs(dx) > R ? -1.0 : std::sqrt(R * R - dx * dx);
+    }
+    for (int iy = cy0; iy <= cy1; ++iy) {
+      const double dy = stock.centre(1, iy) - c.y();
+      chord_y[size_t(iy - cy0)] = std::abs(dy) > R ? -1.0 : std::sqrt(R * R - dy * dy);
+    }
     for (int j = 0; j < cutter.teeth.teeth; ++j) {
       // the arc swept at height h runs counter-clockwise from A + sigma kappa h over `span`
       const double tau = cutter.teeth.tooth_angle[size_t(j)];
@@ -371,43 +438,71 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
           blo = blo.cwiseMin(p), bhi = bhi.cwiseMax(p);
         }
       }
-      auto index_range = [&](int axis, double a, double b, int& i0, int& i1) {
-        i0 = std::max(0, int(std::ceil((a - lo[axis]) / cell[axis] - 0.5)));
-        i1 = std::min(stock.cells(axis) - 1, int(std::floor((b - lo[axis]) / cell[axis] - 0.5)));
-      };
       int ix0, ix1, iy0, iy1, iz0, iz1;
       index_range(0, blo.x(), bhi.x(), ix0, ix1);
       index_range(1, blo.y(), bhi.y(), iy0, iy1);
       index_range(2, tip.z() + h0, tip.z() + h1, iz0, iz1);
-      // x lines (u = y, v = z) and y lines (u = z, v = x): planar wedges at their height
+      ix0 = std::max(ix0, cx0), ix1 = std::min(ix1, cx1), iy0 = std::max(iy0, cy0), iy1 = std::min(iy1, cy1);
+      // x lines (u = y, v = z) and y lines (u = z, v = x): planar wedges at their height. Each
+      // row visits only the lines its own sector (2 deg wide, not the helix's whole box) crosses,
+      // one line of margin each side; the others' clips are empty.
       for (int iz = iz0; iz <= iz1; ++iz) {
         const double z = stock.centre(2, iz), h = z - tip.z();
         if (h < 0 || h > L) continue;
         const double a = arc_start(h);
         const Vector2d da(std::cos(a), std::sin(a)), db(std::cos(a + span), std::sin(a + span));
-        for (int iy = iy0; iy <= iy1; ++iy) {
-          const double y = stock.centre(1, iy), dy = y - c.y();
-          if (std::abs(dy) > R) continue;
-          const double w = std::sqrt(R * R - dy * dy);
+        Vector2d slo, shi;
+        sector_box(c, R, a, span, da, db, slo, shi);
+        int ry0, ry1, rx0, rx1;
+        index_range(1, slo.y(), shi.y(), ry0, ry1);
+        index_range(0, slo.x(), shi.x(), rx0, rx1);
+        ry0 = std::max(iy0, ry0 - 1), ry1 = std::min(iy1, ry1 + 1);
+        rx0 = std::max(ix0, rx0 - 1), rx1 = std::min(ix1, rx1 + 1);
+        // the wedge's two edges on a line at offset d from c across it: a bound c + d * ratio
+        // on the line's coordinate (wedge_clip's half-planes, with the row's division hoisted)
+        const RowClip xa = RowClip::of(da.x(), da.y(), true), xb = RowClip::of(db.x(), db.y(), false);
+        for (int iy = ry0; iy <= ry1; ++iy) {
+          const double w = chord_y[size_t(iy - cy0)];
+          if (!(w >= 0)) continue;
+          const double dy = stock.centre(1, iy) - c.y();
           double t0 = std::max(c.x() - w, blo.x()), t1 = std::min(c.x() + w, bhi.x());
-          // no material on the chord within the sector's box: nothing to clip
+          // no material on the chord within the sector's box, or on the clipped piece: cut_line
+          // would leave the line as it is
           const size_t idx = size_t(iy) + size_t(gx.nu) * iz;
           if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
-          if (wedge_clip(c, Vector2d(0, y), Vector2d(1, 0), da, db, t0, t1)) stock.cut_line(0, iy, iz, t0, t1);
+          if (!xa.clip(c.x(), dy, t0, t1) || !xb.clip(c.x(), dy, t0, t1) || !(t1 - t0 >= tol)) continue;
+          if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
+          stock.cut_line(0, iy, iz, t0, t1);
         }
-        for (int ix = ix0; ix <= ix1; ++ix) {
-          const double x = stock.centre(0, ix), dx = x - c.x();
-          if (std::abs(dx) > R) continue;
-          const double w = std::sqrt(R * R - dx * dx);
+        // y lines: the same with the axes swapped (the wedge mirrored: its edges' roles swap)
+        const RowClip ya = RowClip::of(da.y(), da.x(), false), yb = RowClip::of(db.y(), db.x(), true);
+        for (int ix = rx0; ix <= rx1; ++ix) {
+          const double w = chord_x[size_t(ix - cx0)];
+          if (!(w >= 0)) continue;
+          const double dx = stock.centre(0, ix) - c.x();
           double t0 = std::max(c.y() - w, blo.y()), t1 = std::min(c.y() + w, bhi.y());
           const size_t idx = size_t(iz) + size_t(gy.nu) * ix;
           if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
-          if (wedge_clip(c, Vector2d(x, 0), Vector2d(0, 1), da, db, t0, t1)) stock.cut_line(1, iz, ix, t0, t1);
+          if (!ya.clip(c.y(), dx, t0, t1) || !yb.clip(c.y(), dx, t0, t1) || !(t1 - t0 >= tol)) continue;
+          if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
+          stock.cut_line(1, iz, ix, t0, t1);
         }
       }
-      // z lines: at a fixed angle the helical edge passes over a range of heights
-      for (int iy = iy0; iy <= iy1; ++iy)
-        for (int ix = ix0; ix <= ix1; ++ix) {
+      // z lines: at a fixed angle the helical edge passes over a range of heights. A row of them
+      // visits only the columns inside the sector of all heights' arcs (one of margin each side).
+      const bool narrow = a_hi - a_lo < M_PI;
+      const Vector2d dlo(std::cos(a_lo), std::sin(a_lo)), dhi(std::cos(a_hi), std::sin(a_hi));
+      for (int iy = iy0; iy <= iy1; ++iy) {
+        int jx0 = ix0, jx1 = ix1;
+        if (narrow) {
+          const double w = chord_y[size_t(iy - cy0)];
+          if (!(w >= 0)) continue;
+          double t0 = c.x() - w, t1 = c.x() + w;
+          if (!wedge_clip(c, Vector2d(0, stock.centre(1, iy)), Vector2d(1, 0), dlo, dhi, t0, t1)) continue;
+          index_range(0, t0, t1, jx0, jx1);
+          jx0 = std::max(ix0, jx0 - 1), jx1 = std::min(ix1, jx1 + 1);
+        }
+        for (int ix = jx0; ix <= jx1; ++ix) {
           const Vector2d d(stock.centre(0, ix) - c.x(), stock.centre(1, iy) - c.y());
           if (d.squaredNorm() > R * R) continue;
           const size_t idx = size_t(ix) + size_t(gz.nu) * iy;  // cut down to the tool's reach already
@@ -428,6 +523,7 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
             if (ha < hb) stock.cut_line(2, ix, iy, tip.z() + ha, tip.z() + hb);
           }
         }
+      }
     }
   }
 }
