@@ -388,119 +388,191 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
   const Vector3d& cell = stock.cell();
   const DexelGrid &gx = stock.grid(0), &gy = stock.grid(1), &gz = stock.grid(2);
   const double tol = stock.tolerance();
+  const int teeth = cutter.teeth.teeth;
   auto index_range = [&](int axis, double a, double b, int& i0, int& i1) {
     i0 = std::max(0, int(std::ceil((a - lo[axis]) / cell[axis] - 0.5)));
     i1 = std::min(stock.cells(axis) - 1, int(std::floor((b - lo[axis]) / cell[axis] - 0.5)));
   };
-  thread_local std::vector<double> chord_x, chord_y;  // grown once, no allocation a step
-  for (int s = 0; s < steps; ++s) {
-    const double ts = theta0 + s * delta;
-    const Vector3d tip = tip0 + (tip1 - tip0) * (double(s + 1) / steps);
-    const Vector2d c = tip.head<2>();
-    // heights of the tool inside the stock
-    const double h0 = std::max(0.0, lo.z() - tip.z()), h1 = std::min(L, hi.z() - tip.z());
-    if (h0 > h1) continue;
-    // the disc's chord on each x and y line (half-width, negative off the disc): shared by the
-    // rows and the teeth of the sub-step
+  // What each sub-step s and tooth j sweeps: the tip, the tool's heights in the stock, the disc's
+  // chord on each x and y line (half-width, negative off the disc; shared by the rows and the
+  // teeth), the sector's box over those heights.
+  struct Sub {
+    Vector3d tip;
+    Vector2d c;
+    double h0, h1;
     int cx0, cx1, cy0, cy1;
-    index_range(0, c.x() - R, c.x() + R, cx0, cx1);
-    index_range(1, c.y() - R, c.y() + R, cy0, cy1);
-    cx0 = std::max(0, cx0 - 1), cx1 = std::min(stock.cells(0) - 1, cx1 + 1);
-    cy0 = std::max(0, cy0 - 1), cy1 = std::min(stock.cells(1) - 1, cy1 + 1);
-    if (cx0 > cx1 || cy0 > cy1) continue;
-    chord_x.resize(size_t(cx1 - cx0 + 1)), chord_y.resize(size_t(cy1 - cy0 + 1));
-    for (int ix = cx0; ix <= cx1; ++ix) {
+    bool cuts;
+  };
+  struct Sector {
+    double A, a_lo, a_hi;
+    Vector2d blo, bhi;
+    int ix0, ix1, iy0, iy1, iz0, iz1;
+  };
+  thread_local std::vector<Sub> sub;  // grown once: nothing allocated a step
+  thread_local std::vector<Sector> sector;
+  thread_local std::vector<double> chord_x, chord_y;
+  thread_local std::vector<size_t> chord_x0, chord_y0;
+  sub.resize(size_t(steps)), sector.resize(size_t(steps) * size_t(teeth));
+  chord_x0.resize(size_t(steps)), chord_y0.resize(size_t(steps));
+  chord_x.clear(), chord_y.clear();
+  const double sigma = dir > 0 ? -1.0 : 1.0;
+  for (int s = 0; s < steps; ++s) {
+    Sub& b = sub[size_t(s)];
+    const double ts = theta0 + s * delta;
+    b.tip = tip0 + (tip1 - tip0) * (double(s + 1) / steps);
+    b.c = b.tip.head<2>();
+    const Vector2d& c = b.c;
+    b.h0 = std::max(0.0, lo.z() - b.tip.z()), b.h1 = std::min(L, hi.z() - b.tip.z());
+    index_range(0, c.x() - R, c.x() + R, b.cx0, b.cx1);
+    index_range(1, c.y() - R, c.y() + R, b.cy0, b.cy1);
+    b.cx0 = std::max(0, b.cx0 - 1), b.cx1 = std::min(stock.cells(0) - 1, b.cx1 + 1);
+    b.cy0 = std::max(0, b.cy0 - 1), b.cy1 = std::min(stock.cells(1) - 1, b.cy1 + 1);
+    b.cuts = b.h0 <= b.h1 && b.cx0 <= b.cx1 && b.cy0 <= b.cy1;
+    if (!b.cuts) continue;
+    chord_x0[size_t(s)] = chord_x.size(), chord_y0[size_t(s)] = chord_y.size();
+    for (int ix = b.cx0; ix <= b.cx1; ++ix) {
       const double dx = stock.centre(0, ix) - c.x();
-      chord_x[size_t(ix - cx0)] = std::abs(dx) > R ? -1.0 : std::sqrt(R * R - dx * dx);
+      chord_x.push_back(std::abs(dx) > R ? -1.0 : std::sqrt(R * R - dx * dx));
     }
-    for (int iy = cy0; iy <= cy1; ++iy) {
+    for (int iy = b.cy0; iy <= b.cy1; ++iy) {
       const double dy = stock.centre(1, iy) - c.y();
-      chord_y[size_t(iy - cy0)] = std::abs(dy) > R ? -1.0 : std::sqrt(R * R - dy * dy);
+      chord_y.push_back(std::abs(dy) > R ? -1.0 : std::sqrt(R * R - dy * dy));
     }
-    for (int j = 0; j < cutter.teeth.teeth; ++j) {
+    for (int j = 0; j < teeth; ++j) {
+      Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
       // the arc swept at height h runs counter-clockwise from A + sigma kappa h over `span`
       const double tau = cutter.teeth.tooth_angle[size_t(j)];
-      const double A = dir > 0 ? ts - overlap + tau : -(ts + delta + tau), sigma = dir > 0 ? -1.0 : 1.0;
-      auto arc_start = [&](double h) { return A + sigma * kappa * h; };
-      // the sector's bounding box over the heights in the stock
-      const double a_lo = std::min(arc_start(h0), arc_start(h1)), a_hi = std::max(arc_start(h0), arc_start(h1)) + span;
+      w.A = dir > 0 ? ts - overlap + tau : -(ts + delta + tau);
+      const double a0 = w.A + sigma * kappa * b.h0, a1 = w.A + sigma * kappa * b.h1;
+      w.a_lo = std::min(a0, a1), w.a_hi = std::max(a0, a1) + span;
       Vector2d blo = c, bhi = c;
-      if (a_hi - a_lo >= M_PI) {
+      if (w.a_hi - w.a_lo >= M_PI) {
         blo -= Vector2d(R, R), bhi += Vector2d(R, R);
       } else {
-        for (double a : {a_lo, a_hi}) {
+        for (double a : {w.a_lo, w.a_hi}) {
           const Vector2d p = c + R * Vector2d(std::cos(a), std::sin(a));
           blo = blo.cwiseMin(p), bhi = bhi.cwiseMax(p);
         }
-        for (int q = int(std::ceil(a_lo / (M_PI / 2))); q * (M_PI / 2) <= a_hi; ++q) {
+        for (int q = int(std::ceil(w.a_lo / (M_PI / 2))); q * (M_PI / 2) <= w.a_hi; ++q) {
           const double a = q * (M_PI / 2);
           const Vector2d p = c + R * Vector2d(std::cos(a), std::sin(a));
           blo = blo.cwiseMin(p), bhi = bhi.cwiseMax(p);
         }
       }
-      int ix0, ix1, iy0, iy1, iz0, iz1;
-      index_range(0, blo.x(), bhi.x(), ix0, ix1);
-      index_range(1, blo.y(), bhi.y(), iy0, iy1);
-      index_range(2, tip.z() + h0, tip.z() + h1, iz0, iz1);
-      ix0 = std::max(ix0, cx0), ix1 = std::min(ix1, cx1), iy0 = std::max(iy0, cy0), iy1 = std::min(iy1, cy1);
-      // x lines (u = y, v = z) and y lines (u = z, v = x): planar wedges at their height. Each
-      // row visits only the lines its own sector (2 deg wide, not the helix's whole box) crosses,
-      // one line of margin each side; the others' clips are empty.
-      for (int iz = iz0; iz <= iz1; ++iz) {
-        const double z = stock.centre(2, iz), h = z - tip.z();
-        if (h < 0 || h > L) continue;
-        const double a = arc_start(h);
-        const Vector2d da(std::cos(a), std::sin(a)), db(std::cos(a + span), std::sin(a + span));
-        Vector2d slo, shi;
-        sector_box(c, R, a, span, da, db, slo, shi);
-        int ry0, ry1, rx0, rx1;
-        index_range(1, slo.y(), shi.y(), ry0, ry1);
-        index_range(0, slo.x(), shi.x(), rx0, rx1);
-        ry0 = std::max(iy0, ry0 - 1), ry1 = std::min(iy1, ry1 + 1);
-        rx0 = std::max(ix0, rx0 - 1), rx1 = std::min(ix1, rx1 + 1);
-        // the wedge's two edges on a line at offset d from c across it: a bound c + d * ratio
-        // on the line's coordinate (wedge_clip's half-planes, with the row's division hoisted)
-        const RowClip xa = RowClip::of(da.x(), da.y(), true), xb = RowClip::of(db.x(), db.y(), false);
-        for (int iy = ry0; iy <= ry1; ++iy) {
-          const double w = chord_y[size_t(iy - cy0)];
-          if (!(w >= 0)) continue;
-          const double dy = stock.centre(1, iy) - c.y();
-          double t0 = std::max(c.x() - w, blo.x()), t1 = std::min(c.x() + w, bhi.x());
-          // no material on the chord within the sector's box, or on the clipped piece: cut_line
-          // would leave the line as it is
-          const size_t idx = size_t(iy) + size_t(gx.nu) * iz;
-          if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
-          if (!xa.clip(c.x(), dy, t0, t1) || !xb.clip(c.x(), dy, t0, t1) || !(t1 - t0 >= tol)) continue;
-          if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
-          stock.cut_line(0, iy, iz, t0, t1);
+      w.blo = blo, w.bhi = bhi;
+      index_range(0, blo.x(), bhi.x(), w.ix0, w.ix1);
+      index_range(1, blo.y(), bhi.y(), w.iy0, w.iy1);
+      index_range(2, b.tip.z() + b.h0, b.tip.z() + b.h1, w.iz0, w.iz1);
+      w.ix0 = std::max(w.ix0, b.cx0), w.ix1 = std::min(w.ix1, b.cx1);
+      w.iy0 = std::max(w.iy0, b.cy0), w.iy1 = std::min(w.iy1, b.cy1);
+    }
+  }
+  // x lines (u = y, v = z) and y lines (u = z, v = x): planar wedges at their height. A tooth's
+  // sub-steps are taken together, line by line (each line's cuts in the sub-steps' order; lines
+  // do not interact), and a row visits only the lines one of its sectors (2 deg wide, not the
+  // helix's whole box) crosses, one line of margin each side: the others' clips are empty.
+  struct RowWedge {
+    RowClip xa, xb, ya, yb;
+    int ry0, ry1, rx0, rx1;
+  };
+  constexpr int max_batch = 16;
+  RowWedge row[max_batch];
+  for (int j = 0; j < teeth; ++j)
+    for (int s_begin = 0; s_begin < steps; s_begin += max_batch) {
+      const int s_end = std::min(steps, s_begin + max_batch);
+      int iz_lo = std::numeric_limits<int>::max(), iz_hi = -1;
+      for (int s = s_begin; s < s_end; ++s)
+        if (sub[size_t(s)].cuts) {
+          const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+          iz_lo = std::min(iz_lo, w.iz0), iz_hi = std::max(iz_hi, w.iz1);
         }
-        // y lines: the same with the axes swapped (the wedge mirrored: its edges' roles swap)
-        const RowClip ya = RowClip::of(da.y(), da.x(), false), yb = RowClip::of(db.y(), db.x(), true);
-        for (int ix = rx0; ix <= rx1; ++ix) {
-          const double w = chord_x[size_t(ix - cx0)];
-          if (!(w >= 0)) continue;
-          const double dx = stock.centre(0, ix) - c.x();
-          double t0 = std::max(c.y() - w, blo.y()), t1 = std::min(c.y() + w, bhi.y());
+      for (int iz = iz_lo; iz <= iz_hi; ++iz) {
+        const double z = stock.centre(2, iz);
+        int uy0 = std::numeric_limits<int>::max(), uy1 = -1, ux0 = uy0, ux1 = -1;
+        for (int s = s_begin; s < s_end; ++s) {
+          RowWedge& r = row[s - s_begin];
+          r.ry0 = r.rx0 = 0, r.ry1 = r.rx1 = -1;
+          const Sub& b = sub[size_t(s)];
+          if (!b.cuts) continue;
+          const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+          const double h = z - b.tip.z();
+          if (iz < w.iz0 || iz > w.iz1 || h < 0 || h > L) continue;
+          const double a = w.A + sigma * kappa * h;
+          const Vector2d da(std::cos(a), std::sin(a)), db(std::cos(a + span), std::sin(a + span));
+          Vector2d slo, shi;
+          sector_box(b.c, R, a, span, da, db, slo, shi);
+          index_range(1, slo.y(), shi.y(), r.ry0, r.ry1);
+          index_range(0, slo.x(), shi.x(), r.rx0, r.rx1);
+          r.ry0 = std::max(w.iy0, r.ry0 - 1), r.ry1 = std::min(w.iy1, r.ry1 + 1);
+          r.rx0 = std::max(w.ix0, r.rx0 - 1), r.rx1 = std::min(w.ix1, r.rx1 + 1);
+          // the wedge's two edges on a line at offset d from c across it: a bound c + d * ratio
+          // on the line's coordinate (wedge_clip's half-planes, the row's division hoisted); on
+          // the y lines the axes swap and so do the edges' sides
+          r.xa = RowClip::of(da.x(), da.y(), true), r.xb = RowClip::of(db.x(), db.y(), false);
+          r.ya = RowClip::of(da.y(), da.x(), false), r.yb = RowClip::of(db.y(), db.x(), true);
+          if (r.ry0 <= r.ry1) uy0 = std::min(uy0, r.ry0), uy1 = std::max(uy1, r.ry1);
+          if (r.rx0 <= r.rx1) ux0 = std::min(ux0, r.rx0), ux1 = std::max(ux1, r.rx1);
+        }
+        for (int iy = uy0; iy <= uy1; ++iy) {
+          const size_t idx = size_t(iy) + size_t(gx.nu) * iz;
+          for (int s = s_begin; s < s_end; ++s) {
+            const RowWedge& r = row[s - s_begin];
+            if (iy < r.ry0 || iy > r.ry1) continue;
+            const Sub& b = sub[size_t(s)];
+            const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+            const double cw = chord_y[chord_y0[size_t(s)] + size_t(iy - b.cy0)];
+            if (!(cw >= 0)) continue;
+            const double dy = stock.centre(1, iy) - b.c.y();
+            double t0 = std::max(b.c.x() - cw, w.blo.x()), t1 = std::min(b.c.x() + cw, w.bhi.x());
+            // no material on the chord within the sector's box, or on the clipped piece:
+            // cut_line would leave the line as it is
+            if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
+            if (!r.xa.clip(b.c.x(), dy, t0, t1) || !r.xb.clip(b.c.x(), dy, t0, t1) || !(t1 - t0 >= tol)) continue;
+            if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
+            stock.cut_line(0, iy, iz, t0, t1);
+          }
+        }
+        for (int ix = ux0; ix <= ux1; ++ix) {
           const size_t idx = size_t(iz) + size_t(gy.nu) * ix;
-          if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
-          if (!ya.clip(c.y(), dx, t0, t1) || !yb.clip(c.y(), dx, t0, t1) || !(t1 - t0 >= tol)) continue;
-          if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
-          stock.cut_line(1, iz, ix, t0, t1);
+          for (int s = s_begin; s < s_end; ++s) {
+            const RowWedge& r = row[s - s_begin];
+            if (ix < r.rx0 || ix > r.rx1) continue;
+            const Sub& b = sub[size_t(s)];
+            const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+            const double cw = chord_x[chord_x0[size_t(s)] + size_t(ix - b.cx0)];
+            if (!(cw >= 0)) continue;
+            const double dx = stock.centre(0, ix) - b.c.x();
+            double t0 = std::max(b.c.y() - cw, w.blo.y()), t1 = std::min(b.c.y() + cw, w.bhi.y());
+            if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
+            if (!r.ya.clip(b.c.y(), dx, t0, t1) || !r.yb.clip(b.c.y(), dx, t0, t1) || !(t1 - t0 >= tol)) continue;
+            if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
+            stock.cut_line(1, iz, ix, t0, t1);
+          }
         }
       }
-      // z lines: at a fixed angle the helical edge passes over a range of heights. A row of them
-      // visits only the columns inside the sector of all heights' arcs (one of margin each side).
-      const bool narrow = a_hi - a_lo < M_PI;
-      const Vector2d dlo(std::cos(a_lo), std::sin(a_lo)), dhi(std::cos(a_hi), std::sin(a_hi));
-      for (int iy = iy0; iy <= iy1; ++iy) {
-        int jx0 = ix0, jx1 = ix1;
+    }
+  // z lines: at a fixed angle the helical edge passes over a range of heights. A row of them
+  // visits only the columns inside the sector of all heights' arcs (one of margin each side).
+  for (int s = 0; s < steps; ++s) {
+    const Sub& b = sub[size_t(s)];
+    if (!b.cuts) continue;
+    const Vector2d& c = b.c;
+    const Vector3d& tip = b.tip;
+    const double h0 = b.h0, h1 = b.h1;
+    for (int j = 0; j < teeth; ++j) {
+      const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+      const double A = w.A;
+      const bool narrow = w.a_hi - w.a_lo < M_PI;
+      const Vector2d dlo(std::cos(w.a_lo), std::sin(w.a_lo)), dhi(std::cos(w.a_hi), std::sin(w.a_hi));
+      for (int iy = w.iy0; iy <= w.iy1; ++iy) {
+        int jx0 = w.ix0, jx1 = w.ix1;
         if (narrow) {
-          const double w = chord_y[size_t(iy - cy0)];
-          if (!(w >= 0)) continue;
-          double t0 = c.x() - w, t1 = c.x() + w;
+          const double cw = chord_y[chord_y0[size_t(s)] + size_t(iy - b.cy0)];
+          if (!(cw >= 0)) continue;
+          double t0 = c.x() - cw, t1 = c.x() + cw;
           if (!wedge_clip(c, Vector2d(0, stock.centre(1, iy)), Vector2d(1, 0), dlo, dhi, t0, t1)) continue;
           index_range(0, t0, t1, jx0, jx1);
-          jx0 = std::max(ix0, jx0 - 1), jx1 = std::min(ix1, jx1 + 1);
+          jx0 = std::max(w.ix0, jx0 - 1), jx1 = std::min(w.ix1, jx1 + 1);
         }
         for (int ix = jx0; ix <= jx1; ++ix) {
           const Vector2d d(stock.centre(0, ix) - c.x(), stock.centre(1, iy) - c.y());
