@@ -6,6 +6,7 @@
 // material boundary along each line; between lines the resolution is one cell. Coordinates are
 // the workpiece frame's (top face z = 0 for the cases, material below), m.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <vector>
 
 #include "stock/end_mill.hpp"
@@ -87,6 +88,17 @@ class DexelStock {
 // Removes [t0, t1] from the sorted segments of one line, leaving no piece shorter than tol and
 // ignoring overlaps shorter than tol. Returns whether the line changed.
 bool subtract_interval(std::vector<Segment>& segments, double t0, double t1, double tol);
+
+// Whether subtract_interval(segments, t0, t1, tol) would leave the segments as they are (no
+// segment overlaps [t0, t1] by tol or more): then so would any part of [t0, t1].
+inline bool leaves_unchanged(const std::vector<Segment>& segments, double t0, double t1, double tol) {
+  for (const Segment& g : segments) {
+    if (g.hi <= t0 + tol) continue;
+    if (g.lo >= t1 - tol) return true;
+    if (!(std::min(g.hi, t1) - std::max(g.lo, t0) < tol)) return false;
+  }
+  return true;
+}
 
 // The intervals of the line {coordinate `along`^1 = value} (along = 0: a line y = value, its x
 // intervals; along = 1: x = value, its y intervals) inside the polygon, sorted.

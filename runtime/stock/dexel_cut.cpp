@@ -145,16 +145,34 @@ void helicoid_clip(const Vector3d& q0, int k, const Vector3d& w, const Vector3d&
     const double ra = rho(ta), rb = rho(tb);
     const bool up = rb >= ra;
     const double lo = std::min(ra, rb), hi = std::max(ra, rb);
-    // where rho(t) = target on the piece (monotone)
+    // where rho(t) = target on the piece (monotone): Newton's method on rho' = (p x Pe) / |p|^2
+    // - c inside the bracket, bisection when a step leaves it; to 1e-14 m (the bisection this
+    // replaces stopped at 1e-12 m, after about 40 arctangents)
+    const double sgn = up ? 1.0 : -1.0;
     auto solve = [&](double target) {
       if (target <= lo) return up ? ta : tb;
       if (target >= hi) return up ? tb : ta;
-      double x0 = ta, x1 = tb;
-      for (int i = 0; i < 60 && x1 - x0 > 1e-12; ++i) {
-        const double xm = 0.5 * (x0 + x1);
-        ((rho(xm) < target) == up ? x0 : x1) = xm;
+      double x0 = ta, x1 = tb;  // g = sgn (rho - target): g(x0) < 0 <= g(x1)
+      const double g0 = sgn * (ra - target), g1 = sgn * (rb - target);
+      double x = g1 > g0 ? x0 - g0 * (x1 - x0) / (g1 - g0) : 0.5 * (x0 + x1);
+      for (int i = 0; i < 100 && x1 - x0 > 1e-14; ++i) {
+        if (!(x > x0 && x < x1)) x = 0.5 * (x0 + x1);
+        const Vector2d p = p_of(x);
+        const double p2 = p.squaredNorm(), g = sgn * (rho(x) - target);
+        (g < 0 ? x0 : x1) = x;
+        const double slope = p2 < 1e-30 ? 0.0 : sgn * (cross(p, Pe) / p2 - c);
+        if (!(slope > 0)) {
+          x = 0.5 * (x0 + x1);
+          continue;
+        }
+        const double next = x - g / slope;
+        if (std::abs(next - x) < 1e-14) {
+          x = std::clamp(next, x0, x1);
+          break;
+        }
+        x = next;
       }
-      return 0.5 * (x0 + x1);
+      return std::clamp(x, x0, x1);
     };
     for (int m = int(std::floor((lo - span) / (2 * M_PI))); 2 * M_PI * m <= hi; ++m) {
       const double ea = solve(2 * M_PI * m), eb = solve(2 * M_PI * m + span);
@@ -188,6 +206,19 @@ struct RowClip {
     return t0 < t1;
   }
 };
+
+// std::ceil and std::floor to an int, exactly, without the library call (|x| clamped to 1e9: the
+// index ranges they give are clamped to the grid anyway)
+inline int ceil_int(double x) {
+  x = std::clamp(x, -1e9, 1e9);
+  const int i = int(x);
+  return i + (double(i) < x);
+}
+inline int floor_int(double x) {
+  x = std::clamp(x, -1e9, 1e9);
+  const int i = int(x);
+  return i - (double(i) > x);
+}
 
 // The box of the sector of radius R about c between angles a and a + span (span < pi; da, db
 // their directions): its two rim ends, the centre and the rim's extremes it passes.
@@ -287,10 +318,8 @@ void general_remove(DexelStock& stock, const DexelCutter& cutter, double theta0,
               const size_t idx = size_t(iu) + size_t(g.nu) * iv;
               if (g.top[idx] <= blo[k] + tol || g.bottom[idx] >= bhi[k] - tol) continue;
               const Vector3d o = line_origin(stock, g, iu, iv);
-              double t0, t1;
-              if (!line_interval(cutter.shape, pose, o, k, t0, t1)) continue;
-              t0 = std::max(t0, blo[k]), t1 = std::min(t1, bhi[k]);
-              // the slab's heights
+              // the slab's heights first (cheap), then the tool's solid: the same intersection
+              double t0 = blo[k], t1 = bhi[k];
               const Vector3d q0 = o - pose.tip;
               const double qw = q0.dot(w);
               if (std::abs(w[k]) < 1e-12) {
@@ -301,6 +330,11 @@ void general_remove(DexelStock& stock, const DexelCutter& cutter, double theta0,
                 t0 = std::max(t0, a), t1 = std::min(t1, b);
               }
               if (g.top[idx] <= t0 + tol || g.bottom[idx] >= t1 - tol) continue;
+              double s0, s1;
+              if (!line_interval(cutter.shape, pose, o, k, s0, s1)) continue;
+              t0 = std::max(t0, s0), t1 = std::min(t1, s1);
+              // a piece shorter than the tolerance or without material: cut_line would leave it
+              if (!(t1 - t0 >= tol) || g.top[idx] <= t0 + tol || g.bottom[idx] >= t1 - tol) continue;
               helicoid_clip(q0, k, w, e1, e2, A, sigma * kappa, span, t0, t1,
                             [&](double c0, double c1) { stock.cut_line(k, iu, iv, c0, c1); });
             }
@@ -390,8 +424,8 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
   const double tol = stock.tolerance();
   const int teeth = cutter.teeth.teeth;
   auto index_range = [&](int axis, double a, double b, int& i0, int& i1) {
-    i0 = std::max(0, int(std::ceil((a - lo[axis]) / cell[axis] - 0.5)));
-    i1 = std::min(stock.cells(axis) - 1, int(std::floor((b - lo[axis]) / cell[axis] - 0.5)));
+    i0 = std::max(0, ceil_int((a - lo[axis]) / cell[axis] - 0.5));
+    i1 = std::min(stock.cells(axis) - 1, floor_int((b - lo[axis]) / cell[axis] - 0.5));
   };
   // What each sub-step s and tooth j sweeps: the tip, the tool's heights in the stock, the disc's
   // chord on each x and y line (half-width, negative off the disc; shared by the rows and the
@@ -513,8 +547,18 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
           if (r.ry0 <= r.ry1) uy0 = std::min(uy0, r.ry0), uy1 = std::max(uy1, r.ry1);
           if (r.rx0 <= r.rx1) ux0 = std::min(ux0, r.rx0), ux1 = std::max(ux1, r.rx1);
         }
+        // each line's pieces of the tooth's sub-steps; when the hull of them meets no material
+        // (every piece would leave the line as it is) the line is skipped with one look
+        double p0[max_batch], p1[max_batch];
+        auto cut_pieces = [&](int axis, int iu, int iv, int np, double lo_hull, double hi_hull) {
+          const DexelGrid& g = stock.grid(axis);
+          if (np == 0 || leaves_unchanged(g.line[size_t(iu) + size_t(g.nu) * iv], lo_hull, hi_hull, tol)) return;
+          for (int i = 0; i < np; ++i) stock.cut_line(axis, iu, iv, p0[i], p1[i]);
+        };
         for (int iy = uy0; iy <= uy1; ++iy) {
           const size_t idx = size_t(iy) + size_t(gx.nu) * iz;
+          int np = 0;
+          double lo_hull = std::numeric_limits<double>::infinity(), hi_hull = -lo_hull;
           for (int s = s_begin; s < s_end; ++s) {
             const RowWedge& r = row[s - s_begin];
             if (iy < r.ry0 || iy > r.ry1) continue;
@@ -529,11 +573,15 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
             if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
             if (!r.xa.clip(b.c.x(), dy, t0, t1) || !r.xb.clip(b.c.x(), dy, t0, t1) || !(t1 - t0 >= tol)) continue;
             if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
-            stock.cut_line(0, iy, iz, t0, t1);
+            p0[np] = t0, p1[np++] = t1;
+            lo_hull = std::min(lo_hull, t0), hi_hull = std::max(hi_hull, t1);
           }
+          cut_pieces(0, iy, iz, np, lo_hull, hi_hull);
         }
         for (int ix = ux0; ix <= ux1; ++ix) {
           const size_t idx = size_t(iz) + size_t(gy.nu) * ix;
+          int np = 0;
+          double lo_hull = std::numeric_limits<double>::infinity(), hi_hull = -lo_hull;
           for (int s = s_begin; s < s_end; ++s) {
             const RowWedge& r = row[s - s_begin];
             if (ix < r.rx0 || ix > r.rx1) continue;
@@ -546,8 +594,10 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
             if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
             if (!r.ya.clip(b.c.y(), dx, t0, t1) || !r.yb.clip(b.c.y(), dx, t0, t1) || !(t1 - t0 >= tol)) continue;
             if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
-            stock.cut_line(1, iz, ix, t0, t1);
+            p0[np] = t0, p1[np++] = t1;
+            lo_hull = std::min(lo_hull, t0), hi_hull = std::max(hi_hull, t1);
           }
+          cut_pieces(1, iz, ix, np, lo_hull, hi_hull);
         }
       }
     }
@@ -563,14 +613,16 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
       const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
       const double A = w.A;
       const bool narrow = w.a_hi - w.a_lo < M_PI;
-      const Vector2d dlo(std::cos(w.a_lo), std::sin(w.a_lo)), dhi(std::cos(w.a_hi), std::sin(w.a_hi));
+      const RowClip zlo = RowClip::of(std::cos(w.a_lo), std::sin(w.a_lo), true);
+      const RowClip zhi = RowClip::of(std::cos(w.a_hi), std::sin(w.a_hi), false);
       for (int iy = w.iy0; iy <= w.iy1; ++iy) {
         int jx0 = w.ix0, jx1 = w.ix1;
         if (narrow) {
           const double cw = chord_y[chord_y0[size_t(s)] + size_t(iy - b.cy0)];
           if (!(cw >= 0)) continue;
           double t0 = c.x() - cw, t1 = c.x() + cw;
-          if (!wedge_clip(c, Vector2d(0, stock.centre(1, iy)), Vector2d(1, 0), dlo, dhi, t0, t1)) continue;
+          const double dy = stock.centre(1, iy) - c.y();
+          if (!zlo.clip(c.x(), dy, t0, t1) || !zhi.clip(c.x(), dy, t0, t1)) continue;
           index_range(0, t0, t1, jx0, jx1);
           jx0 = std::max(w.ix0, jx0 - 1), jx1 = std::min(w.ix1, jx1 + 1);
         }
