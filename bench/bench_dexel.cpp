@@ -80,7 +80,7 @@ BENCHMARK(BM_DexelTeethSlotStep)->Unit(benchmark::kMicrosecond)->Iterations(8000
 // and axes: the flat end mill along z (the row-aligned sweep and flank force), and the general
 // edge model with a ball end along z and a flat end mill at a 10 deg lead (tilted: the
 // helicoids' clips on every line), as the robot loop's ramps, helices and tilts take it.
-static void teeth_steady(benchmark::State& state, EndShape shape, double lead_deg, bool force) {
+static void teeth_steady(benchmark::State& state, EndShape shape, double lead_deg, bool force, bool general_force = false) {
   const std::vector<Vector2d> box = {Vector2d(0, -0.04), Vector2d(0.06, -0.04), Vector2d(0.06, 0), Vector2d(0, 0)};
   DexelStock stock(box, -0.02, 0, 1e-4);
   robomill::milling::ToolGeometry g;
@@ -101,7 +101,7 @@ static void teeth_steady(benchmark::State& state, EndShape shape, double lead_de
     next.tip.x() += step;
     // the vertical flat end mill: the row-aligned flank force, as the robot loop takes it
     if (force)
-      fx += (lead_deg == 0 && shape == EndShape::flat ? dexel_cutting_force(stock, cutter, law, theta + dtheta, next.tip, chips)
+      fx += (lead_deg == 0 && shape == EndShape::flat && !general_force ? dexel_cutting_force(stock, cutter, law, theta + dtheta, next.tip, chips)
                                                      : dexel_cutting_force(stock, cutter, law, theta + dtheta, next, chips))
                 .x();
     remove_swept_by_teeth(stock, cutter, theta, pose, theta + dtheta, next);
@@ -112,12 +112,15 @@ static void teeth_steady(benchmark::State& state, EndShape shape, double lead_de
 }
 static void BM_DexelTeethSteadyFlatSweep(benchmark::State& s) { teeth_steady(s, EndShape::flat, 0, false); }
 static void BM_DexelTeethSteadyFlatStep(benchmark::State& s) { teeth_steady(s, EndShape::flat, 0, true); }
+// the vertical flat end mill's row-aligned sweep with the general model's force (end teeth included)
+static void BM_DexelTeethSteadyFlatGeneralForceStep(benchmark::State& s) { teeth_steady(s, EndShape::flat, 0, true, true); }
 static void BM_DexelGeneralBallSweep(benchmark::State& s) { teeth_steady(s, EndShape::ball, 0, false); }
 static void BM_DexelGeneralBallStep(benchmark::State& s) { teeth_steady(s, EndShape::ball, 0, true); }
 static void BM_DexelGeneralFlatLead10Sweep(benchmark::State& s) { teeth_steady(s, EndShape::flat, 10, false); }
 static void BM_DexelGeneralFlatLead10Step(benchmark::State& s) { teeth_steady(s, EndShape::flat, 10, true); }
 BENCHMARK(BM_DexelTeethSteadyFlatSweep)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_DexelTeethSteadyFlatStep)->Unit(benchmark::kMicrosecond)->Iterations(1000);
+BENCHMARK(BM_DexelTeethSteadyFlatGeneralForceStep)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_DexelGeneralBallSweep)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_DexelGeneralBallStep)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_DexelGeneralFlatLead10Sweep)->Unit(benchmark::kMicrosecond)->Iterations(1000);
