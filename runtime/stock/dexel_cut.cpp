@@ -145,21 +145,97 @@ void helicoid_clip(const Vector3d& q0, int k, const Vector3d& w, const Vector3d&
     const double ra = rho(ta), rb = rho(tb);
     const bool up = rb >= ra;
     const double lo = std::min(ra, rb), hi = std::max(ra, rb);
-    // where rho(t) = target on the piece (monotone)
+    // where rho(t) = target on the piece (monotone): Newton's method on rho' = (p x Pe) / |p|^2
+    // - c inside the bracket, bisection when a step leaves it; to 1e-14 m (the bisection this
+    // replaces stopped at 1e-12 m, after about 40 arctangents)
+    const double sgn = up ? 1.0 : -1.0;
     auto solve = [&](double target) {
       if (target <= lo) return up ? ta : tb;
       if (target >= hi) return up ? tb : ta;
-      double x0 = ta, x1 = tb;
-      for (int i = 0; i < 60 && x1 - x0 > 1e-12; ++i) {
-        const double xm = 0.5 * (x0 + x1);
-        ((rho(xm) < target) == up ? x0 : x1) = xm;
+      double x0 = ta, x1 = tb;  // g = sgn (rho - target): g(x0) < 0 <= g(x1)
+      const double g0 = sgn * (ra - target), g1 = sgn * (rb - target);
+      double x = g1 > g0 ? x0 - g0 * (x1 - x0) / (g1 - g0) : 0.5 * (x0 + x1);
+      for (int i = 0; i < 100 && x1 - x0 > 1e-14; ++i) {
+        if (!(x > x0 && x < x1)) x = 0.5 * (x0 + x1);
+        const Vector2d p = p_of(x);
+        const double p2 = p.squaredNorm(), g = sgn * (rho(x) - target);
+        (g < 0 ? x0 : x1) = x;
+        const double slope = p2 < 1e-30 ? 0.0 : sgn * (cross(p, Pe) / p2 - c);
+        if (!(slope > 0)) {
+          x = 0.5 * (x0 + x1);
+          continue;
+        }
+        const double next = x - g / slope;
+        if (std::abs(next - x) < 1e-14) {
+          x = std::clamp(next, x0, x1);
+          break;
+        }
+        x = next;
       }
-      return 0.5 * (x0 + x1);
+      return std::clamp(x, x0, x1);
     };
     for (int m = int(std::floor((lo - span) / (2 * M_PI))); 2 * M_PI * m <= hi; ++m) {
       const double ea = solve(2 * M_PI * m), eb = solve(2 * M_PI * m + span);
       const double s0 = std::min(ea, eb), s1 = std::max(ea, eb);
       if (s1 > s0) cut(s0, s1);
+    }
+  }
+}
+
+// One edge of a wedge (a direction (p, q) from the wedge's apex, the line's coordinate first)
+// on the lines parallel to the first axis at offset d across: the half-plane left of the
+// direction (left = true) or right of it bounds the coordinate t - c by d p / q, from below or
+// above by the sign of q; q = 0: all the line or none by the sign of d p.
+struct RowClip {
+  double ratio = 0, q = 0, p = 0;
+  bool left = true;
+  static RowClip of(double p, double q, bool left) {
+    RowClip r;
+    r.p = p, r.q = q, r.left = left;
+    r.ratio = std::abs(q) < 1e-300 ? 0.0 : p / q;
+    return r;
+  }
+  // left: p d - q (t - c) >= 0; right: q (t - c) - p d >= 0
+  bool clip(double c, double d, double& t0, double& t1) const {
+    if (std::abs(q) < 1e-300) return left ? p * d >= 0 : -p * d >= 0;
+    const double t = c + d * ratio;
+    if ((q > 0) == left)
+      t1 = std::min(t1, t);
+    else
+      t0 = std::max(t0, t);
+    return t0 < t1;
+  }
+};
+
+// std::ceil and std::floor to an int, exactly, without the library call (|x| clamped to 1e9: the
+// index ranges they give are clamped to the grid anyway)
+inline int ceil_int(double x) {
+  x = std::clamp(x, -1e9, 1e9);
+  const int i = int(x);
+  return i + (double(i) < x);
+}
+inline int floor_int(double x) {
+  x = std::clamp(x, -1e9, 1e9);
+  const int i = int(x);
+  return i - (double(i) > x);
+}
+
+// The box of the sector of radius R about c between angles a and a + span (span < pi; da, db
+// their directions): its two rim ends, the centre and the rim's extremes it passes.
+void sector_box(const Vector2d& c, double R, double a, double span, const Vector2d& da, const Vector2d& db,
+                Vector2d& lo, Vector2d& hi) {
+  if (span >= M_PI) {
+    lo = c - Vector2d(R, R), hi = c + Vector2d(R, R);
+    return;
+  }
+  lo = c.cwiseMin(c + R * da).cwiseMin(c + R * db);
+  hi = c.cwiseMax(c + R * da).cwiseMax(c + R * db);
+  for (long q = long(std::ceil(a / (M_PI / 2))); q * (M_PI / 2) <= a + span; ++q) {
+    switch (((q % 4) + 4) % 4) {
+      case 0: hi.x() = c.x() + R; break;
+      case 1: hi.y() = c.y() + R; break;
+      case 2: lo.x() = c.x() - R; break;
+      default: lo.y() = c.y() - R; break;
     }
   }
 }
@@ -242,10 +318,8 @@ void general_remove(DexelStock& stock, const DexelCutter& cutter, double theta0,
               const size_t idx = size_t(iu) + size_t(g.nu) * iv;
               if (g.top[idx] <= blo[k] + tol || g.bottom[idx] >= bhi[k] - tol) continue;
               const Vector3d o = line_origin(stock, g, iu, iv);
-              double t0, t1;
-              if (!line_interval(cutter.shape, pose, o, k, t0, t1)) continue;
-              t0 = std::max(t0, blo[k]), t1 = std::min(t1, bhi[k]);
-              // the slab's heights
+              // the slab's heights first (cheap), then the tool's solid: the same intersection
+              double t0 = blo[k], t1 = bhi[k];
               const Vector3d q0 = o - pose.tip;
               const double qw = q0.dot(w);
               if (std::abs(w[k]) < 1e-12) {
@@ -256,6 +330,11 @@ void general_remove(DexelStock& stock, const DexelCutter& cutter, double theta0,
                 t0 = std::max(t0, a), t1 = std::min(t1, b);
               }
               if (g.top[idx] <= t0 + tol || g.bottom[idx] >= t1 - tol) continue;
+              double s0, s1;
+              if (!line_interval(cutter.shape, pose, o, k, s0, s1)) continue;
+              t0 = std::max(t0, s0), t1 = std::min(t1, s1);
+              // a piece shorter than the tolerance or without material: cut_line would leave it
+              if (!(t1 - t0 >= tol) || g.top[idx] <= t0 + tol || g.bottom[idx] >= t1 - tol) continue;
               helicoid_clip(q0, k, w, e1, e2, A, sigma * kappa, span, t0, t1,
                             [&](double c0, double c1) { stock.cut_line(k, iu, iv, c0, c1); });
             }
@@ -343,71 +422,211 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
   const Vector3d& cell = stock.cell();
   const DexelGrid &gx = stock.grid(0), &gy = stock.grid(1), &gz = stock.grid(2);
   const double tol = stock.tolerance();
+  const int teeth = cutter.teeth.teeth;
+  auto index_range = [&](int axis, double a, double b, int& i0, int& i1) {
+    i0 = std::max(0, ceil_int((a - lo[axis]) / cell[axis] - 0.5));
+    i1 = std::min(stock.cells(axis) - 1, floor_int((b - lo[axis]) / cell[axis] - 0.5));
+  };
+  // What each sub-step s and tooth j sweeps: the tip, the tool's heights in the stock, the disc's
+  // chord on each x and y line (half-width, negative off the disc; shared by the rows and the
+  // teeth), the sector's box over those heights.
+  struct Sub {
+    Vector3d tip;
+    Vector2d c;
+    double h0, h1;
+    int cx0, cx1, cy0, cy1;
+    bool cuts;
+  };
+  struct Sector {
+    double A, a_lo, a_hi;
+    Vector2d blo, bhi;
+    int ix0, ix1, iy0, iy1, iz0, iz1;
+  };
+  thread_local std::vector<Sub> sub;  // grown once: nothing allocated a step
+  thread_local std::vector<Sector> sector;
+  thread_local std::vector<double> chord_x, chord_y;
+  thread_local std::vector<size_t> chord_x0, chord_y0;
+  sub.resize(size_t(steps)), sector.resize(size_t(steps) * size_t(teeth));
+  chord_x0.resize(size_t(steps)), chord_y0.resize(size_t(steps));
+  chord_x.clear(), chord_y.clear();
+  const double sigma = dir > 0 ? -1.0 : 1.0;
   for (int s = 0; s < steps; ++s) {
+    Sub& b = sub[size_t(s)];
     const double ts = theta0 + s * delta;
-    const Vector3d tip = tip0 + (tip1 - tip0) * (double(s + 1) / steps);
-    const Vector2d c = tip.head<2>();
-    // heights of the tool inside the stock
-    const double h0 = std::max(0.0, lo.z() - tip.z()), h1 = std::min(L, hi.z() - tip.z());
-    if (h0 > h1) continue;
-    for (int j = 0; j < cutter.teeth.teeth; ++j) {
+    b.tip = tip0 + (tip1 - tip0) * (double(s + 1) / steps);
+    b.c = b.tip.head<2>();
+    const Vector2d& c = b.c;
+    b.h0 = std::max(0.0, lo.z() - b.tip.z()), b.h1 = std::min(L, hi.z() - b.tip.z());
+    index_range(0, c.x() - R, c.x() + R, b.cx0, b.cx1);
+    index_range(1, c.y() - R, c.y() + R, b.cy0, b.cy1);
+    b.cx0 = std::max(0, b.cx0 - 1), b.cx1 = std::min(stock.cells(0) - 1, b.cx1 + 1);
+    b.cy0 = std::max(0, b.cy0 - 1), b.cy1 = std::min(stock.cells(1) - 1, b.cy1 + 1);
+    b.cuts = b.h0 <= b.h1 && b.cx0 <= b.cx1 && b.cy0 <= b.cy1;
+    if (!b.cuts) continue;
+    chord_x0[size_t(s)] = chord_x.size(), chord_y0[size_t(s)] = chord_y.size();
+    for (int ix = b.cx0; ix <= b.cx1; ++ix) {
+      const double dx = stock.centre(0, ix) - c.x();
+      chord_x.push_back(std::abs(dx) > R ? -1.0 : std::sqrt(R * R - dx * dx));
+    }
+    for (int iy = b.cy0; iy <= b.cy1; ++iy) {
+      const double dy = stock.centre(1, iy) - c.y();
+      chord_y.push_back(std::abs(dy) > R ? -1.0 : std::sqrt(R * R - dy * dy));
+    }
+    for (int j = 0; j < teeth; ++j) {
+      Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
       // the arc swept at height h runs counter-clockwise from A + sigma kappa h over `span`
       const double tau = cutter.teeth.tooth_angle[size_t(j)];
-      const double A = dir > 0 ? ts - overlap + tau : -(ts + delta + tau), sigma = dir > 0 ? -1.0 : 1.0;
-      auto arc_start = [&](double h) { return A + sigma * kappa * h; };
-      // the sector's bounding box over the heights in the stock
-      const double a_lo = std::min(arc_start(h0), arc_start(h1)), a_hi = std::max(arc_start(h0), arc_start(h1)) + span;
+      w.A = dir > 0 ? ts - overlap + tau : -(ts + delta + tau);
+      const double a0 = w.A + sigma * kappa * b.h0, a1 = w.A + sigma * kappa * b.h1;
+      w.a_lo = std::min(a0, a1), w.a_hi = std::max(a0, a1) + span;
       Vector2d blo = c, bhi = c;
-      if (a_hi - a_lo >= M_PI) {
+      if (w.a_hi - w.a_lo >= M_PI) {
         blo -= Vector2d(R, R), bhi += Vector2d(R, R);
       } else {
-        for (double a : {a_lo, a_hi}) {
+        for (double a : {w.a_lo, w.a_hi}) {
           const Vector2d p = c + R * Vector2d(std::cos(a), std::sin(a));
           blo = blo.cwiseMin(p), bhi = bhi.cwiseMax(p);
         }
-        for (int q = int(std::ceil(a_lo / (M_PI / 2))); q * (M_PI / 2) <= a_hi; ++q) {
+        for (int q = int(std::ceil(w.a_lo / (M_PI / 2))); q * (M_PI / 2) <= w.a_hi; ++q) {
           const double a = q * (M_PI / 2);
           const Vector2d p = c + R * Vector2d(std::cos(a), std::sin(a));
           blo = blo.cwiseMin(p), bhi = bhi.cwiseMax(p);
         }
       }
-      auto index_range = [&](int axis, double a, double b, int& i0, int& i1) {
-        i0 = std::max(0, int(std::ceil((a - lo[axis]) / cell[axis] - 0.5)));
-        i1 = std::min(stock.cells(axis) - 1, int(std::floor((b - lo[axis]) / cell[axis] - 0.5)));
-      };
-      int ix0, ix1, iy0, iy1, iz0, iz1;
-      index_range(0, blo.x(), bhi.x(), ix0, ix1);
-      index_range(1, blo.y(), bhi.y(), iy0, iy1);
-      index_range(2, tip.z() + h0, tip.z() + h1, iz0, iz1);
-      // x lines (u = y, v = z) and y lines (u = z, v = x): planar wedges at their height
-      for (int iz = iz0; iz <= iz1; ++iz) {
-        const double z = stock.centre(2, iz), h = z - tip.z();
-        if (h < 0 || h > L) continue;
-        const double a = arc_start(h);
-        const Vector2d da(std::cos(a), std::sin(a)), db(std::cos(a + span), std::sin(a + span));
-        for (int iy = iy0; iy <= iy1; ++iy) {
-          const double y = stock.centre(1, iy), dy = y - c.y();
-          if (std::abs(dy) > R) continue;
-          const double w = std::sqrt(R * R - dy * dy);
-          double t0 = std::max(c.x() - w, blo.x()), t1 = std::min(c.x() + w, bhi.x());
-          // no material on the chord within the sector's box: nothing to clip
-          const size_t idx = size_t(iy) + size_t(gx.nu) * iz;
-          if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
-          if (wedge_clip(c, Vector2d(0, y), Vector2d(1, 0), da, db, t0, t1)) stock.cut_line(0, iy, iz, t0, t1);
+      w.blo = blo, w.bhi = bhi;
+      index_range(0, blo.x(), bhi.x(), w.ix0, w.ix1);
+      index_range(1, blo.y(), bhi.y(), w.iy0, w.iy1);
+      index_range(2, b.tip.z() + b.h0, b.tip.z() + b.h1, w.iz0, w.iz1);
+      w.ix0 = std::max(w.ix0, b.cx0), w.ix1 = std::min(w.ix1, b.cx1);
+      w.iy0 = std::max(w.iy0, b.cy0), w.iy1 = std::min(w.iy1, b.cy1);
+    }
+  }
+  // x lines (u = y, v = z) and y lines (u = z, v = x): planar wedges at their height. A tooth's
+  // sub-steps are taken together, line by line (each line's cuts in the sub-steps' order; lines
+  // do not interact), and a row visits only the lines one of its sectors (2 deg wide, not the
+  // helix's whole box) crosses, one line of margin each side: the others' clips are empty.
+  struct RowWedge {
+    RowClip xa, xb, ya, yb;
+    int ry0, ry1, rx0, rx1;
+  };
+  constexpr int max_batch = 16;
+  RowWedge row[max_batch];
+  for (int j = 0; j < teeth; ++j)
+    for (int s_begin = 0; s_begin < steps; s_begin += max_batch) {
+      const int s_end = std::min(steps, s_begin + max_batch);
+      int iz_lo = std::numeric_limits<int>::max(), iz_hi = -1;
+      for (int s = s_begin; s < s_end; ++s)
+        if (sub[size_t(s)].cuts) {
+          const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+          iz_lo = std::min(iz_lo, w.iz0), iz_hi = std::max(iz_hi, w.iz1);
         }
-        for (int ix = ix0; ix <= ix1; ++ix) {
-          const double x = stock.centre(0, ix), dx = x - c.x();
-          if (std::abs(dx) > R) continue;
-          const double w = std::sqrt(R * R - dx * dx);
-          double t0 = std::max(c.y() - w, blo.y()), t1 = std::min(c.y() + w, bhi.y());
+      for (int iz = iz_lo; iz <= iz_hi; ++iz) {
+        const double z = stock.centre(2, iz);
+        int uy0 = std::numeric_limits<int>::max(), uy1 = -1, ux0 = uy0, ux1 = -1;
+        for (int s = s_begin; s < s_end; ++s) {
+          RowWedge& r = row[s - s_begin];
+          r.ry0 = r.rx0 = 0, r.ry1 = r.rx1 = -1;
+          const Sub& b = sub[size_t(s)];
+          if (!b.cuts) continue;
+          const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+          const double h = z - b.tip.z();
+          if (iz < w.iz0 || iz > w.iz1 || h < 0 || h > L) continue;
+          const double a = w.A + sigma * kappa * h;
+          const Vector2d da(std::cos(a), std::sin(a)), db(std::cos(a + span), std::sin(a + span));
+          Vector2d slo, shi;
+          sector_box(b.c, R, a, span, da, db, slo, shi);
+          index_range(1, slo.y(), shi.y(), r.ry0, r.ry1);
+          index_range(0, slo.x(), shi.x(), r.rx0, r.rx1);
+          r.ry0 = std::max(w.iy0, r.ry0 - 1), r.ry1 = std::min(w.iy1, r.ry1 + 1);
+          r.rx0 = std::max(w.ix0, r.rx0 - 1), r.rx1 = std::min(w.ix1, r.rx1 + 1);
+          // the wedge's two edges on a line at offset d from c across it: a bound c + d * ratio
+          // on the line's coordinate (wedge_clip's half-planes, the row's division hoisted); on
+          // the y lines the axes swap and so do the edges' sides
+          r.xa = RowClip::of(da.x(), da.y(), true), r.xb = RowClip::of(db.x(), db.y(), false);
+          r.ya = RowClip::of(da.y(), da.x(), false), r.yb = RowClip::of(db.y(), db.x(), true);
+          if (r.ry0 <= r.ry1) uy0 = std::min(uy0, r.ry0), uy1 = std::max(uy1, r.ry1);
+          if (r.rx0 <= r.rx1) ux0 = std::min(ux0, r.rx0), ux1 = std::max(ux1, r.rx1);
+        }
+        // each line's pieces of the tooth's sub-steps; when the hull of them meets no material
+        // (every piece would leave the line as it is) the line is skipped with one look
+        double p0[max_batch], p1[max_batch];
+        auto cut_pieces = [&](int axis, int iu, int iv, int np, double lo_hull, double hi_hull) {
+          const DexelGrid& g = stock.grid(axis);
+          if (np == 0 || leaves_unchanged(g.line[size_t(iu) + size_t(g.nu) * iv], lo_hull, hi_hull, tol)) return;
+          for (int i = 0; i < np; ++i) stock.cut_line(axis, iu, iv, p0[i], p1[i]);
+        };
+        for (int iy = uy0; iy <= uy1; ++iy) {
+          const size_t idx = size_t(iy) + size_t(gx.nu) * iz;
+          int np = 0;
+          double lo_hull = std::numeric_limits<double>::infinity(), hi_hull = -lo_hull;
+          for (int s = s_begin; s < s_end; ++s) {
+            const RowWedge& r = row[s - s_begin];
+            if (iy < r.ry0 || iy > r.ry1) continue;
+            const Sub& b = sub[size_t(s)];
+            const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+            const double cw = chord_y[chord_y0[size_t(s)] + size_t(iy - b.cy0)];
+            if (!(cw >= 0)) continue;
+            const double dy = stock.centre(1, iy) - b.c.y();
+            double t0 = std::max(b.c.x() - cw, w.blo.x()), t1 = std::min(b.c.x() + cw, w.bhi.x());
+            // no material on the chord within the sector's box, or on the clipped piece:
+            // cut_line would leave the line as it is
+            if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
+            if (!r.xa.clip(b.c.x(), dy, t0, t1) || !r.xb.clip(b.c.x(), dy, t0, t1) || !(t1 - t0 >= tol)) continue;
+            if (gx.top[idx] <= t0 + tol || gx.bottom[idx] >= t1 - tol) continue;
+            p0[np] = t0, p1[np++] = t1;
+            lo_hull = std::min(lo_hull, t0), hi_hull = std::max(hi_hull, t1);
+          }
+          cut_pieces(0, iy, iz, np, lo_hull, hi_hull);
+        }
+        for (int ix = ux0; ix <= ux1; ++ix) {
           const size_t idx = size_t(iz) + size_t(gy.nu) * ix;
-          if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
-          if (wedge_clip(c, Vector2d(x, 0), Vector2d(0, 1), da, db, t0, t1)) stock.cut_line(1, iz, ix, t0, t1);
+          int np = 0;
+          double lo_hull = std::numeric_limits<double>::infinity(), hi_hull = -lo_hull;
+          for (int s = s_begin; s < s_end; ++s) {
+            const RowWedge& r = row[s - s_begin];
+            if (ix < r.rx0 || ix > r.rx1) continue;
+            const Sub& b = sub[size_t(s)];
+            const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+            const double cw = chord_x[chord_x0[size_t(s)] + size_t(ix - b.cx0)];
+            if (!(cw >= 0)) continue;
+            const double dx = stock.centre(0, ix) - b.c.x();
+            double t0 = std::max(b.c.y() - cw, w.blo.y()), t1 = std::min(b.c.y() + cw, w.bhi.y());
+            if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
+            if (!r.ya.clip(b.c.y(), dx, t0, t1) || !r.yb.clip(b.c.y(), dx, t0, t1) || !(t1 - t0 >= tol)) continue;
+            if (gy.top[idx] <= t0 + tol || gy.bottom[idx] >= t1 - tol) continue;
+            p0[np] = t0, p1[np++] = t1;
+            lo_hull = std::min(lo_hull, t0), hi_hull = std::max(hi_hull, t1);
+          }
+          cut_pieces(1, iz, ix, np, lo_hull, hi_hull);
         }
       }
-      // z lines: at a fixed angle the helical edge passes over a range of heights
-      for (int iy = iy0; iy <= iy1; ++iy)
-        for (int ix = ix0; ix <= ix1; ++ix) {
+    }
+  // z lines: at a fixed angle the helical edge passes over a range of heights. A row of them
+  // visits only the columns inside the sector of all heights' arcs (one of margin each side).
+  for (int s = 0; s < steps; ++s) {
+    const Sub& b = sub[size_t(s)];
+    if (!b.cuts) continue;
+    const Vector2d& c = b.c;
+    const Vector3d& tip = b.tip;
+    const double h0 = b.h0, h1 = b.h1;
+    for (int j = 0; j < teeth; ++j) {
+      const Sector& w = sector[size_t(s) * size_t(teeth) + size_t(j)];
+      const double A = w.A;
+      const bool narrow = w.a_hi - w.a_lo < M_PI;
+      const RowClip zlo = RowClip::of(std::cos(w.a_lo), std::sin(w.a_lo), true);
+      const RowClip zhi = RowClip::of(std::cos(w.a_hi), std::sin(w.a_hi), false);
+      for (int iy = w.iy0; iy <= w.iy1; ++iy) {
+        int jx0 = w.ix0, jx1 = w.ix1;
+        if (narrow) {
+          const double cw = chord_y[chord_y0[size_t(s)] + size_t(iy - b.cy0)];
+          if (!(cw >= 0)) continue;
+          double t0 = c.x() - cw, t1 = c.x() + cw;
+          const double dy = stock.centre(1, iy) - c.y();
+          if (!zlo.clip(c.x(), dy, t0, t1) || !zhi.clip(c.x(), dy, t0, t1)) continue;
+          index_range(0, t0, t1, jx0, jx1);
+          jx0 = std::max(w.ix0, jx0 - 1), jx1 = std::min(w.ix1, jx1 + 1);
+        }
+        for (int ix = jx0; ix <= jx1; ++ix) {
           const Vector2d d(stock.centre(0, ix) - c.x(), stock.centre(1, iy) - c.y());
           if (d.squaredNorm() > R * R) continue;
           const size_t idx = size_t(ix) + size_t(gz.nu) * iy;  // cut down to the tool's reach already
@@ -428,6 +647,7 @@ void remove_swept_by_teeth(DexelStock& stock, const DexelCutter& cutter, double 
             if (ha < hb) stock.cut_line(2, ix, iy, tip.z() + ha, tip.z() + hb);
           }
         }
+      }
     }
   }
 }
