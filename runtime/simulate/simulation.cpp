@@ -1,4 +1,5 @@
 #include "simulate/simulation.hpp"
+#include "simulate/number_text.hpp"
 
 #include <atomic>
 #include <charconv>
@@ -34,14 +35,10 @@ void close_and_rename(std::ofstream& out, const std::string& path) {
   if (ec) throw UserError(path + ": cannot write the file (" + ec.message() + ")");
 }
 
-// Appends v as printf's "%.10g" would write it. std::to_chars with a precision is specified to
-// give printf's text; it is several times faster than snprintf, which was a third of the paper's
-// flexible milling case (a row of 40 numbers every step).
-void append_number(std::string& line, double v) {
-  char buf[32];
-  const auto end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10).ptr;
-  line.append(buf, end);
-}
+// Appends v as printf's "%.10g" would write it (simulate/number_text.hpp: the same text as
+// std::to_chars with a precision, which was itself several times faster than snprintf, then a
+// third of the paper's flexible milling case, and still a fifth of it).
+void append_number(std::string& line, double v) { append_number_10g(line, v); }
 
 class CsvWriter {
  public:
@@ -121,13 +118,14 @@ class CsvWriter {
         pending_ready_ = false;
       }
       taken_.notify_one();
-      text.clear();
+      // at most 24 characters a number and its separator, 32 room for the last one's writing
+      text.resize(block.size() * 24 + 32);
+      char* p = text.data();
       for (size_t i = 0; i < block.size(); ++i) {
-        if (i % width_) text += ',';
-        append_number(text, block[i]);
-        if (i % width_ == width_ - 1) text += '\n';
+        p = write_number_10g(p, block[i]);
+        *p++ = i % width_ == width_ - 1 ? '\n' : ',';
       }
-      out_ << text;
+      out_.write(text.data(), p - text.data());
       out_.flush();  // what is computed is on disk, should the run fail later
       if (!out_) failed_ = true;
     }
