@@ -45,6 +45,11 @@ const char digit_pairs[] =
 // targets without an extended long double (the table's source) take the exact path.
 char* write_number_10g(char* out, double v) {
   if constexpr (std::numeric_limits<long double>::digits < 64) return exact(out, v);
+  if (v == 0) {  // (two fifths of the paper flexible case's numbers)
+    if (std::signbit(v)) *out++ = '-';
+    *out++ = '0';
+    return out;
+  }
   const double a = std::fabs(v);
   if (!(a >= 1e-290 && a <= 1e290)) return exact(out, v);
   uint64_t bits;
