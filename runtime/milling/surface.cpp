@@ -136,6 +136,30 @@ void Surface::unindex_edge(Disc& d, int a) {
     }
 }
 
+void Surface::unindex_edges(Disc& d, EraseWorkspace& ws) {
+  // An erasure takes out tens of short edges, mostly of the same few cells: one pass over each
+  // cell's list (order kept) instead of a search per edge and cell.
+  if (ws.unlisting.size() < d.point.size()) ws.unlisting.resize(d.point.size(), 0);
+  ws.cells.clear();
+  for (int a : ws.unlisted) {
+    ws.unlisting[a] = 1;
+    const Vector2d& pa = d.point[a];
+    const Vector2d& pb = d.point[d.next[a]];
+    int i0, i1, j0, j1;
+    cell_range(pa.cwiseMin(pb), pa.cwiseMax(pb), i0, i1, j0, j1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const int c = j * nx_ + i;
+        if (std::find(ws.cells.begin(), ws.cells.end(), c) == ws.cells.end()) ws.cells.push_back(c);
+      }
+  }
+  for (int c : ws.cells) {
+    auto& list = d.cell[size_t(c)];
+    list.erase(std::remove_if(list.begin(), list.end(), [&](int a) { return ws.unlisting[a] != 0; }), list.end());
+  }
+  for (int a : ws.unlisted) ws.unlisting[a] = 0;
+}
+
 void Surface::delete_chain(Disc& d, int start) {
   int x = start;
   do {
@@ -499,9 +523,11 @@ bool Surface::erase(int disc, const std::vector<Vector2d>& E, EraseWorkspace& ws
     return true;
   }
 
+  ws.unlisted.clear();
   for (const auto& c : ws.crossings)
-    if (c.entry) unindex_edge(d, c.a);
-  for (int x : ws.removed) unindex_edge(d, x);
+    if (c.entry) ws.unlisted.push_back(c.a);
+  ws.unlisted.insert(ws.unlisted.end(), ws.removed.begin(), ws.removed.end());
+  unindex_edges(d, ws);
   for (int x : ws.removed) d.alive[x] = 0, d.free_nodes.push_back(x);
   for (auto& c : ws.crossings) c.node = new_node(d, c.p);
   for (int i = 0; i < nc; ++i) {

@@ -41,6 +41,8 @@ struct EraseWorkspace {
   std::vector<Eigen::Vector2d> points, hull;
   std::vector<Eigen::Vector2d> centres;  // erase_swept: the tool centre at each chord's end
   std::vector<Eigen::Vector2d> sides;  // eraser edge vectors
+  std::vector<int> unlisted, cells;  // erase: the edges it takes out of the grid, their cells
+  std::vector<char> unlisting;       // per surface node: 1 while its edge is being taken out
 };
 
 class Surface {
@@ -112,6 +114,8 @@ class Surface {
                   int& j1) const;
   void index_edge(Disc& d, int a);
   void unindex_edge(Disc& d, int a);
+  // The edges of ws.unlisted out of their cells, each cell's list walked once.
+  void unindex_edges(Disc& d, EraseWorkspace& ws);
   void delete_chain(Disc& d, int start);
 
   std::vector<Disc> disc_;
