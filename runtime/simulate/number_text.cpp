@@ -26,6 +26,19 @@ const Powers& powers() {
   return table;
 }
 
+// a * b - p exactly, p = a * b rounded (the fma instruction when the build targets it, else
+// Dekker's product of halves: both without a library call)
+inline double product_error(double a, double b, double p) {
+#ifdef __FMA__
+  return std::fma(a, b, -p);
+#else
+  constexpr double split = 134217729.0;  // 2^27 + 1
+  const double ca = split * a, cb = split * b;
+  const double ah = ca - (ca - a), al = a - ah, bh = cb - (cb - b), bl = b - bh;
+  return ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+#endif
+}
+
 char* exact(char* out, double v) {
   return std::to_chars(out, out + 24, v, std::chars_format::general, 10).ptr;
 }
@@ -55,13 +68,13 @@ char* write_number_10g(char* out, double v) {
   uint64_t bits;
   std::memcpy(&bits, &a, sizeof bits);
   const int e2 = int(bits >> 52) - 1023;  // a in [2^e2, 2^(e2+1)): a normal number here
-  int x = int(std::floor(e2 * 0.30102999566398120));  // decimal exponent, maybe one low
+  int x = (e2 * 78913) >> 18;  // floor(e2 log10(2)) (|e2| < 2600): the decimal exponent, maybe one low
   const Powers& pw = powers();
   double h = 0, l = 0;
   auto scale = [&] {
     const size_t k = size_t(9 - x + 300);
     h = a * pw.hi[k];
-    l = std::fma(a, pw.hi[k], -h) + a * pw.lo[k];
+    l = product_error(a, pw.hi[k], h) + a * pw.lo[k];
   };
   scale();
   if (h >= 1e10) {
@@ -71,8 +84,9 @@ char* write_number_10g(char* out, double v) {
     --x;
     scale();
   }
-  // h + l: whole part w and fraction f (h - w is exact below 2^52)
-  double w = std::floor(h);
+  // h + l: whole part w and fraction f (h - w is exact below 2^52; h is positive, so truncation
+  // is the floor, without a library call)
+  double w = double(static_cast<int64_t>(h));
   double f = (h - w) + l;
   if (f < 0) w -= 1, f += 1;
   else if (f >= 1) w += 1, f -= 1;
