@@ -22,7 +22,9 @@ for case in "$dir/pocket_80.toml" cases/paper/milling_flexible.toml; do
   "$cli" simulate "$case" --quiet --plots none --out "$dir/warm" >/dev/null  # the model's first load, the file cache
   walls=() cpus=() simulated=0
   for run in 1 2 3 4 5; do
-    /usr/bin/time -o "$dir/time" -f '%U %S' "$cli" simulate "$case" --quiet --plots none --out "$dir/run" >"$dir/line"
+    # bash's own timer: user and system CPU of the command to the millisecond (/usr/bin/time
+    # gives hundredths, 5 % of the flexible case)
+    { TIMEFORMAT='%3U %3S'; time "$cli" simulate "$case" --quiet --plots none --out "$dir/run" >"$dir/line"; } 2>"$dir/time"
     # "<model>: complete, N steps to t = T s in W s; ..."
     simulated=$(sed -nE '1s/.* to t = ([0-9.e+-]+) s in .*/\1/p' "$dir/line")
     walls+=("$(sed -nE '1s/.* in ([0-9.]+) s;.*/\1/p' "$dir/line")")
