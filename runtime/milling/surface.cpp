@@ -630,7 +630,8 @@ void erase_swept(const Tool& tool, Surface& surface, double theta0, const Vector
     // Every tip's direction turns by the same angle every chord: a rotation instead of a sine and
     // cosine per point (the error grows by an ulp a chord, 1e-17 m over a step's arc), and the
     // teeth's directions at a0 are their offsets turned by the spindle angle (tooth_radial).
-    const Eigen::Rotation2Dd chord(tool.direction * (a1 - a0) / steps);
+    // (as a matrix: Eigen's Rotation2D keeps the angle and takes its sine and cosine at every product)
+    const Eigen::Matrix2d chord = Eigen::Rotation2Dd(tool.direction * (a1 - a0) / steps).toRotationMatrix();
     const Vector2d turn0(std::cos(tool.direction * a0), std::sin(tool.direction * a0));
     for (int k = 0; k < tool.discs; ++k)
       for (int j = 0; j < tool.teeth; ++j) {
