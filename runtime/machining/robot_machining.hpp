@@ -74,11 +74,12 @@ struct MillingSpec {
   std::vector<int> tool_mode_lines;
   // [milling] stock = "dexel" (docs/stock.md): the tri-dexel stock of the box at `resolution` (m)
   // instead of the layered surface; the tool's solid from [milling.tool] shape, corner_radius,
-  // flute_length.
+  // flute_length, centre_cutting (milling/case_file.hpp read_tool_shape).
   bool dexel = false;
   double resolution = 0;  // m
   stock::EndShape shape = stock::EndShape::flat;
   double corner_radius = 0, flute_length = 0;  // m
+  bool centre_cutting = true;  // [milling.tool] centre_cutting: the end teeth reach the axis
 };
 
 struct MachiningSpec {
@@ -172,6 +173,7 @@ class RobotMachining : public OutputColumns {
   const milling::Surface* surface_ = nullptr;    // the layered one's surface (owned by workpiece_)
   std::unique_ptr<SeriesToolModes> tool_modes_;  // [milling.tool_modes], in series at the tool point
   std::vector<std::string> warnings_;
+  std::string cut_models_;  // the dexel stock's cut: which lines take which model (said once)
   // The layered surface, its process placed on the box or checked on the plane (FILE:LINE refusals).
   void make_layered(const MachiningSpec& spec, const Model& model, int frame, const std::array<int, 3>& forces,
                     const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0);
