@@ -130,6 +130,9 @@ class Builder {
     std::vector<std::pair<int, Vec6>> S;  // own partial twists (v then w) per coordinate
     Vec3 f, m;    // wrench on the subtree (applied minus inertial at qdd = 0), own axes, about origin
     Mat3 A, B, C; // composite inertia: (force, moment) = [A B; B' C] (vdot, wdot)
+    // Rigid bodies only (no beam element): A = m 1 and B = -[h]x (h the first moment of mass), so
+    // the inertia is carried to the parent as (m, h, C), ten numbers instead of three 3 x 3 blocks.
+    bool rigid_inertia = true;
     bool has_gravity = false;
     Vec3 g;       // gravity in own axes
   };
@@ -158,6 +161,8 @@ class Builder {
   void recursive_efforts();
   void add_moment(const std::string& frame, const Vec3& T);
   void recursive_pass();
+  bool rigid_form(const Link& L) const;
+  void carry_rigid_inertia(const std::string& name, Link& L, Link& P);
   void recursive();
   void mass_times_acceleration();
   struct Momentum {

@@ -366,6 +366,7 @@ void Builder::recursive_beams() {
         }
         Vec3 f, m;
         frame_wrench(times_mass(col, "MV_" + tag + "_" + std::to_string(c)), f, m);
+        L1.rigid_inertia = false;
         for (int i = 0; i < 3; ++i) {
           if (c < 3) {
             L1.A[i][c] += f[i];
@@ -464,8 +465,20 @@ void Builder::recursive_pass() {
     Link& L = links_.at(name);
     L.f = define3(L.f, "wrench_" + name + "_f");
     L.m = define3(L.m, "wrench_" + name + "_m");
-    L.A = define33(L.A, "Ic_" + name + "_A", true);
-    L.B = define33(L.B, "Ic_" + name + "_B", false);
+    L.rigid_inertia = L.rigid_inertia && rigid_form(L);
+    if (L.rigid_inertia) {
+      const ex a = g_.define(L.A[0][0], "Ic_" + name + "_mass");
+      const Vec3 h = define3({L.B[1][2], L.B[2][0], L.B[0][1]}, "Ic_" + name + "_h");
+      const Mat3 hx = skew(h);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          L.A[i][j] = i == j ? a : ex(0);
+          L.B[i][j] = -hx[i][j];
+        }
+    } else {
+      L.A = define33(L.A, "Ic_" + name + "_A", true);
+      L.B = define33(L.B, "Ic_" + name + "_B", false);
+    }
     L.C = define33(L.C, "Ic_" + name + "_C", true);
     for (const auto& [j, s] : L.S) force_[j] += dot6(s, L.f, L.m);
     for (const auto& [l, s] : L.S) {
@@ -482,6 +495,11 @@ void Builder::recursive_pass() {
       P.f[i] += f[i];
       P.m[i] += m[i];
     }
+    if (L.rigid_inertia) {
+      carry_rigid_inertia(name, L, P);
+      continue;
+    }
+    P.rigid_inertia = false;
     const Mat3 Rt = transposed(L.R);
     const Mat3 A1 = define33(mul(mul(L.R, L.A), Rt), "Ip_" + name + "_A", true);
     const Mat3 B1 = define33(mul(mul(L.R, L.B), Rt), "Ip_" + name + "_B", false);
@@ -496,6 +514,54 @@ void Builder::recursive_pass() {
         P.C[i][j] += C1[i][j] + rxB[i][j] + rxB[j][i] - rxArx[i][j];
       }
   }
+}
+
+// Whether a composite inertia has the rigid form A = a 1, B = -[h]x (checked on the expressions,
+// so a beam's or an unusual contribution falls back to the general 3 x 3 blocks).
+bool Builder::rigid_form(const Link& L) const {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      if (i != j && !L.A[i][j].is_zero()) return false;
+      if (!(L.B[i][j] + L.B[j][i]).expand().is_zero()) return false;
+    }
+  return (L.A[0][0] - L.A[1][1]).expand().is_zero() && (L.A[0][0] - L.A[2][2]).expand().is_zero();
+}
+
+// A rigid composite inertia (a, h, C) carried to the parent's axes and origin: R [h]x R' = [R h]x
+// and R (a 1) R' = a 1 (R a rotation), so only C needs the congruence R C R'; with g = R h,
+//   h_parent = g + a r,  C_parent = R C R' - (g r' + r g') + 2 (r.g) 1 - a (r r' - (r.r) 1),
+// what the general blocks give (the A and B products are the round-off of R R' = 1) at about half
+// the operations.
+void Builder::carry_rigid_inertia(const std::string& name, Link& L, Link& P) {
+  const Mat3& R = L.R;
+  const Vec3& r = L.r;
+  const ex a = L.A[0][0];
+  const Vec3 h = {L.B[1][2], L.B[2][0], L.B[0][1]};
+  const Vec3 g = define3(times(R, h), "Ip_" + name + "_h");
+  Mat3 RC;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      RC[i][j] = g_.define(R[i][0] * L.C[0][j] + R[i][1] * L.C[1][j] + R[i][2] * L.C[2][j],
+                           "Ip_" + name + "_RC_" + std::to_string(i) + std::to_string(j));
+  Mat3 C1;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      C1[i][j] = g_.define(RC[i][0] * R[j][0] + RC[i][1] * R[j][1] + RC[i][2] * R[j][2],
+                           "Ip_" + name + "_C_" + std::to_string(i) + std::to_string(j));
+      C1[j][i] = C1[i][j];
+    }
+  const ex rg = dot(r, g), rr = dot(r, r);
+  Vec3 hp;
+  for (int i = 0; i < 3; ++i) hp[i] = g[i] + a * r[i];
+  const Mat3 hpx = skew(hp);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      P.A[i][j] += i == j ? a : ex(0);
+      P.B[i][j] -= hpx[i][j];
+      ex c = C1[i][j] - (g[i] * r[j] + r[i] * g[j]) - a * r[i] * r[j];
+      if (i == j) c += 2 * rg + a * rr;
+      P.C[i][j] += c;
+    }
 }
 
 void Builder::recursive() {
