@@ -8,15 +8,15 @@
 // description: two point masses m1, m2 on massless rods L1, L2; relative joint angles
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
-//   dynamics (M and f)          82  (26 +, 52 *, 0 /, 4 calls)
-//   forward dynamics (qdd)      93  (29 +, 58 *, 2 /, 4 calls)
+//   dynamics (M and f)          75  (24 +, 47 *, 0 /, 4 calls)
+//   forward dynamics (qdd)      86  (27 +, 53 *, 2 /, 4 calls)
 //   M qdd and f (no M)          79  (25 +, 50 *, 0 /, 4 calls)
-//   jacobians                  191  (62 +, 125 *, 0 /, 4 calls)
+//   jacobians                  186  (61 +, 121 *, 0 /, 4 calls)
 //   energy                      30  (7 +, 19 *, 0 /, 4 calls)
 //   outputs                     52  (16 +, 32 *, 0 /, 4 calls)
 //   frames (replay)             19  (5 +, 10 *, 0 /, 4 calls)
 //   constants (once)             3  (1 +, 2 *, 0 /, 0 calls)
-// named temporaries: 258; constant block: 8 values
+// named temporaries: 254; constant block: 8 values
 
 #include <cmath>
 
@@ -62,8 +62,8 @@ void constants(const double* p, double* c) {
   [[maybe_unused]] const double m2 = p[4];
   const double Is_tip_dtheta2_f_x = L2 * m2;
   c[5] = Is_tip_dtheta2_f_x;
-  const double Ic_elbow_A_22 = m1 + m2;
-  c[6] = Ic_elbow_A_22;
+  const double Ic_elbow_mass = m1 + m2;
+  c[6] = Ic_elbow_mass;
   const double M_1_1 = Is_tip_dtheta2_f_x * L2;
   c[7] = M_1_1;
 }
@@ -95,6 +95,7 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double m1 = c[3];
   const double m2 = c[4];
   const double Is_tip_dtheta2_f_x = c[5];
+  const double Ic_elbow_mass = c[6];
   const double M_1_1 = c[7];
   (void)t;
   const double cos_theta1 = cos_of(theta1);
@@ -130,13 +131,11 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double wrench_tip_to_parent_f_x = F_mass2_x * cos_theta2 - F_mass2_y * sin_theta2;
   const double wrench_tip_to_parent_f_y = F_mass2_x * sin_theta2 + F_mass2_y * cos_theta2;
   const double wrench_tip_to_parent_m_z = r_tip_x * wrench_tip_to_parent_f_y - r_tip_y * wrench_tip_to_parent_f_x + T_mass2_z;
-  const double Ip_tip_A_00 = (cos_theta2 * cos_theta2) * m2 + (sin_theta2 * sin_theta2) * m2;
   const double wrench_elbow_f_x = F_mass1_x + wrench_tip_to_parent_f_x;
-  const double Ic_elbow_A_00 = Ip_tip_A_00 + m1;
-  const double Ic_elbow_B_02 = -Ip_tip_A_00 * r_tip_y;
-  const double Ic_elbow_C_22 = Ip_tip_A_00 * (r_tip_x * r_tip_x) + Ip_tip_A_00 * (r_tip_y * r_tip_y);
-  const double Is_elbow_dtheta1_f_x = Ic_elbow_A_00 * L1 + Ic_elbow_B_02;
-  const double Is_elbow_dtheta1_m_z = Ic_elbow_B_02 * L1 + Ic_elbow_C_22;
+  const double Ic_elbow_h_y = m2 * r_tip_y;
+  const double Ic_elbow_C_22 = (r_tip_x * r_tip_x + r_tip_y * r_tip_y) * m2;
+  const double Is_elbow_dtheta1_f_x = Ic_elbow_mass * L1 - Ic_elbow_h_y;
+  const double Is_elbow_dtheta1_m_z = -Ic_elbow_h_y * L1 + Ic_elbow_C_22;
   const double M_0_0 = Is_elbow_dtheta1_f_x * L1 + Is_elbow_dtheta1_m_z;
   const double M_0_1 = Is_tip_dtheta2_1_f_x * L1 + Is_tip_dtheta2_1_m_z;
   const double f_0 = L1 * wrench_elbow_f_x + torque1 + wrench_tip_to_parent_m_z;
@@ -256,6 +255,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double m1 = c[3];
   const double m2 = c[4];
   const double Is_tip_dtheta2_f_x = c[5];
+  const double Ic_elbow_mass = c[6];
   const double M_1_1 = c[7];
   (void)t;
   const double cos_theta1 = cos_of(theta1);
@@ -291,13 +291,12 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double wrench_tip_to_parent_f_x = F_mass2_x * cos_theta2 - F_mass2_y * sin_theta2;
   const double wrench_tip_to_parent_f_y = F_mass2_x * sin_theta2 + F_mass2_y * cos_theta2;
   const double wrench_tip_to_parent_m_z = r_tip_x * wrench_tip_to_parent_f_y - r_tip_y * wrench_tip_to_parent_f_x + T_mass2_z;
-  const double Ip_tip_A_00 = (cos_theta2 * cos_theta2) * m2 + (sin_theta2 * sin_theta2) * m2;
   const double wrench_elbow_f_x = F_mass1_x + wrench_tip_to_parent_f_x;
-  const double Ic_elbow_A_00 = Ip_tip_A_00 + m1;
-  const double Ic_elbow_B_02 = -Ip_tip_A_00 * r_tip_y;
-  const double Ic_elbow_C_22 = Ip_tip_A_00 * (r_tip_x * r_tip_x) + Ip_tip_A_00 * (r_tip_y * r_tip_y);
-  const double Is_elbow_dtheta1_f_x = Ic_elbow_A_00 * L1 + Ic_elbow_B_02;
-  const double Is_elbow_dtheta1_m_z = Ic_elbow_B_02 * L1 + Ic_elbow_C_22;
+  const double Ic_elbow_h_x = m2 * r_tip_x;
+  const double Ic_elbow_h_y = m2 * r_tip_y;
+  const double Ic_elbow_C_22 = (r_tip_x * r_tip_x + r_tip_y * r_tip_y) * m2;
+  const double Is_elbow_dtheta1_f_x = Ic_elbow_mass * L1 - Ic_elbow_h_y;
+  const double Is_elbow_dtheta1_m_z = -Ic_elbow_h_y * L1 + Ic_elbow_C_22;
   const double M_0_0 = Is_elbow_dtheta1_f_x * L1 + Is_elbow_dtheta1_m_z;
   const double M_0_1 = Is_tip_dtheta2_1_f_x * L1 + Is_tip_dtheta2_1_m_z;
   const double f_0 = L1 * wrench_elbow_f_x + torque1 + wrench_tip_to_parent_m_z;
@@ -351,10 +350,9 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_tip_to_parent_f_y_dtheta2_dot = cos_theta2 * dF_mass2_y_dtheta2_dot;
   const double dwrench_tip_to_parent_m_z_dtheta2_dot = -dwrench_tip_to_parent_f_x_dtheta2_dot * r_tip_y + dwrench_tip_to_parent_f_y_dtheta2_dot * r_tip_x + dT_mass2_z_dtheta2_dot;
   const double df_0_dtheta2_dot = L1 * dwrench_tip_to_parent_f_x_dtheta2_dot + dwrench_tip_to_parent_m_z_dtheta2_dot;
-  const double dIc_elbow_B_02_dtheta2 = -Ip_tip_A_00 * r_tip_x;
-  const double dIc_elbow_C_22_dtheta2 = 2.0 * Ip_tip_A_00 * dr_tip_x_dtheta2 * r_tip_x + 2.0 * Ip_tip_A_00 * r_tip_x * r_tip_y;
-  const double dIs_elbow_dtheta1_m_z_dtheta2 = L1 * dIc_elbow_B_02_dtheta2 + dIc_elbow_C_22_dtheta2;
-  const double dM_0_0_dtheta2 = L1 * dIc_elbow_B_02_dtheta2 + dIs_elbow_dtheta1_m_z_dtheta2;
+  const double dIc_elbow_C_22_dtheta2 = 2.0 * dr_tip_x_dtheta2 * m2 * r_tip_x + 2.0 * m2 * r_tip_x * r_tip_y;
+  const double dIs_elbow_dtheta1_m_z_dtheta2 = -Ic_elbow_h_x * L1 + dIc_elbow_C_22_dtheta2;
+  const double dM_0_0_dtheta2 = -Ic_elbow_h_x * L1 + dIs_elbow_dtheta1_m_z_dtheta2;
   const double dIs_tip_dtheta2_1_f_x_dtheta2 = -Is_tip_dtheta2_f_x * sin_theta2;
   const double dIs_tip_dtheta2_1_m_z_dtheta2 = Is_tip_dtheta2_1_f_y * dr_tip_x_dtheta2 - dIs_tip_dtheta2_1_f_x_dtheta2 * r_tip_y;
   const double dM_0_1_dtheta2 = L1 * dIs_tip_dtheta2_1_f_x_dtheta2 + dIs_tip_dtheta2_1_m_z_dtheta2;
