@@ -8,14 +8,14 @@
 // description: seed paper 3R planar robot, rigid links, DC servomotors, tool-point force
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
-//   dynamics (M and f)         328  (128 +, 191 *, 3 /, 6 calls)
-//   forward dynamics (qdd)     357  (138 +, 207 *, 6 /, 6 calls)
-//   jacobians                 1117  (453 +, 658 *, 0 /, 6 calls)
+//   dynamics (M and f)         315  (122 +, 184 *, 3 /, 6 calls)
+//   forward dynamics (qdd)     344  (132 +, 200 *, 6 /, 6 calls)
+//   jacobians                 1112  (451 +, 655 *, 0 /, 6 calls)
 //   energy                     161  (44 +, 111 *, 0 /, 6 calls)
 //   outputs                    109  (38 +, 65 *, 0 /, 6 calls)
 //   frames (replay)             37  (11 +, 20 *, 0 /, 6 calls)
-//   constants (once)            86  (20 +, 64 *, 2 /, 0 calls)
-// named temporaries: 741; constant block: 63 values
+//   constants (once)            80  (20 +, 58 *, 2 /, 0 calls)
+// named temporaries: 733; constant block: 60 values
 
 #include <cmath>
 
@@ -109,72 +109,66 @@ void constants(const double* p, double* c) {
   c[28] = F_link1_z;
   const double T_link1_y = 0.5 * L1 * g * m1;
   c[29] = T_link1_y;
+  const double IB_link1_x = 0.5 * L1 * m1;
+  c[30] = IB_link1_x;
   const double IC_link1 = (Iyy1 + Izz1) * L1 * rho;
-  c[30] = IC_link1;
+  c[31] = IC_link1;
   const double IC_link1_2 = 0.33333333333333331 * (L1 * L1) * m1 + Iyy1 * L1 * rho;
-  c[31] = IC_link1_2;
-  const double IB_link1 = 0.5 * L1 * m1;
-  c[32] = IB_link1;
-  const double IB_link1_2 = -0.5 * L1 * m1;
-  c[33] = IB_link1_2;
+  c[32] = IC_link1_2;
   const double IC_link1_3 = 0.33333333333333331 * (L1 * L1) * m1 + Izz1 * L1 * rho;
-  c[34] = IC_link1_3;
+  c[33] = IC_link1_3;
   const double F_link2_z = -g * m2;
-  c[35] = F_link2_z;
+  c[34] = F_link2_z;
   const double T_link2_y = 0.5 * L2 * g * m2;
-  c[36] = T_link2_y;
+  c[35] = T_link2_y;
+  const double IB_link2_x = 0.5 * L2 * m2;
+  c[36] = IB_link2_x;
   const double IC_link2 = (Iyy2 + Izz2) * L2 * rho;
   c[37] = IC_link2;
   const double IC_link2_2 = 0.33333333333333331 * (L2 * L2) * m2 + Iyy2 * L2 * rho;
   c[38] = IC_link2_2;
-  const double IB_link2 = 0.5 * L2 * m2;
-  c[39] = IB_link2;
-  const double IB_link2_2 = -0.5 * L2 * m2;
-  c[40] = IB_link2_2;
   const double IC_link2_3 = 0.33333333333333331 * (L2 * L2) * m2 + Izz2 * L2 * rho;
-  c[41] = IC_link2_3;
+  c[39] = IC_link2_3;
   const double F_link3_z = -g * m3;
-  c[42] = F_link3_z;
+  c[40] = F_link3_z;
   const double T_link3_y = 0.5 * L3 * g * m3;
-  c[43] = T_link3_y;
+  c[41] = T_link3_y;
+  const double IB_link3_x = 0.5 * L3 * m3;
+  c[42] = IB_link3_x;
   const double IC_link3 = (Iyy3 + Izz3) * L3 * rho;
-  c[44] = IC_link3;
+  c[43] = IC_link3;
   const double IC_link3_2 = 0.33333333333333331 * (L3 * L3) * m3 + Iyy3 * L3 * rho;
-  c[45] = IC_link3_2;
-  const double IB_link3 = 0.5 * L3 * m3;
-  c[46] = IB_link3;
-  const double IB_link3_2 = -0.5 * L3 * m3;
-  c[47] = IB_link3_2;
+  c[44] = IC_link3_2;
   const double IC_link3_3 = 0.33333333333333331 * (L3 * L3) * m3 + Izz3 * L3 * rho;
-  c[48] = IC_link3_3;
+  c[45] = IC_link3_3;
   const double F_shaft0_z = -g * m_shaft;
-  c[49] = F_shaft0_z;
+  c[46] = F_shaft0_z;
   const double F_case1_z = -g * m_case;
-  c[50] = F_case1_z;
-  const double Ic_link3_A_00 = m3 + m_shaft;
-  c[51] = Ic_link3_A_00;
+  c[47] = F_case1_z;
+  const double Ic_link3_mass = m3 + m_shaft;
+  c[48] = Ic_link3_mass;
   const double Ic_link3_C_00 = IC_link3 + Itrans_shaft;
-  c[52] = Ic_link3_C_00;
+  c[49] = Ic_link3_C_00;
   const double Ic_link3_C_11 = IC_link3_2 + Itrans_shaft;
-  c[53] = Ic_link3_C_11;
+  c[50] = Ic_link3_C_11;
   const double Ic_link3_C_22 = IC_link3_3 + Iaxial_shaft;
-  c[54] = Ic_link3_C_22;
-  const double Ic_link2_end_A_22 = Ic_link3_A_00 + m_case;
-  c[55] = Ic_link2_end_A_22;
+  c[51] = Ic_link3_C_22;
+  const double Ic_link2_end_mass = Ic_link3_mass + m_case;
+  c[52] = Ic_link2_end_mass;
   const double Ic_link2_end_C_22 = Ic_link3_C_22 + Izz_case;
-  c[56] = Ic_link2_end_C_22;
-  const double Ic_link2_A_22 = Ic_link2_end_A_22 + m2 + m_shaft;
-  c[57] = Ic_link2_A_22;
-  const double Ic_link1_end_A_22 = Ic_link2_A_22 + m_case;
-  c[58] = Ic_link1_end_A_22;
-  const double Ic_link1_A_22 = Ic_link1_end_A_22 + m1 + m_shaft;
-  c[59] = Ic_link1_A_22;
+  c[53] = Ic_link2_end_C_22;
+  const double Ic_link2_mass = Ic_link2_end_mass + m2 + m_shaft;
+  c[54] = Ic_link2_mass;
+  const double Ic_link1_end_mass = Ic_link2_mass + m_case;
+  c[55] = Ic_link1_end_mass;
+  const double Ic_link1_mass = Ic_link1_end_mass + m1 + m_shaft;
+  c[56] = Ic_link1_mass;
   const double dtorque_effort1_dq0_dot = -Kb * Km / Ra;
-  c[60] = dtorque_effort1_dq0_dot;
+  c[57] = dtorque_effort1_dq0_dot;
   const double dp_case2_y_dq1_dot = L2 * m_case;
-  c[61] = dp_case2_y_dq1_dot;
+  c[58] = dp_case2_y_dq1_dot;
   const double dtorque_effort1_dU0 = Km / Ra;
-  c[62] = dtorque_effort1_dU0;
+  c[59] = dtorque_effort1_dU0;
 }
 
 // The quantities of the parameters that the model's structure constrains, for the runtime's
@@ -310,13 +304,14 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double m_case = c[24];
   const double m_shaft = c[25];
   const double y_spring = c[27];
-  const double IC_link1_3 = c[34];
-  const double IB_link2 = c[39];
-  const double IC_link2_3 = c[41];
-  const double IB_link3 = c[46];
-  const double Ic_link3_A_00 = c[51];
-  const double Ic_link3_C_22 = c[54];
-  const double Ic_link2_end_C_22 = c[56];
+  const double IC_link1_3 = c[33];
+  const double IB_link2_x = c[36];
+  const double IC_link2_3 = c[39];
+  const double IB_link3_x = c[42];
+  const double Ic_link3_C_22 = c[51];
+  const double Ic_link2_end_mass = c[52];
+  const double Ic_link2_end_C_22 = c[53];
+  const double Ic_link1_end_mass = c[55];
   (void)t;
   const double cos_q0 = cos_of(q0);
   const double sin_q0 = sin_of(q0);
@@ -424,36 +419,32 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double wrench_link3_f_x = F_link3_x + F_shaft2_x + wrench_tcp_f_x;
   const double wrench_link3_f_y = F_link3_y + F_shaft2_y + wrench_tcp_f_y;
   const double wrench_link3_m_z = T_link3_z + T_shaft2_z + torque_effort3 + wrench_tcp_to_parent_m_z;
-  const double Is_link3_dq2_1_f_x = -IB_link3 * sin_q2;
-  const double Is_link3_dq2_1_f_y = IB_link3 * cos_q2;
+  const double Is_link3_dq2_1_f_x = -IB_link3_x * sin_q2;
+  const double Is_link3_dq2_1_f_y = IB_link3_x * cos_q2;
   const double Is_link3_dq2_2_m_z = Is_link3_dq2_1_f_y * L2 + Ic_link3_C_22;
   const double Is_link3_dq2_3_f_y = Is_link3_dq2_1_f_x * sin_q1 + Is_link3_dq2_1_f_y * cos_q1;
   const double Is_link3_dq2_4_m_z = Is_link3_dq2_3_f_y * L1 + Is_link3_dq2_2_m_z;
   const double wrench_link3_to_parent_f_x = cos_q2 * wrench_link3_f_x - sin_q2 * wrench_link3_f_y;
   const double wrench_link3_to_parent_f_y = cos_q2 * wrench_link3_f_y + sin_q2 * wrench_link3_f_x;
-  const double Ip_link3_A_00 = Ic_link3_A_00 * (cos_q2 * cos_q2) + Ic_link3_A_00 * (sin_q2 * sin_q2);
+  const double Ip_link3_h_y = IB_link3_x * sin_q2;
   const double wrench_link2_end_f_x = F_case2_x + wrench_link3_to_parent_f_x;
   const double wrench_link2_end_f_y = F_case2_y + wrench_link3_to_parent_f_y;
   const double wrench_link2_end_m_z = T_case2_z - torque_effort3 + wrench_link3_m_z;
-  const double Ic_link2_end_A_00 = Ip_link3_A_00 + m_case;
   const double wrench_link2_end_to_parent_m_z = L2 * wrench_link2_end_f_y + wrench_link2_end_m_z;
   const double wrench_link2_f_x = F_link2_x + F_shaft1_x + wrench_link2_end_f_x;
   const double wrench_link2_f_y = F_link2_y + F_shaft1_y + wrench_link2_end_f_y;
   const double wrench_link2_m_z = T_link2_z + T_shaft1_z + torque_effort2 + wrench_link2_end_to_parent_m_z;
-  const double Ic_link2_A_00 = Ic_link2_end_A_00 + m2 + m_shaft;
-  const double Ic_link2_B_12 = Ic_link2_end_A_00 * L2 + IB_link2 + Is_link3_dq2_1_f_y;
-  const double Ic_link2_C_22 = 2.0 * Is_link3_dq2_1_f_y * L2 + Ic_link2_end_A_00 * (L2 * L2) + IC_link2_3 + Iaxial_shaft + Ic_link2_end_C_22;
-  const double Is_link2_dq1_1_f_y = Ic_link2_B_12 * cos_q1 + Is_link3_dq2_1_f_x * sin_q1;
+  const double Ic_link2_h_x = Ic_link2_end_mass * L2 + IB_link2_x + Is_link3_dq2_1_f_y;
+  const double Ic_link2_C_22 = 2.0 * Is_link3_dq2_1_f_y * L2 + Ic_link2_end_mass * (L2 * L2) + IC_link2_3 + Iaxial_shaft + Ic_link2_end_C_22;
+  const double Is_link2_dq1_1_f_y = Ic_link2_h_x * cos_q1 - Ip_link3_h_y * sin_q1;
   const double Is_link2_dq1_2_m_z = Is_link2_dq1_1_f_y * L1 + Ic_link2_C_22;
   const double wrench_link2_to_parent_f_y = cos_q1 * wrench_link2_f_y + sin_q1 * wrench_link2_f_x;
-  const double Ip_link2_A_00 = Ic_link2_A_00 * (cos_q1 * cos_q1) + Ic_link2_A_00 * (sin_q1 * sin_q1);
   const double wrench_link1_end_f_y = F_case1_y + wrench_link2_to_parent_f_y;
   const double wrench_link1_end_m_z = -torque_effort2 + wrench_link2_m_z;
-  const double Ic_link1_end_A_00 = Ip_link2_A_00 + m_case;
   const double Ic_link1_end_C_22 = Ic_link2_C_22 + Izz_case;
   const double wrench_link1_end_to_parent_m_z = L1 * wrench_link1_end_f_y + wrench_link1_end_m_z;
   const double wrench_link1_m_z = T_link1_z + torque_effort1 + wrench_link1_end_to_parent_m_z;
-  const double Ic_link1_C_22 = 2.0 * Is_link2_dq1_1_f_y * L1 + Ic_link1_end_A_00 * (L1 * L1) + IC_link1_3 + Iaxial_shaft + Ic_link1_end_C_22;
+  const double Ic_link1_C_22 = 2.0 * Is_link2_dq1_1_f_y * L1 + Ic_link1_end_mass * (L1 * L1) + IC_link1_3 + Iaxial_shaft + Ic_link1_end_C_22;
   for (int i = 0; i < 9; ++i) M[i] = 0.0;
   M[0] = Ic_link1_C_22;
   M[1] = Is_link2_dq1_2_m_z;
@@ -533,16 +524,17 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double m_case = c[24];
   const double m_shaft = c[25];
   const double y_spring = c[27];
-  const double IC_link1_3 = c[34];
-  const double IB_link2 = c[39];
-  const double IC_link2_3 = c[41];
-  const double IB_link3 = c[46];
-  const double Ic_link3_A_00 = c[51];
-  const double Ic_link3_C_22 = c[54];
-  const double Ic_link2_end_C_22 = c[56];
-  const double dtorque_effort1_dq0_dot = c[60];
-  const double dp_case2_y_dq1_dot = c[61];
-  const double dtorque_effort1_dU0 = c[62];
+  const double IC_link1_3 = c[33];
+  const double IB_link2_x = c[36];
+  const double IC_link2_3 = c[39];
+  const double IB_link3_x = c[42];
+  const double Ic_link3_C_22 = c[51];
+  const double Ic_link2_end_mass = c[52];
+  const double Ic_link2_end_C_22 = c[53];
+  const double Ic_link1_end_mass = c[55];
+  const double dtorque_effort1_dq0_dot = c[57];
+  const double dp_case2_y_dq1_dot = c[58];
+  const double dtorque_effort1_dU0 = c[59];
   (void)t;
   const double cos_q0 = cos_of(q0);
   const double sin_q0 = sin_of(q0);
@@ -657,38 +649,34 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double wrench_link3_f_x = F_link3_x + F_shaft2_x + wrench_tcp_f_x;
   const double wrench_link3_f_y = F_link3_y + F_shaft2_y + wrench_tcp_f_y;
   const double wrench_link3_m_z = T_link3_z + T_shaft2_z + torque_effort3 + wrench_tcp_to_parent_m_z;
-  const double Is_link3_dq2_1_f_x = -IB_link3 * sin_q2;
-  const double Is_link3_dq2_1_f_y = IB_link3 * cos_q2;
+  const double Is_link3_dq2_1_f_x = -IB_link3_x * sin_q2;
+  const double Is_link3_dq2_1_f_y = IB_link3_x * cos_q2;
   const double Is_link3_dq2_2_m_z = Is_link3_dq2_1_f_y * L2 + Ic_link3_C_22;
   const double Is_link3_dq2_3_f_x = Is_link3_dq2_1_f_x * cos_q1 - Is_link3_dq2_1_f_y * sin_q1;
   const double Is_link3_dq2_3_f_y = Is_link3_dq2_1_f_x * sin_q1 + Is_link3_dq2_1_f_y * cos_q1;
   const double Is_link3_dq2_4_m_z = Is_link3_dq2_3_f_y * L1 + Is_link3_dq2_2_m_z;
   const double wrench_link3_to_parent_f_x = cos_q2 * wrench_link3_f_x - sin_q2 * wrench_link3_f_y;
   const double wrench_link3_to_parent_f_y = cos_q2 * wrench_link3_f_y + sin_q2 * wrench_link3_f_x;
-  const double Ip_link3_A_00 = Ic_link3_A_00 * (cos_q2 * cos_q2) + Ic_link3_A_00 * (sin_q2 * sin_q2);
+  const double Ip_link3_h_y = IB_link3_x * sin_q2;
   const double wrench_link2_end_f_x = F_case2_x + wrench_link3_to_parent_f_x;
   const double wrench_link2_end_f_y = F_case2_y + wrench_link3_to_parent_f_y;
   const double wrench_link2_end_m_z = T_case2_z - torque_effort3 + wrench_link3_m_z;
-  const double Ic_link2_end_A_00 = Ip_link3_A_00 + m_case;
   const double wrench_link2_end_to_parent_m_z = L2 * wrench_link2_end_f_y + wrench_link2_end_m_z;
   const double wrench_link2_f_x = F_link2_x + F_shaft1_x + wrench_link2_end_f_x;
   const double wrench_link2_f_y = F_link2_y + F_shaft1_y + wrench_link2_end_f_y;
   const double wrench_link2_m_z = T_link2_z + T_shaft1_z + torque_effort2 + wrench_link2_end_to_parent_m_z;
-  const double Ic_link2_A_00 = Ic_link2_end_A_00 + m2 + m_shaft;
-  const double Ic_link2_B_12 = Ic_link2_end_A_00 * L2 + IB_link2 + Is_link3_dq2_1_f_y;
-  const double Ic_link2_C_22 = 2.0 * Is_link3_dq2_1_f_y * L2 + Ic_link2_end_A_00 * (L2 * L2) + IC_link2_3 + Iaxial_shaft + Ic_link2_end_C_22;
-  const double Is_link2_dq1_1_f_x = -Ic_link2_B_12 * sin_q1 + Is_link3_dq2_1_f_x * cos_q1;
-  const double Is_link2_dq1_1_f_y = Ic_link2_B_12 * cos_q1 + Is_link3_dq2_1_f_x * sin_q1;
+  const double Ic_link2_h_x = Ic_link2_end_mass * L2 + IB_link2_x + Is_link3_dq2_1_f_y;
+  const double Ic_link2_C_22 = 2.0 * Is_link3_dq2_1_f_y * L2 + Ic_link2_end_mass * (L2 * L2) + IC_link2_3 + Iaxial_shaft + Ic_link2_end_C_22;
+  const double Is_link2_dq1_1_f_x = -Ic_link2_h_x * sin_q1 - Ip_link3_h_y * cos_q1;
+  const double Is_link2_dq1_1_f_y = Ic_link2_h_x * cos_q1 - Ip_link3_h_y * sin_q1;
   const double Is_link2_dq1_2_m_z = Is_link2_dq1_1_f_y * L1 + Ic_link2_C_22;
   const double wrench_link2_to_parent_f_y = cos_q1 * wrench_link2_f_y + sin_q1 * wrench_link2_f_x;
-  const double Ip_link2_A_00 = Ic_link2_A_00 * (cos_q1 * cos_q1) + Ic_link2_A_00 * (sin_q1 * sin_q1);
   const double wrench_link1_end_f_y = F_case1_y + wrench_link2_to_parent_f_y;
   const double wrench_link1_end_m_z = -torque_effort2 + wrench_link2_m_z;
-  const double Ic_link1_end_A_00 = Ip_link2_A_00 + m_case;
   const double Ic_link1_end_C_22 = Ic_link2_C_22 + Izz_case;
   const double wrench_link1_end_to_parent_m_z = L1 * wrench_link1_end_f_y + wrench_link1_end_m_z;
   const double wrench_link1_m_z = T_link1_z + torque_effort1 + wrench_link1_end_to_parent_m_z;
-  const double Ic_link1_C_22 = 2.0 * Is_link2_dq1_1_f_y * L1 + Ic_link1_end_A_00 * (L1 * L1) + IC_link1_3 + Iaxial_shaft + Ic_link1_end_C_22;
+  const double Ic_link1_C_22 = 2.0 * Is_link2_dq1_1_f_y * L1 + Ic_link1_end_mass * (L1 * L1) + IC_link1_3 + Iaxial_shaft + Ic_link1_end_C_22;
   const double dg_link1_y_dq0 = g_plane * sin_q0;
   const double dT_link1_z_dq0 = 0.5 * L1 * dg_link1_y_dq0 * m1;
   const double dF_case1_y_dq0 = dg_link1_y_dq0 * m_case;
@@ -893,7 +881,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link2_end_to_parent_m_z_dq1 = L2 * dwrench_link2_end_f_y_dq1 + dwrench_link2_end_m_z_dq1;
   const double dwrench_link2_m_z_dq1 = dT_link2_z_dq1 + dT_shaft1_z_dq1 + dwrench_link2_end_to_parent_m_z_dq1;
   const double dwrench_link1_end_to_parent_m_z_dq1 = L1 * dwrench_link2_to_parent_f_y_dq1 + dwrench_link2_m_z_dq1;
-  const double dF_link2_x_dq1_dot = IB_link2 * w_link2_z - dp_link2_x_dq1 + p_link2_y;
+  const double dF_link2_x_dq1_dot = IB_link2_x * w_link2_z - dp_link2_x_dq1 + p_link2_y;
   const double dF_case2_x_dq1_dot = dp_case2_y_dq1_dot * w_link2_z - dp_case2_x_dq1 + p_case2_y;
   const double dv_link3_y_dq1_dot = L2 * cos_q2;
   const double dvG_link3_y_dq1_dot = 0.5 * L3 + dv_link3_y_dq1_dot;
@@ -932,7 +920,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link2_f_y_dq1_dot = dF_link2_y_dq1_dot + dF_shaft1_y_dq1_dot + dwrench_link2_end_f_y_dq1_dot;
   const double dwrench_link2_to_parent_f_y_dq1_dot = cos_q1 * dwrench_link2_f_y_dq1_dot + dwrench_link2_f_x_dq1_dot * sin_q1;
   const double dh_link2_z_dot_dq1_dot = 0.5 * L2 * dp_link2_y_dq1;
-  const double dT_link2_z_dq1_dot = -IB_link2 * v_link2_x - dh_link2_z_dot_dq1_dot;
+  const double dT_link2_z_dq1_dot = -IB_link2_x * v_link2_x - dh_link2_z_dot_dq1_dot;
   const double dT_case2_z_dq1_dot = L2 * p_case2_x - dp_case2_y_dq1_dot * v_link2_x;
   const double dh_link3_z_dot_dq1_dot = 0.5 * L3 * dp_link3_y_dot_dq1_dot;
   const double dT_link3_z_dq1_dot = dp_link3_x_dq1_dot * v_link3_y - dp_link3_y_dq1_dot * v_link3_x - dv_link3_x_dq1_dot * p_link3_y + dv_link3_y_dq1_dot * p_link3_x - dh_link3_z_dot_dq1_dot;
@@ -989,7 +977,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link3_m_z_dq2 = dT_link3_z_dq2 + dT_shaft2_z_dq2 + dwrench_tcp_to_parent_m_z_dq2;
   const double dwrench_link2_end_to_parent_m_z_dq2 = L2 * dwrench_link3_to_parent_f_y_dq2 + dwrench_link3_m_z_dq2;
   const double dwrench_link1_end_to_parent_m_z_dq2 = L1 * dwrench_link2_to_parent_f_y_dq2 + dwrench_link2_end_to_parent_m_z_dq2;
-  const double dF_link3_x_dq2_dot = IB_link3 * w_link3_z - dp_link3_x_dq2 + p_link3_y;
+  const double dF_link3_x_dq2_dot = IB_link3_x * w_link3_z - dp_link3_x_dq2 + p_link3_y;
   const double dspring_force_effort5_dq2_dot = -Cr * dp_tcp_y_dq2;
   const double dF_effort5_in_link1_x_dq2_dot = dspring_force_effort5_dq2_dot * sin_q0;
   const double dF_effort5_in_link1_y_dq2_dot = cos_q0 * dspring_force_effort5_dq2_dot;
@@ -1005,19 +993,19 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link3_to_parent_f_y_dq2_dot = cos_q2 * dwrench_link3_f_y_dq2_dot + dwrench_link3_f_x_dq2_dot * sin_q2;
   const double dwrench_link2_to_parent_f_y_dq2_dot = cos_q1 * dwrench_link3_to_parent_f_y_dq2_dot + dwrench_link3_to_parent_f_x_dq2_dot * sin_q1;
   const double dh_link3_z_dot_dq2_dot = 0.5 * L3 * dp_link3_y_dq2;
-  const double dT_link3_z_dq2_dot = -IB_link3 * v_link3_x - dh_link3_z_dot_dq2_dot;
+  const double dT_link3_z_dq2_dot = -IB_link3_x * v_link3_x - dh_link3_z_dot_dq2_dot;
   const double dwrench_tcp_to_parent_m_z_dq2_dot = L3 * dF_effort5_in_link3_y_dq2_dot;
   const double dwrench_link3_m_z_dq2_dot = dT_link3_z_dq2_dot + dtorque_effort1_dq0_dot + dwrench_tcp_to_parent_m_z_dq2_dot;
   const double dwrench_link2_end_m_z_dq2_dot = -dtorque_effort1_dq0_dot + dwrench_link3_m_z_dq2_dot;
   const double dwrench_link2_end_to_parent_m_z_dq2_dot = L2 * dwrench_link3_to_parent_f_y_dq2_dot + dwrench_link2_end_m_z_dq2_dot;
   const double dwrench_link1_end_to_parent_m_z_dq2_dot = L1 * dwrench_link2_to_parent_f_y_dq2_dot + dwrench_link2_end_to_parent_m_z_dq2_dot;
   const double dIs_link3_dq2_2_m_z_dq2 = Is_link3_dq2_1_f_x * L2;
-  const double dIs_link3_dq2_1_f_x_dq2 = -IB_link3 * cos_q2;
+  const double dIs_link3_dq2_1_f_x_dq2 = -IB_link3_x * cos_q2;
   const double dIs_link3_dq2_3_f_y_dq2 = Is_link3_dq2_1_f_x * cos_q1 + dIs_link3_dq2_1_f_x_dq2 * sin_q1;
   const double dIs_link3_dq2_4_m_z_dq2 = L1 * dIs_link3_dq2_3_f_y_dq2 + dIs_link3_dq2_2_m_z_dq2;
   const double dIc_link2_C_22_dq2 = 2.0 * Is_link3_dq2_1_f_x * L2;
-  const double dIs_link2_dq1_2_m_z_dq2 = L1 * dIs_link3_dq2_3_f_y_dq2 + dIc_link2_C_22_dq2;
-  const double dIc_link1_C_22_dq2 = 2.0 * L1 * dIs_link3_dq2_3_f_y_dq2 + dIc_link2_C_22_dq2;
+  const double dIs_link2_dq1_2_m_z_dq2 = Is_link3_dq2_3_f_x * L1 + dIc_link2_C_22_dq2;
+  const double dIc_link1_C_22_dq2 = 2.0 * Is_link3_dq2_3_f_x * L1 + dIc_link2_C_22_dq2;
   const double dMqdd_0_dq2 = dIc_link1_C_22_dq2 * q0_ddot + dIs_link2_dq1_2_m_z_dq2 * q1_ddot + dIs_link3_dq2_4_m_z_dq2 * q2_ddot;
   const double dwrench_link3_to_parent_f_x_dFx = R_link3_00 * cos_q2 - R_link3_01 * sin_q2;
   const double dwrench_link3_to_parent_f_y_dFx = R_link3_00 * sin_q2 + R_link3_01 * cos_q2;
@@ -1364,7 +1352,7 @@ const int check_parameters[] = {21, 4, 8, 15, 21, 26, 22, 5, 9, 16, 22, 26, 23, 
 
 const robomill_model_desc description = {
     ROBOMILL_ABI_VERSION, "planar3r_rigid", "65ecd0aa1aa259962d612446585c62116406e7c05139afa44882b03558dec6cc", "0.1.0",
-    3, 6, 28, 63, 1,
+    3, 6, 28, 60, 1,
     coordinate_names, initial_q, initial_qd, input_names, parameter_names, parameter_defaults,
     output_names, constants, dynamics, jacobians, energy, outputs, dynamics_and_jacobians,
     6, frame_names, frame_parents, frames,

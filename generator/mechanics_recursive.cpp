@@ -250,10 +250,14 @@ void Builder::recursive_bodies() {
       L.m[i] += Mm[i];
     }
     const Mat3 cx = skew(c), cxcx = mul(cx, cx);
+    // B = -[m c]x from the first moment's nodes, so that its skew form stays visible (rigid_form)
+    Vec3 first_moment;
+    for (int i = 0; i < 3; ++i) first_moment[i] = m * c[i];
+    const Mat3 hx = skew(define3(first_moment, "IB_" + b.name));
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
         L.A[i][j] += g_.define(i == j ? m : ex(0), "IA_" + b.name);
-        L.B[i][j] += g_.define(-m * cx[i][j], "IB_" + b.name);
+        L.B[i][j] -= hx[i][j];
         L.C[i][j] += g_.define(Phi[i][j] - m * cxcx[i][j], "IC_" + b.name);
       }
     kinetic_ += m * dot(vc, vc) / 2 + dot(L.w, Pw) / 2;

@@ -156,14 +156,17 @@ TEST_CASE("every shipped model: generated Jacobians equal central finite differe
 // file with --formulation body-partials and compiled at -O0: a second derivation of the same
 // equations. Gravity (in and out of the plane) and the tool-point spring are switched on so that
 // every term is exercised; spatial6r_rigid adds 3D joints, products of inertia and an off-axis
-// centre of mass. Tolerance: 1e-12 of the largest entry of each quantity.
+// centre of mass; kr500_rigid a 6-axis robot whose composite inertias the recursive pass carries
+// in their rigid form (mass, first moment, rotational inertia), the body-partials one never forms.
+// Tolerance: 1e-12 of the largest entry of each quantity.
 TEST_CASE("the recursive formulation equals the body-partials one at 100 random states", "[mechanics][recursive]") {
   const auto cache = test::scratch_dir("recursive_equality");
   ::setenv("ROBOMILL_CACHE", cache.c_str(), 1);
   const std::string source(ROBOMILL_SOURCE_DIR);
   // The shipped models (compiled into this test by the build) and a model file (compiled here).
   for (const std::string file : {"models/planar3r_rigid.toml", "models/planar3r_flexible.toml",
-                                 "models/cantilever_beam.toml", "tests/models/spatial6r_rigid.toml"}) {
+                                 "models/cantilever_beam.toml", "tests/models/spatial6r_rigid.toml",
+                                 "models/kr500_rigid.toml"}) {
     INFO(file);
     const std::string path = source + "/" + file;
     const std::string shipped = std::filesystem::path(file).stem().string();
