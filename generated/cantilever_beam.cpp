@@ -8,15 +8,15 @@
 // description: clamped beam, Appendix A link 1 (L = 1 m, 117 kg, steel)
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
-//   dynamics (M and f)         465  (172 +, 287 *, 0 /, 6 calls)
-//   forward dynamics (qdd)     566  (211 +, 343 *, 6 /, 6 calls)
-//   M qdd and f (no M)         473  (179 +, 288 *, 0 /, 6 calls)
-//   jacobians                 2225  (931 +, 1288 *, 0 /, 6 calls)
+//   dynamics (M and f)         461  (170 +, 285 *, 0 /, 6 calls)
+//   forward dynamics (qdd)     562  (209 +, 341 *, 6 /, 6 calls)
+//   M qdd and f (no M)         469  (177 +, 286 *, 0 /, 6 calls)
+//   jacobians                 2224  (927 +, 1291 *, 0 /, 6 calls)
 //   energy                     110  (31 +, 73 *, 0 /, 6 calls)
 //   outputs                     73  (23 +, 44 *, 0 /, 6 calls)
 //   frames (replay)             25  (5 +, 14 *, 0 /, 6 calls)
 //   constants (once)           113  (9 +, 88 *, 16 /, 0 calls)
-// named temporaries: 824; constant block: 41 values
+// named temporaries: 828; constant block: 41 values
 
 #include <cmath>
 
@@ -219,10 +219,10 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double R_tip_00_dot = cos_u5 * cos_u6_dot + cos_u5_dot * cos_u6;
   const double sin_u6_dot = cos_u6 * u6_dot;
   const double R_tip_01_dot = -cos_u5 * sin_u6_dot - cos_u5_dot * sin_u6;
-  const double w_tip_3_x_dot = cos_u5_dot * u4_dot;
-  const double w_tip_x_dot = cos_u6 * w_tip_3_x_dot + cos_u6_dot * w_tip_3_x + sin_u6_dot * u5_dot;
-  const double w_tip_y_dot = cos_u6_dot * u5_dot - sin_u6 * w_tip_3_x_dot - sin_u6_dot * w_tip_3_x;
-  const double w_tip_3_z_dot = sin_u5_dot * u4_dot;
+  const double w_tip_3_x_dot = -u5_dot * w_tip_3_z;
+  const double w_tip_x_dot = cos_u6 * w_tip_3_x_dot + u6_dot * w_tip_y;
+  const double w_tip_y_dot = -sin_u6 * w_tip_3_x_dot - u6_dot * w_tip_x;
+  const double w_tip_3_z_dot = u5_dot * w_tip_3_x;
   const double wb_beam_9_dot = R_tip_00 * w_tip_x_dot + R_tip_00_dot * w_tip_x + R_tip_01 * w_tip_y_dot + R_tip_01_dot * w_tip_y + sin_u5 * w_tip_3_z_dot + sin_u5_dot * w_tip_z;
   const double cos_u4_dot = -sin_u4 * u4_dot;
   const double R_tip_3_22_dot = cos_u4 * cos_u5_dot + cos_u4_dot * cos_u5;
@@ -483,10 +483,10 @@ void mass_times_acceleration(const double* c, double t, const double* q, const d
   const double R_tip_00_dot = cos_u5 * cos_u6_dot + cos_u5_dot * cos_u6;
   const double sin_u6_dot = cos_u6 * u6_dot;
   const double R_tip_01_dot = -cos_u5 * sin_u6_dot - cos_u5_dot * sin_u6;
-  const double w_tip_3_x_dot = cos_u5_dot * u4_dot;
-  const double w_tip_x_dot = cos_u6 * w_tip_3_x_dot + cos_u6_dot * w_tip_3_x + sin_u6_dot * u5_dot;
-  const double w_tip_y_dot = cos_u6_dot * u5_dot - sin_u6 * w_tip_3_x_dot - sin_u6_dot * w_tip_3_x;
-  const double w_tip_3_z_dot = sin_u5_dot * u4_dot;
+  const double w_tip_3_x_dot = -u5_dot * w_tip_3_z;
+  const double w_tip_x_dot = cos_u6 * w_tip_3_x_dot + u6_dot * w_tip_y;
+  const double w_tip_y_dot = -sin_u6 * w_tip_3_x_dot - u6_dot * w_tip_x;
+  const double w_tip_3_z_dot = u5_dot * w_tip_3_x;
   const double wb_beam_9_dot = R_tip_00 * w_tip_x_dot + R_tip_00_dot * w_tip_x + R_tip_01 * w_tip_y_dot + R_tip_01_dot * w_tip_y + sin_u5 * w_tip_3_z_dot + sin_u5_dot * w_tip_z;
   const double cos_u4_dot = -sin_u4 * u4_dot;
   const double R_tip_3_22_dot = cos_u4 * cos_u5_dot + cos_u4_dot * cos_u5;
@@ -662,10 +662,10 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double R_tip_00_dot = cos_u5 * cos_u6_dot + cos_u5_dot * cos_u6;
   const double sin_u6_dot = cos_u6 * u6_dot;
   const double R_tip_01_dot = -cos_u5 * sin_u6_dot - cos_u5_dot * sin_u6;
-  const double w_tip_3_x_dot = cos_u5_dot * u4_dot;
-  const double w_tip_x_dot = cos_u6 * w_tip_3_x_dot + cos_u6_dot * w_tip_3_x + sin_u6_dot * u5_dot;
-  const double w_tip_y_dot = cos_u6_dot * u5_dot - sin_u6 * w_tip_3_x_dot - sin_u6_dot * w_tip_3_x;
-  const double w_tip_3_z_dot = sin_u5_dot * u4_dot;
+  const double w_tip_3_x_dot = -u5_dot * w_tip_3_z;
+  const double w_tip_x_dot = cos_u6 * w_tip_3_x_dot + u6_dot * w_tip_y;
+  const double w_tip_y_dot = -sin_u6 * w_tip_3_x_dot - u6_dot * w_tip_x;
+  const double w_tip_3_z_dot = u5_dot * w_tip_3_x;
   const double wb_beam_9_dot = R_tip_00 * w_tip_x_dot + R_tip_00_dot * w_tip_x + R_tip_01 * w_tip_y_dot + R_tip_01_dot * w_tip_y + sin_u5 * w_tip_3_z_dot + sin_u5_dot * w_tip_z;
   const double cos_u4_dot = -sin_u4 * u4_dot;
   const double R_tip_3_22_dot = cos_u4 * cos_u5_dot + cos_u4_dot * cos_u5;
@@ -781,25 +781,28 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwb_beam_11_dot_du4 = R_tip_10 * w_tip_x_dot + R_tip_11 * w_tip_y_dot + R_tip_3_12 * w_tip_3_z_dot + dR_tip_20_dot_du4 * w_tip_x + dR_tip_21_dot_du4 * w_tip_y + dR_tip_3_22_dot_du4 * w_tip_z;
   const double dMw_beam_7_dot_du4 = Mb_beam_2_4 * dwb_beam_11_dot_du4;
   const double df_1_du4 = F_effort1_in_tip_x * dR_tip_10_du4 + F_effort1_in_tip_y * dR_tip_11_du4 + F_effort1_in_tip_z * dR_tip_3_12_du4 + R_tip_10 * dF_effort1_in_tip_x_du4 + R_tip_11 * dF_effort1_in_tip_y_du4 + R_tip_3_12 * dF_effort1_in_tip_z_du4 - dMw_beam_7_dot_du4;
-  const double dwb_beam_11_dot_du4_dot = R_tip_00 * R_tip_20_dot + R_tip_00_dot * R_tip_20 + R_tip_01 * R_tip_21_dot + R_tip_01_dot * R_tip_21 + R_tip_10 * w_tip_x + R_tip_11 * w_tip_y + R_tip_3_12 * w_tip_z + R_tip_3_22 * sin_u5_dot + R_tip_3_22_dot * sin_u5;
+  const double dw_tip_x_dot_du4_dot = R_tip_01 * u6_dot + cos_u5_dot * cos_u6;
+  const double dw_tip_y_dot_du4_dot = -R_tip_00 * u6_dot - cos_u5_dot * sin_u6;
+  const double dwb_beam_11_dot_du4_dot = R_tip_00 * R_tip_20_dot + R_tip_01 * R_tip_21_dot + R_tip_10 * w_tip_x + R_tip_11 * w_tip_y + R_tip_20 * dw_tip_x_dot_du4_dot + R_tip_21 * dw_tip_y_dot_du4_dot + R_tip_3_12 * w_tip_z + R_tip_3_22 * sin_u5_dot + R_tip_3_22_dot * sin_u5;
   const double dMw_beam_7_dot_du4_dot = Mb_beam_2_4 * dwb_beam_11_dot_du4_dot;
   const double dMW_beam_du4_7_du4 = Mb_beam_2_4 * dwb_beam_10_du4_dot;
   const double dMW_beam_du5_7_du4 = Mb_beam_2_4 * dwb_beam_10_du5_dot;
   const double dMW_beam_du6_7_du4 = Mb_beam_2_4 * R_tip_3_12;
   const double dMqdd_1_du4 = dMW_beam_du4_7_du4 * u4_ddot + dMW_beam_du5_7_du4 * u5_ddot + dMW_beam_du6_7_du4 * u6_ddot;
+  const double dw_tip_3_x_dot_du5 = -u5_dot * w_tip_3_x;
+  const double dw_tip_x_dot_du5 = cos_u6 * dw_tip_3_x_dot_du5 + dw_tip_y_du5 * u6_dot;
+  const double dw_tip_y_dot_du5 = -dw_tip_3_x_dot_du5 * sin_u6 - dw_tip_x_du5 * u6_dot;
+  const double dw_tip_3_z_dot_du5 = dw_tip_3_x_du5 * u5_dot;
   const double dcos_u5_dot_du5 = -cos_u5 * u5_dot;
-  const double dw_tip_3_x_dot_du5 = dcos_u5_dot_du5 * u4_dot;
-  const double dw_tip_x_dot_du5 = cos_u6 * dw_tip_3_x_dot_du5 + cos_u6_dot * dw_tip_3_x_du5;
-  const double dw_tip_y_dot_du5 = -dw_tip_3_x_dot_du5 * sin_u6 - dw_tip_3_x_du5 * sin_u6_dot;
   const double dR_tip_3_22_dot_du5 = cos_u4 * dcos_u5_dot_du5 - cos_u4_dot * sin_u5;
   const double dR_tip_3_20_dot_du5 = -cos_u4 * cos_u5_dot - cos_u4_dot * cos_u5;
   const double dR_tip_20_dot_du5 = cos_u6 * dR_tip_3_20_dot_du5 + cos_u6_dot * dR_tip_3_12_du4;
   const double dR_tip_21_dot_du5 = -dR_tip_3_12_du4 * sin_u6_dot - dR_tip_3_20_dot_du5 * sin_u6;
-  const double dwb_beam_11_dot_du5 = R_tip_20 * dw_tip_x_dot_du5 + R_tip_20_dot * dw_tip_x_du5 + R_tip_21 * dw_tip_y_dot_du5 + R_tip_21_dot * dw_tip_y_du5 + R_tip_3_20 * w_tip_3_z_dot + R_tip_3_22 * w_tip_3_x_dot + R_tip_3_22_dot * w_tip_3_x + dR_tip_20_dot_du5 * w_tip_x + dR_tip_20_du5 * w_tip_x_dot + dR_tip_21_dot_du5 * w_tip_y + dR_tip_21_du5 * w_tip_y_dot + dR_tip_3_22_dot_du5 * w_tip_z;
+  const double dwb_beam_11_dot_du5 = R_tip_20 * dw_tip_x_dot_du5 + R_tip_20_dot * dw_tip_x_du5 + R_tip_21 * dw_tip_y_dot_du5 + R_tip_21_dot * dw_tip_y_du5 + R_tip_3_20 * w_tip_3_z_dot + R_tip_3_22 * dw_tip_3_z_dot_du5 + R_tip_3_22_dot * w_tip_3_x + dR_tip_20_dot_du5 * w_tip_x + dR_tip_20_du5 * w_tip_x_dot + dR_tip_21_dot_du5 * w_tip_y + dR_tip_21_du5 * w_tip_y_dot + dR_tip_3_22_dot_du5 * w_tip_z;
   const double dMw_beam_7_dot_du5 = Mb_beam_2_4 * dwb_beam_11_dot_du5;
   const double df_1_du5 = F_effort1_in_tip_x * dR_tip_10_du5 + F_effort1_in_tip_y * dR_tip_11_du5 + F_effort1_in_tip_z * R_tip_3_10 + R_tip_10 * dF_effort1_in_tip_x_du5 + R_tip_11 * dF_effort1_in_tip_y_du5 + R_tip_3_12 * dF_effort1_in_tip_z_du5 - dMw_beam_7_dot_du5;
-  const double dw_tip_x_dot_du5_dot = cos_u6 * dw_tip_3_x_du5 + sin_u6_dot;
-  const double dw_tip_y_dot_du5_dot = -dw_tip_3_x_du5 * sin_u6 + cos_u6_dot;
+  const double dw_tip_x_dot_du5_dot = cos_u6 * u6_dot - cos_u6 * w_tip_3_z;
+  const double dw_tip_y_dot_du5_dot = -sin_u6 * u6_dot + sin_u6 * w_tip_3_z;
   const double dwb_beam_11_dot_du5_dot = R_tip_20 * dw_tip_x_dot_du5_dot + R_tip_20_dot * sin_u6 + R_tip_21 * dw_tip_y_dot_du5_dot + R_tip_21_dot * cos_u6 + R_tip_3_20 * w_tip_z + R_tip_3_22 * w_tip_3_x + dR_tip_20_du5 * w_tip_x + dR_tip_21_du5 * w_tip_y;
   const double dMw_beam_7_dot_du5_dot = Mb_beam_2_4 * dwb_beam_11_dot_du5_dot;
   const double ddwb_beam_11_du4_dot_du5 = R_tip_00 * dR_tip_20_du5 + R_tip_01 * dR_tip_21_du5 + R_tip_20 * dR_tip_00_du5 + R_tip_21 * dR_tip_01_du5 + R_tip_3_20 * sin_u5 + R_tip_3_22 * cos_u5;
@@ -808,15 +811,15 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dMW_beam_du5_7_du5 = Mb_beam_2_4 * ddwb_beam_11_du5_dot_du5;
   const double dMW_beam_du6_7_du5 = Mb_beam_2_4 * R_tip_3_20;
   const double dMqdd_1_du5 = dMW_beam_du4_7_du5 * u4_ddot + dMW_beam_du5_7_du5 * u5_ddot + dMW_beam_du6_7_du5 * u6_ddot;
+  const double dw_tip_x_dot_du6 = dw_tip_y_du6 * u6_dot - sin_u6 * w_tip_3_x_dot;
+  const double dw_tip_y_dot_du6 = -cos_u6 * w_tip_3_x_dot - u6_dot * w_tip_y;
   const double dcos_u6_dot_du6 = -cos_u6 * u6_dot;
-  const double dw_tip_x_dot_du6 = cos_u6_dot * u5_dot + dcos_u6_dot_du6 * w_tip_3_x - sin_u6 * w_tip_3_x_dot;
-  const double dw_tip_y_dot_du6 = -cos_u6 * w_tip_3_x_dot - cos_u6_dot * w_tip_3_x + dcos_u6_dot_du6 * u5_dot;
   const double dR_tip_20_dot_du6 = R_tip_3_20 * dcos_u6_dot_du6 - R_tip_3_20_dot * sin_u6 + cos_u6 * sin_u4_dot + cos_u6_dot * sin_u4;
   const double dR_tip_21_dot_du6 = -R_tip_3_20 * cos_u6_dot - R_tip_3_20_dot * cos_u6 + dcos_u6_dot_du6 * sin_u4 - sin_u4_dot * sin_u6;
   const double dwb_beam_11_dot_du6 = R_tip_20 * dw_tip_x_dot_du6 + R_tip_20_dot * w_tip_y + R_tip_21 * dw_tip_y_dot_du6 + R_tip_21 * w_tip_x_dot + R_tip_21_dot * dw_tip_y_du6 + dR_tip_20_dot_du6 * w_tip_x + dR_tip_21_dot_du6 * w_tip_y + dR_tip_21_du6 * w_tip_y_dot;
   const double dMw_beam_7_dot_du6 = Mb_beam_2_4 * dwb_beam_11_dot_du6;
   const double df_1_du6 = F_effort1_in_tip_x * R_tip_11 + F_effort1_in_tip_y * R_tip_10 + F_effort1_in_tip_y * dR_tip_11_du6 + R_tip_11 * dF_effort1_in_tip_y_du6 - Kb_beam_5_7 - dMw_beam_7_dot_du6;
-  const double dwb_beam_11_dot_du6_dot = R_tip_20 * w_tip_y + R_tip_21 * dw_tip_y_du6 + R_tip_21 * w_tip_x + dR_tip_21_du6 * w_tip_y + R_tip_3_22_dot;
+  const double dwb_beam_11_dot_du6_dot = R_tip_20 * w_tip_y + dR_tip_21_du6 * w_tip_y + R_tip_3_22_dot;
   const double dMw_beam_7_dot_du6_dot = Mb_beam_2_4 * dwb_beam_11_dot_du6_dot;
   const double ddwb_beam_11_du4_dot_du6 = R_tip_00 * R_tip_21 + R_tip_01 * R_tip_20 + R_tip_01 * dR_tip_21_du6 + R_tip_21 * dR_tip_01_du6;
   const double dMW_beam_du4_7_du6 = Mb_beam_2_4 * ddwb_beam_11_du4_dot_du6;
@@ -831,7 +834,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwb_beam_10_dot_du4 = dR_tip_10_dot_du4 * w_tip_x + dR_tip_10_du4 * w_tip_x_dot + dR_tip_11_dot_du4 * w_tip_y + dR_tip_11_du4 * w_tip_y_dot + dR_tip_3_12_du4 * w_tip_3_z_dot + dR_tip_3_20_dot_du5 * w_tip_z;
   const double dMw_beam_8_dot_du4 = Mb_beam_1_5 * dwb_beam_10_dot_du4;
   const double df_2_du4 = F_effort1_in_tip_x * R_tip_10 + F_effort1_in_tip_y * R_tip_11 + F_effort1_in_tip_z * R_tip_3_12 + R_tip_20 * dF_effort1_in_tip_x_du4 + R_tip_21 * dF_effort1_in_tip_y_du4 + R_tip_3_22 * dF_effort1_in_tip_z_du4 - dMw_beam_8_dot_du4;
-  const double dwb_beam_10_dot_du4_dot = R_tip_00 * R_tip_10_dot + R_tip_00_dot * R_tip_10 + R_tip_01 * R_tip_11_dot + R_tip_01_dot * R_tip_11 + R_tip_3_12 * sin_u5_dot + R_tip_3_12_dot * sin_u5 + dR_tip_10_du4 * w_tip_x + dR_tip_11_du4 * w_tip_y + dR_tip_3_12_du4 * w_tip_z;
+  const double dwb_beam_10_dot_du4_dot = R_tip_00 * R_tip_10_dot + R_tip_01 * R_tip_11_dot + R_tip_10 * dw_tip_x_dot_du4_dot + R_tip_11 * dw_tip_y_dot_du4_dot + R_tip_3_12 * sin_u5_dot + R_tip_3_12_dot * sin_u5 + dR_tip_10_du4 * w_tip_x + dR_tip_11_du4 * w_tip_y + dR_tip_3_12_du4 * w_tip_z;
   const double dMw_beam_8_dot_du4_dot = Mb_beam_1_5 * dwb_beam_10_dot_du4_dot;
   const double ddwb_beam_10_du4_dot_du4 = R_tip_00 * dR_tip_10_du4 + R_tip_01 * dR_tip_11_du4 + dR_tip_3_12_du4 * sin_u5;
   const double dMW_beam_du4_8_du4 = Mb_beam_1_5 * ddwb_beam_10_du4_dot_du4;
@@ -843,7 +846,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dR_tip_3_10_dot_du5 = cos_u5 * sin_u4_dot + cos_u5_dot * sin_u4;
   const double dR_tip_10_dot_du5 = cos_u6 * dR_tip_3_10_dot_du5 + cos_u6_dot * dR_tip_3_10_du5;
   const double dR_tip_11_dot_du5 = -dR_tip_3_10_dot_du5 * sin_u6 - dR_tip_3_10_du5 * sin_u6_dot;
-  const double dwb_beam_10_dot_du5 = R_tip_10 * dw_tip_x_dot_du5 + R_tip_10_dot * dw_tip_x_du5 + R_tip_11 * dw_tip_y_dot_du5 + R_tip_11_dot * dw_tip_y_du5 + R_tip_3_10 * w_tip_3_z_dot + R_tip_3_12 * w_tip_3_x_dot + R_tip_3_12_dot * w_tip_3_x + dR_tip_10_dot_du5 * w_tip_x + dR_tip_10_du5 * w_tip_x_dot + dR_tip_11_dot_du5 * w_tip_y + dR_tip_11_du5 * w_tip_y_dot + dR_tip_3_12_dot_du5 * w_tip_z;
+  const double dwb_beam_10_dot_du5 = R_tip_10 * dw_tip_x_dot_du5 + R_tip_10_dot * dw_tip_x_du5 + R_tip_11 * dw_tip_y_dot_du5 + R_tip_11_dot * dw_tip_y_du5 + R_tip_3_10 * w_tip_3_z_dot + R_tip_3_12 * dw_tip_3_z_dot_du5 + R_tip_3_12_dot * w_tip_3_x + dR_tip_10_dot_du5 * w_tip_x + dR_tip_10_du5 * w_tip_x_dot + dR_tip_11_dot_du5 * w_tip_y + dR_tip_11_du5 * w_tip_y_dot + dR_tip_3_12_dot_du5 * w_tip_z;
   const double dMw_beam_8_dot_du5 = Mb_beam_1_5 * dwb_beam_10_dot_du5;
   const double df_2_du5 = F_effort1_in_tip_x * dR_tip_20_du5 + F_effort1_in_tip_y * dR_tip_21_du5 + F_effort1_in_tip_z * R_tip_3_20 + R_tip_20 * dF_effort1_in_tip_x_du5 + R_tip_21 * dF_effort1_in_tip_y_du5 + R_tip_3_22 * dF_effort1_in_tip_z_du5 - Kb_beam_4_8 - dMw_beam_8_dot_du5;
   const double dwb_beam_10_dot_du5_dot = R_tip_10 * dw_tip_x_dot_du5_dot + R_tip_10_dot * sin_u6 + R_tip_11 * dw_tip_y_dot_du5_dot + R_tip_11_dot * cos_u6 + R_tip_3_10 * w_tip_z + R_tip_3_12 * w_tip_3_x + dR_tip_10_du5 * w_tip_x + dR_tip_11_du5 * w_tip_y;
@@ -859,7 +862,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwb_beam_10_dot_du6 = R_tip_10 * dw_tip_x_dot_du6 + R_tip_10_dot * w_tip_y + R_tip_11 * dw_tip_y_dot_du6 + R_tip_11 * w_tip_x_dot + R_tip_11_dot * dw_tip_y_du6 + dR_tip_10_dot_du6 * w_tip_x + dR_tip_11_dot_du6 * w_tip_y + dR_tip_11_du6 * w_tip_y_dot;
   const double dMw_beam_8_dot_du6 = Mb_beam_1_5 * dwb_beam_10_dot_du6;
   const double df_2_du6 = F_effort1_in_tip_x * R_tip_21 + F_effort1_in_tip_y * R_tip_20 + F_effort1_in_tip_y * dR_tip_21_du6 + R_tip_21 * dF_effort1_in_tip_y_du6 - dMw_beam_8_dot_du6;
-  const double dwb_beam_10_dot_du6_dot = R_tip_10 * w_tip_y + R_tip_11 * dw_tip_y_du6 + R_tip_11 * w_tip_x + dR_tip_11_du6 * w_tip_y + R_tip_3_12_dot;
+  const double dwb_beam_10_dot_du6_dot = R_tip_10 * w_tip_y + dR_tip_11_du6 * w_tip_y + R_tip_3_12_dot;
   const double dMw_beam_8_dot_du6_dot = Mb_beam_1_5 * dwb_beam_10_dot_du6_dot;
   const double ddwb_beam_10_du4_dot_du6 = R_tip_00 * R_tip_11 + R_tip_01 * R_tip_10 + R_tip_01 * dR_tip_11_du6 + R_tip_11 * dR_tip_01_du6;
   const double dMW_beam_du4_8_du6 = Mb_beam_1_5 * ddwb_beam_10_du4_dot_du6;
@@ -884,7 +887,8 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dpe_beam_3_dot_du4 = Mw_beam_10 * ddwb_beam_10_du4_dot_dot_du4 + Mw_beam_10_dot * ddwb_beam_10_du4_dot_du4 + Mw_beam_11 * ddwb_beam_11_du4_dot_dot_du4 + Mw_beam_11_dot * dwb_beam_10_du4_dot + dMw_beam_10_dot_du4 * dwb_beam_10_du4_dot + dMw_beam_10_du4 * dwb_beam_10_du4_dot_dot + dMw_beam_11_dot_du4 * dwb_beam_11_du4_dot + dMw_beam_11_du4 * dwb_beam_11_du4_dot_dot;
   const double dinertia_beam_u4_du4 = -Mw_beam_10 * ddwb_beam_10_du4_du4 - Mw_beam_11 * dwb_beam_10_du4 - dMw_beam_10_du4 * dwb_beam_10_du4 - dMw_beam_11_du4 * wb_beam_10 + dpe_beam_3_dot_du4;
   const double df_3_du4 = -Kb_beam_3_3 - dinertia_beam_u4_du4;
-  const double dMw_beam_9_dot_du4_dot = Mb_beam_3_3 * dwb_beam_9_du4_dot_dot;
+  const double dwb_beam_9_dot_du4_dot = 2.0 * sin_u5 * sin_u5_dot + R_tip_00 * R_tip_00_dot + R_tip_00 * dw_tip_x_dot_du4_dot + R_tip_01 * R_tip_01_dot + R_tip_01 * dw_tip_y_dot_du4_dot;
+  const double dMw_beam_9_dot_du4_dot = Mb_beam_3_3 * dwb_beam_9_dot_du4_dot;
   const double dMw_beam_10_dot_du4_dot = Mb_beam_4_4 * dwb_beam_10_dot_du4_dot;
   const double dMw_beam_11_dot_du4_dot = Mb_beam_4_4 * dwb_beam_11_dot_du4_dot;
   const double dpe_beam_3_dot_du4_dot = MW_beam_du4_10 * dwb_beam_10_du4_dot_dot + MW_beam_du4_11 * dwb_beam_11_du4_dot_dot + MW_beam_du4_9 * dwb_beam_9_du4_dot_dot + Mw_beam_10 * ddwb_beam_10_du4_dot_du4 + Mw_beam_11 * dwb_beam_10_du4_dot + dMw_beam_10_dot_du4_dot * dwb_beam_10_du4_dot + dMw_beam_11_dot_du4_dot * dwb_beam_11_du4_dot + dMw_beam_9_dot_du4_dot * dwb_beam_9_du4_dot;
@@ -904,7 +908,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dMw_beam_9_du5 = Mb_beam_3_3 * dwb_beam_9_du5;
   const double dR_tip_00_dot_du5 = cos_u6 * dcos_u5_dot_du5 - cos_u6_dot * sin_u5;
   const double dR_tip_01_dot_du5 = -dcos_u5_dot_du5 * sin_u6 + sin_u5 * sin_u6_dot;
-  const double dwb_beam_9_dot_du5 = R_tip_00 * dw_tip_x_dot_du5 + R_tip_00_dot * dw_tip_x_du5 + R_tip_01 * dw_tip_y_dot_du5 + R_tip_01_dot * dw_tip_y_du5 + cos_u5 * w_tip_3_z_dot + cos_u5_dot * w_tip_z + dR_tip_00_dot_du5 * w_tip_x + dR_tip_00_du5 * w_tip_x_dot + dR_tip_01_dot_du5 * w_tip_y + dR_tip_01_du5 * w_tip_y_dot + sin_u5 * w_tip_3_x_dot + sin_u5_dot * w_tip_3_x;
+  const double dwb_beam_9_dot_du5 = R_tip_00 * dw_tip_x_dot_du5 + R_tip_00_dot * dw_tip_x_du5 + R_tip_01 * dw_tip_y_dot_du5 + R_tip_01_dot * dw_tip_y_du5 + cos_u5 * w_tip_3_z_dot + cos_u5_dot * w_tip_z + dR_tip_00_dot_du5 * w_tip_x + dR_tip_00_du5 * w_tip_x_dot + dR_tip_01_dot_du5 * w_tip_y + dR_tip_01_du5 * w_tip_y_dot + dw_tip_3_z_dot_du5 * sin_u5 + sin_u5_dot * w_tip_3_x;
   const double dMw_beam_9_dot_du5 = Mb_beam_3_3 * dwb_beam_9_dot_du5;
   const double dMw_beam_10_dot_du5 = Mb_beam_4_4 * dwb_beam_10_dot_du5;
   const double dMw_beam_11_dot_du5 = Mb_beam_4_4 * dwb_beam_11_dot_du5;
@@ -951,7 +955,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double ddwb_beam_11_du4_dot_dot_du6 = R_tip_00 * dR_tip_20_dot_du6 + R_tip_00_dot * R_tip_21 + R_tip_01 * R_tip_20_dot + R_tip_01 * dR_tip_21_dot_du6 + R_tip_01_dot * dR_tip_21_du6 + R_tip_20 * dR_tip_00_dot_du6 + R_tip_21 * dR_tip_01_dot_du6 + R_tip_21_dot * dR_tip_01_du6;
   const double dpe_beam_3_dot_du6 = Mw_beam_10 * ddwb_beam_10_du4_dot_dot_du6 + Mw_beam_10_dot * ddwb_beam_10_du4_dot_du6 + Mw_beam_11 * ddwb_beam_11_du4_dot_dot_du6 + Mw_beam_11_dot * ddwb_beam_11_du4_dot_du6 + Mw_beam_9 * ddwb_beam_9_du4_dot_dot_du6 + Mw_beam_9_dot * ddwb_beam_9_du4_dot_du6 + dMw_beam_10_dot_du6 * dwb_beam_10_du4_dot + dMw_beam_10_du6 * dwb_beam_10_du4_dot_dot + dMw_beam_11_dot_du6 * dwb_beam_11_du4_dot + dMw_beam_11_du6 * dwb_beam_11_du4_dot_dot + dMw_beam_9_dot_du6 * dwb_beam_9_du4_dot + dMw_beam_9_du6 * dwb_beam_9_du4_dot_dot;
   const double dinertia_beam_u4_du6 = -Mw_beam_10 * ddwb_beam_10_du4_du6 - Mw_beam_11 * dwb_beam_10_du6 - dMw_beam_10_du6 * dwb_beam_10_du4 - dMw_beam_11_du6 * wb_beam_10 + dpe_beam_3_dot_du6;
-  const double dwb_beam_9_dot_du6_dot = R_tip_00 * w_tip_y + R_tip_01 * dw_tip_y_du6 + R_tip_01 * w_tip_x + dR_tip_01_du6 * w_tip_y + sin_u5_dot;
+  const double dwb_beam_9_dot_du6_dot = R_tip_00 * w_tip_y + dR_tip_01_du6 * w_tip_y + sin_u5_dot;
   const double dMw_beam_9_dot_du6_dot = Mb_beam_3_3 * dwb_beam_9_dot_du6_dot;
   const double dMw_beam_10_dot_du6_dot = Mb_beam_4_4 * dwb_beam_10_dot_du6_dot;
   const double dMw_beam_11_dot_du6_dot = Mb_beam_4_4 * dwb_beam_11_dot_du6_dot;

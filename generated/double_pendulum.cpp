@@ -8,15 +8,15 @@
 // description: two point masses m1, m2 on massless rods L1, L2; relative joint angles
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
-//   dynamics (M and f)          75  (24 +, 47 *, 0 /, 4 calls)
-//   forward dynamics (qdd)      86  (27 +, 53 *, 2 /, 4 calls)
-//   M qdd and f (no M)          79  (25 +, 50 *, 0 /, 4 calls)
-//   jacobians                  186  (61 +, 121 *, 0 /, 4 calls)
+//   dynamics (M and f)          73  (24 +, 45 *, 0 /, 4 calls)
+//   forward dynamics (qdd)      84  (27 +, 51 *, 2 /, 4 calls)
+//   M qdd and f (no M)          77  (25 +, 48 *, 0 /, 4 calls)
+//   jacobians                  184  (61 +, 119 *, 0 /, 4 calls)
 //   energy                      30  (7 +, 19 *, 0 /, 4 calls)
 //   outputs                     52  (16 +, 32 *, 0 /, 4 calls)
 //   frames (replay)             19  (5 +, 10 *, 0 /, 4 calls)
 //   constants (once)             3  (1 +, 2 *, 0 /, 0 calls)
-// named temporaries: 254; constant block: 8 values
+// named temporaries: 248; constant block: 8 values
 
 #include <cmath>
 
@@ -114,11 +114,9 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double F_mass1_x = g_elbow_x * m1;
   const double p_mass2_x = m2 * v_tip_x;
   const double p_mass2_y = m2 * v_tip_1_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double v_tip_1_x_dot = cos_theta2_dot * v_elbow_x;
+  const double v_tip_1_x_dot = theta2_dot * v_tip_1_y;
   const double p_mass2_x_dot = m2 * v_tip_1_x_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
-  const double v_tip_1_y_dot = -sin_theta2_dot * v_elbow_x;
+  const double v_tip_1_y_dot = -theta2_dot * v_tip_1_x;
   const double p_mass2_y_dot = m2 * v_tip_1_y_dot;
   const double g_tip_x = cos_theta2 * g_elbow_x + g_elbow_y * sin_theta2;
   const double g_tip_y = cos_theta2 * g_elbow_y - g_elbow_x * sin_theta2;
@@ -203,11 +201,9 @@ void mass_times_acceleration(const double* c, double t, const double* q, const d
   const double F_mass1_x = g_elbow_x * m1;
   const double p_mass2_x = m2 * v_tip_x;
   const double p_mass2_y = m2 * v_tip_1_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double v_tip_1_x_dot = cos_theta2_dot * v_elbow_x;
+  const double v_tip_1_x_dot = theta2_dot * v_tip_1_y;
   const double p_mass2_x_dot = m2 * v_tip_1_x_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
-  const double v_tip_1_y_dot = -sin_theta2_dot * v_elbow_x;
+  const double v_tip_1_y_dot = -theta2_dot * v_tip_1_x;
   const double p_mass2_y_dot = m2 * v_tip_1_y_dot;
   const double g_tip_x = cos_theta2 * g_elbow_x + g_elbow_y * sin_theta2;
   const double g_tip_y = cos_theta2 * g_elbow_y - g_elbow_x * sin_theta2;
@@ -274,11 +270,9 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double F_mass1_x = g_elbow_x * m1;
   const double p_mass2_x = m2 * v_tip_x;
   const double p_mass2_y = m2 * v_tip_1_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double v_tip_1_x_dot = cos_theta2_dot * v_elbow_x;
+  const double v_tip_1_x_dot = theta2_dot * v_tip_1_y;
   const double p_mass2_x_dot = m2 * v_tip_1_x_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
-  const double v_tip_1_y_dot = -sin_theta2_dot * v_elbow_x;
+  const double v_tip_1_y_dot = -theta2_dot * v_tip_1_x;
   const double p_mass2_y_dot = m2 * v_tip_1_y_dot;
   const double g_tip_x = cos_theta2 * g_elbow_x + g_elbow_y * sin_theta2;
   const double g_tip_y = cos_theta2 * g_elbow_y - g_elbow_x * sin_theta2;
@@ -318,10 +312,10 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dp_mass2_x_dtheta1_dot = dv_tip_x_dtheta1_dot * m2;
   const double dp_mass2_y_dtheta1_dot = dv_tip_1_y_dtheta1_dot * m2;
   const double dT_mass2_z_dtheta1_dot = dp_mass2_x_dtheta1_dot * v_tip_1_y - dp_mass2_y_dtheta1_dot * v_tip_x + dv_tip_1_y_dtheta1_dot * p_mass2_x - dv_tip_x_dtheta1_dot * p_mass2_y;
-  const double dv_tip_1_x_dot_dtheta1_dot = L1 * cos_theta2_dot;
+  const double dv_tip_1_x_dot_dtheta1_dot = dv_tip_1_y_dtheta1_dot * theta2_dot;
   const double dp_mass2_x_dot_dtheta1_dot = dv_tip_1_x_dot_dtheta1_dot * m2;
   const double dF_mass2_x_dtheta1_dot = dp_mass2_y_dtheta1_dot * w_tip_1_z - dp_mass2_x_dot_dtheta1_dot + p_mass2_y;
-  const double dv_tip_1_y_dot_dtheta1_dot = -L1 * sin_theta2_dot;
+  const double dv_tip_1_y_dot_dtheta1_dot = -dv_tip_1_x_dtheta1_dot * theta2_dot;
   const double dp_mass2_y_dot_dtheta1_dot = dv_tip_1_y_dot_dtheta1_dot * m2;
   const double dF_mass2_y_dtheta1_dot = -dp_mass2_x_dtheta1_dot * w_tip_1_z - dp_mass2_y_dot_dtheta1_dot - p_mass2_x;
   const double dwrench_tip_to_parent_f_x_dtheta1_dot = cos_theta2 * dF_mass2_x_dtheta1_dot - dF_mass2_y_dtheta1_dot * sin_theta2;
@@ -332,11 +326,10 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dv_tip_1_y_dtheta2 = -cos_theta2 * v_elbow_x;
   const double dp_mass2_y_dtheta2 = dv_tip_1_y_dtheta2 * m2;
   const double dT_mass2_z_dtheta2 = -dp_mass2_y_dtheta2 * v_tip_x + dv_tip_1_y_dtheta2 * p_mass2_x;
-  const double dcos_theta2_dot_dtheta2 = -cos_theta2 * theta2_dot;
-  const double dv_tip_1_x_dot_dtheta2 = dcos_theta2_dot_dtheta2 * v_elbow_x;
+  const double dv_tip_1_x_dot_dtheta2 = dv_tip_1_y_dtheta2 * theta2_dot;
   const double dp_mass2_x_dot_dtheta2 = dv_tip_1_x_dot_dtheta2 * m2;
   const double dF_mass2_x_dtheta2 = dp_mass2_y_dtheta2 * w_tip_1_z + g_tip_y * m2 - dp_mass2_x_dot_dtheta2;
-  const double dv_tip_1_y_dot_dtheta2 = -cos_theta2_dot * v_elbow_x;
+  const double dv_tip_1_y_dot_dtheta2 = -theta2_dot * v_tip_1_y;
   const double dp_mass2_y_dot_dtheta2 = dv_tip_1_y_dot_dtheta2 * m2;
   const double dg_tip_y_dtheta2 = -cos_theta2 * g_elbow_x - g_elbow_y * sin_theta2;
   const double dF_mass2_y_dtheta2 = dg_tip_y_dtheta2 * m2 - p_mass2_y * w_tip_1_z - dp_mass2_y_dot_dtheta2;
@@ -345,7 +338,8 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_tip_to_parent_m_z_dtheta2 = dr_tip_x_dtheta2 * wrench_tip_to_parent_f_y - dwrench_tip_to_parent_f_x_dtheta2 * r_tip_y + dwrench_tip_to_parent_f_y_dtheta2 * r_tip_x - r_tip_x * wrench_tip_to_parent_f_x + dT_mass2_z_dtheta2;
   const double df_0_dtheta2 = L1 * dwrench_tip_to_parent_f_x_dtheta2 + dwrench_tip_to_parent_m_z_dtheta2;
   const double dT_mass2_z_dtheta2_dot = Is_tip_dtheta2_f_x * v_tip_1_y - L2 * p_mass2_y;
-  const double dF_mass2_y_dtheta2_dot = -Is_tip_dtheta2_f_x * w_tip_1_z - dp_mass2_y_dtheta2 - p_mass2_x;
+  const double dp_mass2_y_dot_dtheta2_dot = -m2 * v_tip_1_x;
+  const double dF_mass2_y_dtheta2_dot = -Is_tip_dtheta2_f_x * w_tip_1_z - dp_mass2_y_dot_dtheta2_dot - p_mass2_x;
   const double dwrench_tip_to_parent_f_x_dtheta2_dot = -dF_mass2_y_dtheta2_dot * sin_theta2;
   const double dwrench_tip_to_parent_f_y_dtheta2_dot = cos_theta2 * dF_mass2_y_dtheta2_dot;
   const double dwrench_tip_to_parent_m_z_dtheta2_dot = -dwrench_tip_to_parent_f_x_dtheta2_dot * r_tip_y + dwrench_tip_to_parent_f_y_dtheta2_dot * r_tip_x + dT_mass2_z_dtheta2_dot;
@@ -440,11 +434,11 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   const double w_tip_1_z = theta1_dot + theta2_dot;
   const double p_tip_x = -L2 * R_tip_1_01 + p_elbow_x;
   const double p_tip_y = -L2 * R_tip_1_00 + p_elbow_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
   const double sin_theta1_dot = cos_theta1 * theta1_dot;
   const double p_elbow_x_dot = L1 * sin_theta1_dot;
   const double cos_theta1_dot = -sin_theta1 * theta1_dot;
+  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
+  const double sin_theta2_dot = cos_theta2 * theta2_dot;
   const double R_tip_1_01_dot = -cos_theta1 * sin_theta2_dot - cos_theta1_dot * sin_theta2 - cos_theta2 * sin_theta1_dot - cos_theta2_dot * sin_theta1;
   const double p_tip_x_dot = -L2 * R_tip_1_01_dot + p_elbow_x_dot;
   const double p_elbow_y_dot = -L1 * cos_theta1_dot;

@@ -8,14 +8,14 @@
 // description: seed paper 3R planar robot, rigid links, DC servomotors, tool-point force
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
-//   dynamics (M and f)         315  (122 +, 184 *, 3 /, 6 calls)
-//   forward dynamics (qdd)     344  (132 +, 200 *, 6 /, 6 calls)
-//   jacobians                 1112  (451 +, 655 *, 0 /, 6 calls)
+//   dynamics (M and f)         311  (120 +, 182 *, 3 /, 6 calls)
+//   forward dynamics (qdd)     340  (130 +, 198 *, 6 /, 6 calls)
+//   jacobians                 1105  (443 +, 656 *, 0 /, 6 calls)
 //   energy                     161  (44 +, 111 *, 0 /, 6 calls)
 //   outputs                    109  (38 +, 65 *, 0 /, 6 calls)
 //   frames (replay)             37  (11 +, 20 *, 0 /, 6 calls)
 //   constants (once)            80  (20 +, 58 *, 2 /, 0 calls)
-// named temporaries: 733; constant block: 60 values
+// named temporaries: 742; constant block: 60 values
 
 #include <cmath>
 
@@ -339,11 +339,9 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double vG_link2_y = 0.5 * L2 * w_link2_z + v_link2_y;
   const double p_link2_x = m2 * v_link2_x;
   const double p_link2_y = m2 * vG_link2_y;
-  const double sin_q1_dot = cos_q1 * q1_dot;
-  const double v_link2_x_dot = sin_q1_dot * v_link1_end_y;
+  const double v_link2_x_dot = q1_dot * v_link2_y;
   const double p_link2_x_dot = m2 * v_link2_x_dot;
-  const double cos_q1_dot = -q1_dot * sin_q1;
-  const double v_link2_y_dot = cos_q1_dot * v_link1_end_y;
+  const double v_link2_y_dot = -q1_dot * v_link2_x;
   const double p_link2_y_dot = m2 * v_link2_y_dot;
   const double h_link2_z_dot = 0.5 * L2 * p_link2_y_dot;
   const double g_link2_x = cos_q1 * g_link1_x + g_link1_y * sin_q1;
@@ -354,11 +352,9 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double vG_link3_y = 0.5 * L3 * w_link3_z + v_link3_y;
   const double p_link3_x = m3 * v_link3_x;
   const double p_link3_y = m3 * vG_link3_y;
-  const double cos_q2_dot = -q2_dot * sin_q2;
-  const double sin_q2_dot = cos_q2 * q2_dot;
-  const double v_link3_x_dot = cos_q2 * v_link2_x_dot + cos_q2_dot * v_link2_x + sin_q2 * v_link2_y_dot + sin_q2_dot * v_link2_end_y;
+  const double v_link3_x_dot = cos_q2 * v_link2_x_dot + q2_dot * v_link3_y + sin_q2 * v_link2_y_dot;
   const double p_link3_x_dot = m3 * v_link3_x_dot;
-  const double v_link3_y_dot = cos_q2 * v_link2_y_dot + cos_q2_dot * v_link2_end_y - sin_q2 * v_link2_x_dot - sin_q2_dot * v_link2_x;
+  const double v_link3_y_dot = cos_q2 * v_link2_y_dot - q2_dot * v_link3_x - sin_q2 * v_link2_x_dot;
   const double p_link3_y_dot = m3 * v_link3_y_dot;
   const double h_link3_z_dot = 0.5 * L3 * p_link3_y_dot;
   const double g_link3_x = cos_q2 * g_link2_x + g_link2_y * sin_q2;
@@ -401,9 +397,13 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double sin_q0_dot = cos_q0 * q0_dot;
   const double p_link1_end_y_dot = L1 * sin_q0_dot;
   const double cos_q0_dot = -q0_dot * sin_q0;
+  const double cos_q1_dot = -q1_dot * sin_q1;
+  const double sin_q1_dot = cos_q1 * q1_dot;
   const double R_link2_10_dot = cos_q0 * sin_q1_dot + cos_q0_dot * sin_q1 + cos_q1 * sin_q0_dot + cos_q1_dot * sin_q0;
   const double p_link2_end_y_dot = L2 * R_link2_10_dot + p_link1_end_y_dot;
   const double R_link2_00_dot = cos_q0 * cos_q1_dot + cos_q0_dot * cos_q1 - sin_q0 * sin_q1_dot - sin_q0_dot * sin_q1;
+  const double cos_q2_dot = -q2_dot * sin_q2;
+  const double sin_q2_dot = cos_q2 * q2_dot;
   const double R_link3_10_dot = R_link2_00 * sin_q2_dot + R_link2_00_dot * sin_q2 + R_link2_10 * cos_q2_dot + R_link2_10_dot * cos_q2;
   const double p_tcp_y_dot = L3 * R_link3_10_dot + p_link2_end_y_dot;
   const double spring_force_effort5 = -Cr * p_tcp_y_dot - Kr * stretch_effort5;
@@ -569,11 +569,9 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double vG_link2_y = 0.5 * L2 * w_link2_z + v_link2_y;
   const double p_link2_x = m2 * v_link2_x;
   const double p_link2_y = m2 * vG_link2_y;
-  const double sin_q1_dot = cos_q1 * q1_dot;
-  const double v_link2_x_dot = sin_q1_dot * v_link1_end_y;
+  const double v_link2_x_dot = q1_dot * v_link2_y;
   const double p_link2_x_dot = m2 * v_link2_x_dot;
-  const double cos_q1_dot = -q1_dot * sin_q1;
-  const double v_link2_y_dot = cos_q1_dot * v_link1_end_y;
+  const double v_link2_y_dot = -q1_dot * v_link2_x;
   const double p_link2_y_dot = m2 * v_link2_y_dot;
   const double h_link2_z_dot = 0.5 * L2 * p_link2_y_dot;
   const double g_link2_x = cos_q1 * g_link1_x + g_link1_y * sin_q1;
@@ -584,11 +582,9 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double vG_link3_y = 0.5 * L3 * w_link3_z + v_link3_y;
   const double p_link3_x = m3 * v_link3_x;
   const double p_link3_y = m3 * vG_link3_y;
-  const double cos_q2_dot = -q2_dot * sin_q2;
-  const double sin_q2_dot = cos_q2 * q2_dot;
-  const double v_link3_x_dot = cos_q2 * v_link2_x_dot + cos_q2_dot * v_link2_x + sin_q2 * v_link2_y_dot + sin_q2_dot * v_link2_end_y;
+  const double v_link3_x_dot = cos_q2 * v_link2_x_dot + q2_dot * v_link3_y + sin_q2 * v_link2_y_dot;
   const double p_link3_x_dot = m3 * v_link3_x_dot;
-  const double v_link3_y_dot = cos_q2 * v_link2_y_dot + cos_q2_dot * v_link2_end_y - sin_q2 * v_link2_x_dot - sin_q2_dot * v_link2_x;
+  const double v_link3_y_dot = cos_q2 * v_link2_y_dot - q2_dot * v_link3_x - sin_q2 * v_link2_x_dot;
   const double p_link3_y_dot = m3 * v_link3_y_dot;
   const double h_link3_z_dot = 0.5 * L3 * p_link3_y_dot;
   const double g_link3_x = cos_q2 * g_link2_x + g_link2_y * sin_q2;
@@ -631,9 +627,13 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double sin_q0_dot = cos_q0 * q0_dot;
   const double p_link1_end_y_dot = L1 * sin_q0_dot;
   const double cos_q0_dot = -q0_dot * sin_q0;
+  const double cos_q1_dot = -q1_dot * sin_q1;
+  const double sin_q1_dot = cos_q1 * q1_dot;
   const double R_link2_10_dot = cos_q0 * sin_q1_dot + cos_q0_dot * sin_q1 + cos_q1 * sin_q0_dot + cos_q1_dot * sin_q0;
   const double p_link2_end_y_dot = L2 * R_link2_10_dot + p_link1_end_y_dot;
   const double R_link2_00_dot = cos_q0 * cos_q1_dot + cos_q0_dot * cos_q1 - sin_q0 * sin_q1_dot - sin_q0_dot * sin_q1;
+  const double cos_q2_dot = -q2_dot * sin_q2;
+  const double sin_q2_dot = cos_q2 * q2_dot;
   const double R_link3_10_dot = R_link2_00 * sin_q2_dot + R_link2_00_dot * sin_q2 + R_link2_10 * cos_q2_dot + R_link2_10_dot * cos_q2;
   const double p_tcp_y_dot = L3 * R_link3_10_dot + p_link2_end_y_dot;
   const double spring_force_effort5 = -Cr * p_tcp_y_dot - Kr * stretch_effort5;
@@ -736,7 +736,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dv_link2_y_dq0_dot = L1 * cos_q1;
   const double dvG_link2_y_dq0_dot = 0.5 * L2 + dv_link2_y_dq0_dot;
   const double dp_link2_y_dq0_dot = dvG_link2_y_dq0_dot * m2;
-  const double dv_link2_x_dot_dq0_dot = L1 * sin_q1_dot;
+  const double dv_link2_x_dot_dq0_dot = dv_link2_y_dq0_dot * q1_dot;
   const double dp_link2_x_dot_dq0_dot = dv_link2_x_dot_dq0_dot * m2;
   const double dF_link2_x_dq0_dot = dp_link2_y_dq0_dot * w_link2_z - dp_link2_x_dot_dq0_dot + p_link2_y;
   const double dp_shaft1_y_dq0_dot = dv_link2_y_dq0_dot * m_shaft;
@@ -750,8 +750,8 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dv_link3_y_dq0_dot = cos_q2 * dv_link2_end_y_dq0_dot - dv_link2_x_dq0_dot * sin_q2;
   const double dvG_link3_y_dq0_dot = 0.5 * L3 + dv_link3_y_dq0_dot;
   const double dp_link3_y_dq0_dot = dvG_link3_y_dq0_dot * m3;
-  const double dv_link2_y_dot_dq0_dot = L1 * cos_q1_dot;
-  const double dv_link3_x_dot_dq0_dot = cos_q2 * dv_link2_x_dot_dq0_dot + cos_q2_dot * dv_link2_x_dq0_dot + dv_link2_end_y_dq0_dot * sin_q2_dot + dv_link2_y_dot_dq0_dot * sin_q2;
+  const double dv_link2_y_dot_dq0_dot = -dv_link2_x_dq0_dot * q1_dot;
+  const double dv_link3_x_dot_dq0_dot = cos_q2 * dv_link2_x_dot_dq0_dot + dv_link2_y_dot_dq0_dot * sin_q2 + dv_link3_y_dq0_dot * q2_dot;
   const double dp_link3_x_dot_dq0_dot = dv_link3_x_dot_dq0_dot * m3;
   const double dF_link3_x_dq0_dot = dp_link3_y_dq0_dot * w_link3_z - dp_link3_x_dot_dq0_dot + p_link3_y;
   const double dp_shaft2_y_dq0_dot = dv_link3_y_dq0_dot * m_shaft;
@@ -766,7 +766,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link3_f_x_dq0_dot = dF_effort5_in_link3_x_dq0_dot + dF_link3_x_dq0_dot + dF_shaft2_x_dq0_dot;
   const double dv_link3_x_dq0_dot = cos_q2 * dv_link2_x_dq0_dot + dv_link2_end_y_dq0_dot * sin_q2;
   const double dp_link3_x_dq0_dot = dv_link3_x_dq0_dot * m3;
-  const double dv_link3_y_dot_dq0_dot = cos_q2 * dv_link2_y_dot_dq0_dot + cos_q2_dot * dv_link2_end_y_dq0_dot - dv_link2_x_dot_dq0_dot * sin_q2 - dv_link2_x_dq0_dot * sin_q2_dot;
+  const double dv_link3_y_dot_dq0_dot = cos_q2 * dv_link2_y_dot_dq0_dot - dv_link2_x_dot_dq0_dot * sin_q2 - dv_link3_x_dq0_dot * q2_dot;
   const double dp_link3_y_dot_dq0_dot = dv_link3_y_dot_dq0_dot * m3;
   const double dF_link3_y_dq0_dot = -dp_link3_x_dq0_dot * w_link3_z - dp_link3_y_dot_dq0_dot - p_link3_x;
   const double dp_shaft2_x_dq0_dot = dv_link3_x_dq0_dot * m_shaft;
@@ -806,16 +806,19 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link1_m_z_dq0_dot = dtorque_effort1_dq0_dot + dwrench_link1_end_to_parent_m_z_dq0_dot;
   const double dv_link2_y_dq1 = -sin_q1 * v_link1_end_y;
   const double dp_link2_y_dq1 = dv_link2_y_dq1 * m2;
-  const double dF_link2_x_dq1 = dp_link2_y_dq1 * w_link2_z + g_link2_y * m2 - p_link2_y_dot;
+  const double dv_link2_x_dot_dq1 = dv_link2_y_dq1 * q1_dot;
+  const double dp_link2_x_dot_dq1 = dv_link2_x_dot_dq1 * m2;
+  const double dF_link2_x_dq1 = dp_link2_y_dq1 * w_link2_z + g_link2_y * m2 - dp_link2_x_dot_dq1;
   const double dp_shaft1_y_dq1 = dv_link2_y_dq1 * m_shaft;
-  const double dF_shaft1_x_dq1 = dp_shaft1_y_dq1 * w_link2_z + g_link2_y * m_shaft - p_shaft1_y_dot;
+  const double dp_shaft1_x_dot_dq1 = dv_link2_x_dot_dq1 * m_shaft;
+  const double dF_shaft1_x_dq1 = dp_shaft1_y_dq1 * w_link2_z + g_link2_y * m_shaft - dp_shaft1_x_dot_dq1;
   const double dp_case2_y_dq1 = dv_link2_y_dq1 * m_case;
-  const double dF_case2_x_dq1 = dp_case2_y_dq1 * w_link2_z + g_link2_y * m_case - p_case2_y_dot;
+  const double dp_case2_x_dot_dq1 = dv_link2_x_dot_dq1 * m_case;
+  const double dF_case2_x_dq1 = dp_case2_y_dq1 * w_link2_z + g_link2_y * m_case - dp_case2_x_dot_dq1;
   const double dv_link3_y_dq1 = cos_q2 * dv_link2_y_dq1 - sin_q2 * v_link2_y;
   const double dp_link3_y_dq1 = dv_link3_y_dq1 * m3;
-  const double dcos_q1_dot_dq1 = -cos_q1 * q1_dot;
-  const double dv_link2_y_dot_dq1 = dcos_q1_dot_dq1 * v_link1_end_y;
-  const double dv_link3_x_dot_dq1 = cos_q2 * v_link2_y_dot + cos_q2_dot * v_link2_y + dv_link2_y_dot_dq1 * sin_q2 + dv_link2_y_dq1 * sin_q2_dot;
+  const double dv_link2_y_dot_dq1 = -q1_dot * v_link2_y;
+  const double dv_link3_x_dot_dq1 = cos_q2 * dv_link2_x_dot_dq1 + dv_link2_y_dot_dq1 * sin_q2 + dv_link3_y_dq1 * q2_dot;
   const double dp_link3_x_dot_dq1 = dv_link3_x_dot_dq1 * m3;
   const double dg_link2_y_dq1 = -cos_q1 * g_link1_x - g_link1_y * sin_q1;
   const double dg_link3_x_dq1 = cos_q2 * g_link2_y + dg_link2_y_dq1 * sin_q2;
@@ -827,6 +830,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dF_effort4_in_link3_x_dq1 = F_effort4_in_link2_y * cos_q2 + dF_effort4_in_link2_y_dq1 * sin_q2;
   const double dp_link2_end_y_dq1 = L2 * R_link2_00;
   const double dp_tcp_y_dq1 = L3 * R_link3_00 + dp_link2_end_y_dq1;
+  const double dcos_q1_dot_dq1 = -cos_q1 * q1_dot;
   const double dR_link2_10_dot_dq1 = cos_q0 * cos_q1_dot + cos_q0_dot * cos_q1 + dcos_q1_dot_dq1 * sin_q0 - sin_q0_dot * sin_q1;
   const double dp_link2_end_y_dot_dq1 = L2 * dR_link2_10_dot_dq1;
   const double dR_link2_00_dot_dq1 = cos_q0 * dcos_q1_dot_dq1 - cos_q0_dot * sin_q1 - cos_q1 * sin_q0_dot - cos_q1_dot * sin_q0;
@@ -842,7 +846,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link3_f_x_dq1 = dF_link3_x_dq1 + dF_shaft2_x_dq1 + dwrench_tcp_f_x_dq1;
   const double dv_link3_x_dq1 = cos_q2 * v_link2_y + dv_link2_y_dq1 * sin_q2;
   const double dp_link3_x_dq1 = dv_link3_x_dq1 * m3;
-  const double dv_link3_y_dot_dq1 = cos_q2 * dv_link2_y_dot_dq1 + cos_q2_dot * dv_link2_y_dq1 - sin_q2 * v_link2_y_dot - sin_q2_dot * v_link2_y;
+  const double dv_link3_y_dot_dq1 = cos_q2 * dv_link2_y_dot_dq1 - dv_link2_x_dot_dq1 * sin_q2 - dv_link3_x_dq1 * q2_dot;
   const double dp_link3_y_dot_dq1 = dv_link3_y_dot_dq1 * m3;
   const double dg_link3_y_dq1 = cos_q2 * dg_link2_y_dq1 - g_link2_y * sin_q2;
   const double dF_link3_y_dq1 = dg_link3_y_dq1 * m3 - dp_link3_x_dq1 * w_link3_z - dp_link3_y_dot_dq1;
@@ -886,7 +890,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dv_link3_y_dq1_dot = L2 * cos_q2;
   const double dvG_link3_y_dq1_dot = 0.5 * L3 + dv_link3_y_dq1_dot;
   const double dp_link3_y_dq1_dot = dvG_link3_y_dq1_dot * m3;
-  const double dv_link3_x_dot_dq1_dot = L2 * sin_q2_dot + cos_q2 * v_link2_y + dv_link2_y_dq1 * sin_q2;
+  const double dv_link3_x_dot_dq1_dot = cos_q2 * v_link2_y + dv_link3_y_dq1_dot * q2_dot - sin_q2 * v_link2_x;
   const double dp_link3_x_dot_dq1_dot = dv_link3_x_dot_dq1_dot * m3;
   const double dF_link3_x_dq1_dot = dp_link3_y_dq1_dot * w_link3_z - dp_link3_x_dot_dq1_dot + p_link3_y;
   const double dp_shaft2_y_dq1_dot = dv_link3_y_dq1_dot * m_shaft;
@@ -901,7 +905,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link3_f_x_dq1_dot = dF_effort5_in_link3_x_dq1_dot + dF_link3_x_dq1_dot + dF_shaft2_x_dq1_dot;
   const double dv_link3_x_dq1_dot = L2 * sin_q2;
   const double dp_link3_x_dq1_dot = dv_link3_x_dq1_dot * m3;
-  const double dv_link3_y_dot_dq1_dot = L2 * cos_q2_dot + cos_q2 * dv_link2_y_dq1 - sin_q2 * v_link2_y;
+  const double dv_link3_y_dot_dq1_dot = -cos_q2 * v_link2_x - dv_link3_x_dq1_dot * q2_dot - sin_q2 * v_link2_y;
   const double dp_link3_y_dot_dq1_dot = dv_link3_y_dot_dq1_dot * m3;
   const double dF_link3_y_dq1_dot = -dp_link3_x_dq1_dot * w_link3_z - dp_link3_y_dot_dq1_dot - p_link3_x;
   const double dp_shaft2_x_dq1_dot = dv_link3_x_dq1_dot * m_shaft;
@@ -912,14 +916,17 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_link3_to_parent_f_x_dq1_dot = cos_q2 * dwrench_link3_f_x_dq1_dot - dwrench_link3_f_y_dq1_dot * sin_q2;
   const double dwrench_link2_end_f_x_dq1_dot = dF_case2_x_dq1_dot + dwrench_link3_to_parent_f_x_dq1_dot;
   const double dwrench_link2_f_x_dq1_dot = dF_link2_x_dq1_dot + dwrench_link2_end_f_x_dq1_dot;
-  const double dF_link2_y_dq1_dot = -dp_link2_y_dq1 - p_link2_x;
-  const double dF_shaft1_y_dq1_dot = -dp_shaft1_y_dq1 - p_shaft1_x;
-  const double dF_case2_y_dq1_dot = -dp_case2_y_dq1 - p_case2_x;
+  const double dp_link2_y_dot_dq1_dot = -m2 * v_link2_x;
+  const double dF_link2_y_dq1_dot = -dp_link2_y_dot_dq1_dot - p_link2_x;
+  const double dp_shaft1_y_dot_dq1_dot = -m_shaft * v_link2_x;
+  const double dF_shaft1_y_dq1_dot = -dp_shaft1_y_dot_dq1_dot - p_shaft1_x;
+  const double dp_case2_y_dot_dq1_dot = -m_case * v_link2_x;
+  const double dF_case2_y_dq1_dot = -dp_case2_y_dot_dq1_dot - p_case2_x;
   const double dwrench_link3_to_parent_f_y_dq1_dot = cos_q2 * dwrench_link3_f_y_dq1_dot + dwrench_link3_f_x_dq1_dot * sin_q2;
   const double dwrench_link2_end_f_y_dq1_dot = dF_case2_y_dq1_dot + dwrench_link3_to_parent_f_y_dq1_dot;
   const double dwrench_link2_f_y_dq1_dot = dF_link2_y_dq1_dot + dF_shaft1_y_dq1_dot + dwrench_link2_end_f_y_dq1_dot;
   const double dwrench_link2_to_parent_f_y_dq1_dot = cos_q1 * dwrench_link2_f_y_dq1_dot + dwrench_link2_f_x_dq1_dot * sin_q1;
-  const double dh_link2_z_dot_dq1_dot = 0.5 * L2 * dp_link2_y_dq1;
+  const double dh_link2_z_dot_dq1_dot = 0.5 * L2 * dp_link2_y_dot_dq1_dot;
   const double dT_link2_z_dq1_dot = -IB_link2_x * v_link2_x - dh_link2_z_dot_dq1_dot;
   const double dT_case2_z_dq1_dot = L2 * p_case2_x - dp_case2_y_dq1_dot * v_link2_x;
   const double dh_link3_z_dot_dq1_dot = 0.5 * L3 * dp_link3_y_dot_dq1_dot;
@@ -938,14 +945,14 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dMqdd_0_dq1 = dIc_link1_C_22_dq1 * q0_ddot + dIs_link2_dq1_2_m_z_dq1 * q1_ddot + dIs_link3_dq2_4_m_z_dq1 * q2_ddot;
   const double dv_link3_y_dq2 = -cos_q2 * v_link2_x - sin_q2 * v_link2_end_y;
   const double dp_link3_y_dq2 = dv_link3_y_dq2 * m3;
-  const double dcos_q2_dot_dq2 = -cos_q2 * q2_dot;
-  const double dv_link3_x_dot_dq2 = cos_q2 * v_link2_y_dot + cos_q2_dot * v_link2_end_y + dcos_q2_dot_dq2 * v_link2_x - sin_q2 * v_link2_x_dot;
+  const double dv_link3_x_dot_dq2 = cos_q2 * v_link2_y_dot + dv_link3_y_dq2 * q2_dot - sin_q2 * v_link2_x_dot;
   const double dp_link3_x_dot_dq2 = dv_link3_x_dot_dq2 * m3;
   const double dF_link3_x_dq2 = dp_link3_y_dq2 * w_link3_z + g_link3_y * m3 - dp_link3_x_dot_dq2;
   const double dp_shaft2_y_dq2 = dv_link3_y_dq2 * m_shaft;
   const double dp_shaft2_x_dot_dq2 = dv_link3_x_dot_dq2 * m_shaft;
   const double dF_shaft2_x_dq2 = dp_shaft2_y_dq2 * w_link3_z + g_link3_y * m_shaft - dp_shaft2_x_dot_dq2;
   const double dp_tcp_y_dq2 = L3 * R_link3_11;
+  const double dcos_q2_dot_dq2 = -cos_q2 * q2_dot;
   const double dR_link3_10_dot_dq2 = R_link2_00 * cos_q2_dot + R_link2_00_dot * cos_q2 + R_link2_10 * dcos_q2_dot_dq2 - R_link2_10_dot * sin_q2;
   const double dp_tcp_y_dot_dq2 = L3 * dR_link3_10_dot_dq2;
   const double dspring_force_effort5_dq2 = -Cr * dp_tcp_y_dot_dq2 - Kr * dp_tcp_y_dq2;
@@ -957,7 +964,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_tcp_f_x_dq2 = F_effort4_in_link3_y + dF_effort5_in_link3_x_dq2;
   const double dwrench_link3_f_x_dq2 = dF_link3_x_dq2 + dF_shaft2_x_dq2 + dwrench_tcp_f_x_dq2;
   const double dp_link3_x_dq2 = m3 * v_link3_y;
-  const double dv_link3_y_dot_dq2 = -cos_q2 * v_link2_x_dot - cos_q2_dot * v_link2_x + dcos_q2_dot_dq2 * v_link2_end_y - sin_q2 * v_link2_y_dot;
+  const double dv_link3_y_dot_dq2 = -cos_q2 * v_link2_x_dot - q2_dot * v_link3_y - sin_q2 * v_link2_y_dot;
   const double dp_link3_y_dot_dq2 = dv_link3_y_dot_dq2 * m3;
   const double dg_link3_y_dq2 = -cos_q2 * g_link2_x - g_link2_y * sin_q2;
   const double dF_link3_y_dq2 = dg_link3_y_dq2 * m3 - dp_link3_x_dq2 * w_link3_z - dp_link3_y_dot_dq2;
@@ -985,14 +992,16 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dF_effort5_in_link2_y_dq2_dot = cos_q1 * dF_effort5_in_link1_y_dq2_dot - dF_effort5_in_link1_x_dq2_dot * sin_q1;
   const double dF_effort5_in_link3_x_dq2_dot = cos_q2 * dF_effort5_in_link2_x_dq2_dot + dF_effort5_in_link2_y_dq2_dot * sin_q2;
   const double dwrench_link3_f_x_dq2_dot = dF_effort5_in_link3_x_dq2_dot + dF_link3_x_dq2_dot;
-  const double dF_link3_y_dq2_dot = -dp_link3_y_dq2 - p_link3_x;
-  const double dF_shaft2_y_dq2_dot = -dp_shaft2_y_dq2 - p_shaft2_x;
+  const double dp_link3_y_dot_dq2_dot = -m3 * v_link3_x;
+  const double dF_link3_y_dq2_dot = -dp_link3_y_dot_dq2_dot - p_link3_x;
+  const double dp_shaft2_y_dot_dq2_dot = -m_shaft * v_link3_x;
+  const double dF_shaft2_y_dq2_dot = -dp_shaft2_y_dot_dq2_dot - p_shaft2_x;
   const double dF_effort5_in_link3_y_dq2_dot = cos_q2 * dF_effort5_in_link2_y_dq2_dot - dF_effort5_in_link2_x_dq2_dot * sin_q2;
   const double dwrench_link3_f_y_dq2_dot = dF_effort5_in_link3_y_dq2_dot + dF_link3_y_dq2_dot + dF_shaft2_y_dq2_dot;
   const double dwrench_link3_to_parent_f_x_dq2_dot = cos_q2 * dwrench_link3_f_x_dq2_dot - dwrench_link3_f_y_dq2_dot * sin_q2;
   const double dwrench_link3_to_parent_f_y_dq2_dot = cos_q2 * dwrench_link3_f_y_dq2_dot + dwrench_link3_f_x_dq2_dot * sin_q2;
   const double dwrench_link2_to_parent_f_y_dq2_dot = cos_q1 * dwrench_link3_to_parent_f_y_dq2_dot + dwrench_link3_to_parent_f_x_dq2_dot * sin_q1;
-  const double dh_link3_z_dot_dq2_dot = 0.5 * L3 * dp_link3_y_dq2;
+  const double dh_link3_z_dot_dq2_dot = 0.5 * L3 * dp_link3_y_dot_dq2_dot;
   const double dT_link3_z_dq2_dot = -IB_link3_x * v_link3_x - dh_link3_z_dot_dq2_dot;
   const double dwrench_tcp_to_parent_m_z_dq2_dot = L3 * dF_effort5_in_link3_y_dq2_dot;
   const double dwrench_link3_m_z_dq2_dot = dT_link3_z_dq2_dot + dtorque_effort1_dq0_dot + dwrench_tcp_to_parent_m_z_dq2_dot;
@@ -1169,16 +1178,16 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   const double w_link3_z = q2_dot + w_link2_z;
   const double p_tcp_x = L3 * R_link3_00 + p_link2_end_x;
   const double p_tcp_y = L3 * R_link3_10 + p_link2_end_y;
-  const double sin_q1_dot = cos_q1 * q1_dot;
-  const double cos_q1_dot = -q1_dot * sin_q1;
-  const double cos_q2_dot = -q2_dot * sin_q2;
-  const double sin_q2_dot = cos_q2 * q2_dot;
   const double sin_q0_dot = cos_q0 * q0_dot;
   const double p_link1_end_y_dot = L1 * sin_q0_dot;
   const double cos_q0_dot = -q0_dot * sin_q0;
+  const double cos_q1_dot = -q1_dot * sin_q1;
+  const double sin_q1_dot = cos_q1 * q1_dot;
   const double R_link2_10_dot = cos_q0 * sin_q1_dot + cos_q0_dot * sin_q1 + cos_q1 * sin_q0_dot + cos_q1_dot * sin_q0;
   const double p_link2_end_y_dot = L2 * R_link2_10_dot + p_link1_end_y_dot;
   const double R_link2_00_dot = cos_q0 * cos_q1_dot + cos_q0_dot * cos_q1 - sin_q0 * sin_q1_dot - sin_q0_dot * sin_q1;
+  const double cos_q2_dot = -q2_dot * sin_q2;
+  const double sin_q2_dot = cos_q2 * q2_dot;
   const double R_link3_10_dot = R_link2_00 * sin_q2_dot + R_link2_00_dot * sin_q2 + R_link2_10 * cos_q2_dot + R_link2_10_dot * cos_q2;
   const double p_tcp_y_dot = L3 * R_link3_10_dot + p_link2_end_y_dot;
   const double dp_link1_end_y_dot_dq0 = L1 * cos_q0_dot;

@@ -392,9 +392,16 @@ ex Graph::node_along(int n, Field field) {
   const std::string name = field == Field::motion         ? nodes_[n].name + "_dot"
                            : field == Field::acceleration ? nodes_[n].name + "_acc"
                                                           : "tan_" + nodes_[n].name;
-  ex d = define(along(definition, field), name);
+  auto rule = field == Field::motion ? motion_rules_.find(n) : motion_rules_.end();
+  ex d = define(rule != motion_rules_.end() ? rule->second() : along(definition, field), name);
   memo[n] = d;
   return d;
+}
+
+void Graph::set_time_derivative_rule(const ex& node, std::function<ex()> rule) {
+  const int n = node_of(node);
+  if (n < 0 || along_memo_[static_cast<int>(Field::motion)].count(n)) return;
+  motion_rules_.emplace(n, std::move(rule));
 }
 
 ex Graph::time_derivative(const ex& e) { return along(e, Field::motion); }

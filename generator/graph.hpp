@@ -54,6 +54,10 @@ class Graph {
   // the rates) what the accelerations add to its rate of change, so M qdd without M.
   GiNaC::ex acceleration_part(const GiNaC::ex& e);
   bool depends_on(const GiNaC::ex& e, const GiNaC::symbol& x) const;
+  // A cheaper form of a node's time derivative than the chain rule through its definition, built
+  // when the derivative is first asked for (a rotated vector's: R' x' - rate e x R' x, not through
+  // the derivatives of cos and sin). Ignored when e is not an intermediate or is already derived.
+  void set_time_derivative_rule(const GiNaC::ex& node, std::function<GiNaC::ex()> rule);
 
   const std::vector<Node>& nodes() const { return nodes_; }
   const std::vector<Variable>& variables() const { return variables_; }
@@ -93,6 +97,7 @@ class Graph {
   std::unordered_map<GiNaC::ex, int, ExHash, GiNaC::ex_is_equal> by_definition_;
   std::map<std::pair<int, int>, GiNaC::ex> derivative_memo_;
   std::map<int, GiNaC::ex> along_memo_[3];
+  std::map<int, std::function<GiNaC::ex()>> motion_rules_;
   std::vector<GiNaC::ex> seeds_[3];
   std::map<std::string, int> name_use_;
   std::vector<uint64_t> parameter_mask_, rate_mask_;

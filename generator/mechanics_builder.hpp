@@ -147,6 +147,7 @@ class Builder {
   Mat3 define33(const Mat3& a, const std::string& tag, bool symmetric);
   bool recursion_applies() const;
   void build_links();
+  void rotated_derivative_rules(const Mat3& Re, int a, const ex& rate, const Vec3& x, const Vec3& y);
   const Vec3& gravity_in(const std::string& name);
   Vec3 in_frame(const std::string& name, const Vec3& x, const std::string& tag);
   void add_force(const std::string& frame, const Vec3& point, const Vec3& F);

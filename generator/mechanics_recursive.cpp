@@ -129,10 +129,15 @@ void Builder::build_links() {
       Vec3 w = times_transposed(Re, L.w), wl = times_transposed(Re, L.wl);
       w[a] += rate;
       wl[a] += rate;
+      const Vec3 v_before = L.v, w_before = L.w;
       L.v = define3(times_transposed(Re, L.v), "v_" + tag);
       L.vl = define3(times_transposed(Re, L.vl), "vrel_" + tag);
       L.w = define3(w, "w_" + tag);
       L.wl = define3(wl, "wrel_" + tag);
+      if (!rate.is_zero()) {
+        rotated_derivative_rules(Re, a, rate, v_before, L.v);
+        rotated_derivative_rules(Re, a, rate, w_before, L.w);
+      }
     }
     for (int j = 0; j < eq_.n; ++j) {
       Vec6 s;
@@ -147,6 +152,26 @@ void Builder::build_links() {
     L.f = L.m = {0, 0, 0};
     L.A = L.B = L.C = zero3();
     links_[name] = L;
+  }
+}
+
+// The time derivatives of y = Re' x (plus rate e_a for an angular velocity), Re the rotation by
+// the angle about axis a: y' = Re' x' - rate e_a x y off the axis, since d(Re')/dt = -[rate e_a]x Re'
+// and e_a x e_a = 0. Three products a component where the chain rule through cos and sin takes four
+// and the derivatives of cos and sin themselves.
+void Builder::rotated_derivative_rules(const Mat3& Re, int a, const ex& rate, const Vec3& x, const Vec3& y) {
+  for (int i = 0; i < 3; ++i) {
+    if (i == a) continue;  // y_a = x_a (+ rate): the chain rule is as cheap, and y_a may be x_a's node
+    g_.set_time_derivative_rule(y[i], [this, Re, a, rate, x, y, i]() {
+      ex d = 0;
+      for (int k = 0; k < 3; ++k)
+        if (!Re[k][i].is_zero()) d += Re[k][i] * g_.time_derivative(x[k]);
+      // -(e_a x y)_i, where (e_a x y)_{a+1} = -y_{a+2} and (e_a x y)_{a+2} = y_{a+1} (indices mod 3)
+      const int next = (a + 1) % 3, previous = (a + 2) % 3;
+      if (i == next) d += rate * y[previous];
+      if (i == previous) d -= rate * y[next];
+      return d;
+    });
   }
 }
 
