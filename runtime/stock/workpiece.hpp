@@ -38,6 +38,43 @@ class Workpiece : public InputProvider {
   virtual void write_outputs(const std::string& dir) const = 0;
 };
 
+// What the dexel workpieces share (the planar row-aligned one, the shaped one of
+// stock/shaped_workpiece.hpp, the robot's placed one): the stock, the cutter, the accepted state
+// and its force, the outputs. A subclass gives the pose of the tool at a state and the force there
+// (pose, force); evaluate() returns the accepted state's force at that state (the one it was
+// integrated with, milling/process.cpp says why) and the force at any other; start() and accept()
+// stay the subclass's (what it refuses, how it sweeps), through set_accepted().
+class DexelWorkpieceBase : public Workpiece {
+ public:
+  void evaluate(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::VectorXd& u) override;
+  const Eigen::Vector3d& accepted_force() const override { return accepted_force_; }
+  const Eigen::Vector3d& accepted_centre() const override { return accepted_pose_.tip; }
+  double removed_volume() const override { return stock_.removed_volume(); }
+  long failed_updates() const override { return 0; }
+  double max_chip_thickness() const override { return accepted_chip_; }
+  // stock.stl and stock_height.csv
+  void write_outputs(const std::string& dir) const override;
+
+ protected:
+  // Throws UserError for a frame or an input the model does not have.
+  DexelWorkpieceBase(const Model& model, int tool_frame, const std::array<int, 3>& force_inputs, DexelCutter cutter,
+                     DexelStock stock);
+  virtual ToolPose pose(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) = 0;
+  virtual Eigen::Vector3d force(double t, const ToolPose& p) = 0;  // N on the tool, the inputs' axes; fills chips_
+  // The state the stock was last cut at, its force and its largest chip (chips_, as force() left it).
+  void set_accepted(double t, const ToolPose& p, const Eigen::Vector3d& F);
+  const Model& model_;
+  Data data_;
+  int tool_frame_ = 0;
+  std::array<int, 3> force_inputs_{0, 1, 2};
+  DexelCutter cutter_;
+  DexelStock stock_;
+  DexelChips chips_;
+  double accepted_t_ = 0, accepted_chip_ = 0;
+  ToolPose accepted_pose_;
+  Eigen::Vector3d accepted_force_ = Eigen::Vector3d::Zero();
+};
+
 // A planar cut (the modal tool of `robomill mill`): the tool's axis is the workpiece normal, its
 // tip axial_depth below the top face; the workpiece is the polygon.
 struct PlanarCut {
@@ -77,23 +114,34 @@ struct PlacedStock {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();        // workpiece origin in ground, m
   Eigen::Vector3d tool_axis = Eigen::Vector3d::UnitZ();    // tool frame axis, spindle to tip
   double resolution = 0;        // m
+  bool centre_cutting = true;   // whether the end teeth reach the axis (stock/dexel_cut.hpp)
   double spindle_angle0 = 0;    // rad at t = 0
-  // What the programmed motion does at time t when it goes down along the tool axis (a ramp or a
-  // helix, e.g. "pocket_helix.nc:9: the G3 move goes down 0.6 mm"), else empty: such a move into
-  // the material is a plunge however slowly it descends. Empty function: no programmed motion.
-  std::function<std::string(double t)> programmed_descent;
+  // Whether the programmed motion goes down along the tool axis at time t (a G1 with Z going down,
+  // a G2/G3 helix, a descending [trajectory] velocity): the end teeth cut the axial feed per tooth
+  // there. Empty function: no programmed motion (never).
+  std::function<bool(double t)> programmed_descent;
+  // The programmed tool axis (tip to spindle, workpiece frame); zero: the axis at the start.
+  Eigen::Vector3d nominal_axis = Eigen::Vector3d::Zero();
 };
 
-// The largest angle between the tool axis and the workpiece normal that the cut on the stock
-// takes as the normal while it models an axis along the normal only (stock/dexel_cut.hpp): the
-// rim of the end face then lies within a tenth of a z cell of the tip's plane (rad).
+// The largest angle between the tool axis and the workpiece normal at which a flat end mill's cut
+// takes the axis as the normal (the row-aligned flank cut): its rim then lies within a tenth of a z
+// cell of the tip's plane (rad; 0.115 deg for a 10 mm tool at 0.1 mm).
 double max_untilted_angle(const PlacedStock& s);
 
-// Throws UserError for what the cut on the stock does not model (make_dexel_cutter: a shape,
-// runout). start() throws UserError for a tool that starts in the material or tilted. At run time (IntegrationFailure, exit 3, rows kept) it refuses what the cut does not represent,
-// saying what and where: the tool's shank (above flute_length) in the material, the end face
-// going down along the axis into material (a plunge: the end teeth's cut is not modelled yet),
-// an axis beyond max_untilted_angle while cutting.
+// Which cut the stock takes (docs/stock.md, "Robot runs"): a vertical flat end mill (the nominal
+// axis within max_untilted_angle) moving without a programmed descent takes the row-aligned flank
+// cut (no end-edge force: real flat end mills are dished, the end edge stands clear of the floor the
+// corner cut); a programmed descent, a tilted axis, a ball or a bull nose take the general edge
+// model with its end teeth.
+bool general_model_throughout(const PlacedStock& s, const Eigen::Vector3d& axis);
+
+// The cut at every step is the one general_model_throughout and programmed_descent choose (a step
+// whose actual axis wanders past max_untilted_angle takes the general model too). Throws UserError for what it does not model (make_dexel_cutter:
+// runout); start() throws UserError for a tool that starts in the material. At run time
+// (IntegrationFailure, exit 3, rows kept) it stops, saying what and where, when the tool's shank
+// (above flute_length) meets the material and when a tool without centre cutting would have to
+// cut at its centre on the general model (a plunge, a ramp, a helix).
 std::unique_ptr<Workpiece> make_placed_dexel_workpiece(const Model& model, const PlacedStock& s);
 
 // Material of the stock inside the tool's solid at `pose`, beyond the plane through
