@@ -8,15 +8,15 @@
 // description: two point masses m1, m2 on massless rods L1, L2; relative joint angles
 // M(q, t) qdd = f(q, qd, t, u); arrays column-major; c = constants(p).
 // operation count per evaluation:
-//   dynamics (M and f)          82  (26 +, 52 *, 0 /, 4 calls)
-//   forward dynamics (qdd)      93  (29 +, 58 *, 2 /, 4 calls)
-//   M qdd and f (no M)          79  (25 +, 50 *, 0 /, 4 calls)
-//   jacobians                  191  (62 +, 125 *, 0 /, 4 calls)
+//   dynamics (M and f)          73  (24 +, 45 *, 0 /, 4 calls)
+//   forward dynamics (qdd)      84  (27 +, 51 *, 2 /, 4 calls)
+//   M qdd and f (no M)          77  (25 +, 48 *, 0 /, 4 calls)
+//   jacobians                  184  (61 +, 119 *, 0 /, 4 calls)
 //   energy                      30  (7 +, 19 *, 0 /, 4 calls)
 //   outputs                     52  (16 +, 32 *, 0 /, 4 calls)
 //   frames (replay)             19  (5 +, 10 *, 0 /, 4 calls)
 //   constants (once)             3  (1 +, 2 *, 0 /, 0 calls)
-// named temporaries: 258; constant block: 8 values
+// named temporaries: 248; constant block: 8 values
 
 #include <cmath>
 
@@ -62,8 +62,8 @@ void constants(const double* p, double* c) {
   [[maybe_unused]] const double m2 = p[4];
   const double Is_tip_dtheta2_f_x = L2 * m2;
   c[5] = Is_tip_dtheta2_f_x;
-  const double Ic_elbow_A_22 = m1 + m2;
-  c[6] = Ic_elbow_A_22;
+  const double Ic_elbow_mass = m1 + m2;
+  c[6] = Ic_elbow_mass;
   const double M_1_1 = Is_tip_dtheta2_f_x * L2;
   c[7] = M_1_1;
 }
@@ -95,6 +95,7 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double m1 = c[3];
   const double m2 = c[4];
   const double Is_tip_dtheta2_f_x = c[5];
+  const double Ic_elbow_mass = c[6];
   const double M_1_1 = c[7];
   (void)t;
   const double cos_theta1 = cos_of(theta1);
@@ -113,11 +114,9 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double F_mass1_x = g_elbow_x * m1;
   const double p_mass2_x = m2 * v_tip_x;
   const double p_mass2_y = m2 * v_tip_1_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double v_tip_1_x_dot = cos_theta2_dot * v_elbow_x;
+  const double v_tip_1_x_dot = theta2_dot * v_tip_1_y;
   const double p_mass2_x_dot = m2 * v_tip_1_x_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
-  const double v_tip_1_y_dot = -sin_theta2_dot * v_elbow_x;
+  const double v_tip_1_y_dot = -theta2_dot * v_tip_1_x;
   const double p_mass2_y_dot = m2 * v_tip_1_y_dot;
   const double g_tip_x = cos_theta2 * g_elbow_x + g_elbow_y * sin_theta2;
   const double g_tip_y = cos_theta2 * g_elbow_y - g_elbow_x * sin_theta2;
@@ -130,13 +129,11 @@ void dynamics(const double* c, double t, const double* q, const double* qd, cons
   const double wrench_tip_to_parent_f_x = F_mass2_x * cos_theta2 - F_mass2_y * sin_theta2;
   const double wrench_tip_to_parent_f_y = F_mass2_x * sin_theta2 + F_mass2_y * cos_theta2;
   const double wrench_tip_to_parent_m_z = r_tip_x * wrench_tip_to_parent_f_y - r_tip_y * wrench_tip_to_parent_f_x + T_mass2_z;
-  const double Ip_tip_A_00 = (cos_theta2 * cos_theta2) * m2 + (sin_theta2 * sin_theta2) * m2;
   const double wrench_elbow_f_x = F_mass1_x + wrench_tip_to_parent_f_x;
-  const double Ic_elbow_A_00 = Ip_tip_A_00 + m1;
-  const double Ic_elbow_B_02 = -Ip_tip_A_00 * r_tip_y;
-  const double Ic_elbow_C_22 = Ip_tip_A_00 * (r_tip_x * r_tip_x) + Ip_tip_A_00 * (r_tip_y * r_tip_y);
-  const double Is_elbow_dtheta1_f_x = Ic_elbow_A_00 * L1 + Ic_elbow_B_02;
-  const double Is_elbow_dtheta1_m_z = Ic_elbow_B_02 * L1 + Ic_elbow_C_22;
+  const double Ic_elbow_h_y = m2 * r_tip_y;
+  const double Ic_elbow_C_22 = (r_tip_x * r_tip_x + r_tip_y * r_tip_y) * m2;
+  const double Is_elbow_dtheta1_f_x = Ic_elbow_mass * L1 - Ic_elbow_h_y;
+  const double Is_elbow_dtheta1_m_z = -Ic_elbow_h_y * L1 + Ic_elbow_C_22;
   const double M_0_0 = Is_elbow_dtheta1_f_x * L1 + Is_elbow_dtheta1_m_z;
   const double M_0_1 = Is_tip_dtheta2_1_f_x * L1 + Is_tip_dtheta2_1_m_z;
   const double f_0 = L1 * wrench_elbow_f_x + torque1 + wrench_tip_to_parent_m_z;
@@ -204,11 +201,9 @@ void mass_times_acceleration(const double* c, double t, const double* q, const d
   const double F_mass1_x = g_elbow_x * m1;
   const double p_mass2_x = m2 * v_tip_x;
   const double p_mass2_y = m2 * v_tip_1_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double v_tip_1_x_dot = cos_theta2_dot * v_elbow_x;
+  const double v_tip_1_x_dot = theta2_dot * v_tip_1_y;
   const double p_mass2_x_dot = m2 * v_tip_1_x_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
-  const double v_tip_1_y_dot = -sin_theta2_dot * v_elbow_x;
+  const double v_tip_1_y_dot = -theta2_dot * v_tip_1_x;
   const double p_mass2_y_dot = m2 * v_tip_1_y_dot;
   const double g_tip_x = cos_theta2 * g_elbow_x + g_elbow_y * sin_theta2;
   const double g_tip_y = cos_theta2 * g_elbow_y - g_elbow_x * sin_theta2;
@@ -256,6 +251,7 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double m1 = c[3];
   const double m2 = c[4];
   const double Is_tip_dtheta2_f_x = c[5];
+  const double Ic_elbow_mass = c[6];
   const double M_1_1 = c[7];
   (void)t;
   const double cos_theta1 = cos_of(theta1);
@@ -274,11 +270,9 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double F_mass1_x = g_elbow_x * m1;
   const double p_mass2_x = m2 * v_tip_x;
   const double p_mass2_y = m2 * v_tip_1_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double v_tip_1_x_dot = cos_theta2_dot * v_elbow_x;
+  const double v_tip_1_x_dot = theta2_dot * v_tip_1_y;
   const double p_mass2_x_dot = m2 * v_tip_1_x_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
-  const double v_tip_1_y_dot = -sin_theta2_dot * v_elbow_x;
+  const double v_tip_1_y_dot = -theta2_dot * v_tip_1_x;
   const double p_mass2_y_dot = m2 * v_tip_1_y_dot;
   const double g_tip_x = cos_theta2 * g_elbow_x + g_elbow_y * sin_theta2;
   const double g_tip_y = cos_theta2 * g_elbow_y - g_elbow_x * sin_theta2;
@@ -291,13 +285,12 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double wrench_tip_to_parent_f_x = F_mass2_x * cos_theta2 - F_mass2_y * sin_theta2;
   const double wrench_tip_to_parent_f_y = F_mass2_x * sin_theta2 + F_mass2_y * cos_theta2;
   const double wrench_tip_to_parent_m_z = r_tip_x * wrench_tip_to_parent_f_y - r_tip_y * wrench_tip_to_parent_f_x + T_mass2_z;
-  const double Ip_tip_A_00 = (cos_theta2 * cos_theta2) * m2 + (sin_theta2 * sin_theta2) * m2;
   const double wrench_elbow_f_x = F_mass1_x + wrench_tip_to_parent_f_x;
-  const double Ic_elbow_A_00 = Ip_tip_A_00 + m1;
-  const double Ic_elbow_B_02 = -Ip_tip_A_00 * r_tip_y;
-  const double Ic_elbow_C_22 = Ip_tip_A_00 * (r_tip_x * r_tip_x) + Ip_tip_A_00 * (r_tip_y * r_tip_y);
-  const double Is_elbow_dtheta1_f_x = Ic_elbow_A_00 * L1 + Ic_elbow_B_02;
-  const double Is_elbow_dtheta1_m_z = Ic_elbow_B_02 * L1 + Ic_elbow_C_22;
+  const double Ic_elbow_h_x = m2 * r_tip_x;
+  const double Ic_elbow_h_y = m2 * r_tip_y;
+  const double Ic_elbow_C_22 = (r_tip_x * r_tip_x + r_tip_y * r_tip_y) * m2;
+  const double Is_elbow_dtheta1_f_x = Ic_elbow_mass * L1 - Ic_elbow_h_y;
+  const double Is_elbow_dtheta1_m_z = -Ic_elbow_h_y * L1 + Ic_elbow_C_22;
   const double M_0_0 = Is_elbow_dtheta1_f_x * L1 + Is_elbow_dtheta1_m_z;
   const double M_0_1 = Is_tip_dtheta2_1_f_x * L1 + Is_tip_dtheta2_1_m_z;
   const double f_0 = L1 * wrench_elbow_f_x + torque1 + wrench_tip_to_parent_m_z;
@@ -319,10 +312,10 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dp_mass2_x_dtheta1_dot = dv_tip_x_dtheta1_dot * m2;
   const double dp_mass2_y_dtheta1_dot = dv_tip_1_y_dtheta1_dot * m2;
   const double dT_mass2_z_dtheta1_dot = dp_mass2_x_dtheta1_dot * v_tip_1_y - dp_mass2_y_dtheta1_dot * v_tip_x + dv_tip_1_y_dtheta1_dot * p_mass2_x - dv_tip_x_dtheta1_dot * p_mass2_y;
-  const double dv_tip_1_x_dot_dtheta1_dot = L1 * cos_theta2_dot;
+  const double dv_tip_1_x_dot_dtheta1_dot = dv_tip_1_y_dtheta1_dot * theta2_dot;
   const double dp_mass2_x_dot_dtheta1_dot = dv_tip_1_x_dot_dtheta1_dot * m2;
   const double dF_mass2_x_dtheta1_dot = dp_mass2_y_dtheta1_dot * w_tip_1_z - dp_mass2_x_dot_dtheta1_dot + p_mass2_y;
-  const double dv_tip_1_y_dot_dtheta1_dot = -L1 * sin_theta2_dot;
+  const double dv_tip_1_y_dot_dtheta1_dot = -dv_tip_1_x_dtheta1_dot * theta2_dot;
   const double dp_mass2_y_dot_dtheta1_dot = dv_tip_1_y_dot_dtheta1_dot * m2;
   const double dF_mass2_y_dtheta1_dot = -dp_mass2_x_dtheta1_dot * w_tip_1_z - dp_mass2_y_dot_dtheta1_dot - p_mass2_x;
   const double dwrench_tip_to_parent_f_x_dtheta1_dot = cos_theta2 * dF_mass2_x_dtheta1_dot - dF_mass2_y_dtheta1_dot * sin_theta2;
@@ -333,11 +326,10 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dv_tip_1_y_dtheta2 = -cos_theta2 * v_elbow_x;
   const double dp_mass2_y_dtheta2 = dv_tip_1_y_dtheta2 * m2;
   const double dT_mass2_z_dtheta2 = -dp_mass2_y_dtheta2 * v_tip_x + dv_tip_1_y_dtheta2 * p_mass2_x;
-  const double dcos_theta2_dot_dtheta2 = -cos_theta2 * theta2_dot;
-  const double dv_tip_1_x_dot_dtheta2 = dcos_theta2_dot_dtheta2 * v_elbow_x;
+  const double dv_tip_1_x_dot_dtheta2 = dv_tip_1_y_dtheta2 * theta2_dot;
   const double dp_mass2_x_dot_dtheta2 = dv_tip_1_x_dot_dtheta2 * m2;
   const double dF_mass2_x_dtheta2 = dp_mass2_y_dtheta2 * w_tip_1_z + g_tip_y * m2 - dp_mass2_x_dot_dtheta2;
-  const double dv_tip_1_y_dot_dtheta2 = -cos_theta2_dot * v_elbow_x;
+  const double dv_tip_1_y_dot_dtheta2 = -theta2_dot * v_tip_1_y;
   const double dp_mass2_y_dot_dtheta2 = dv_tip_1_y_dot_dtheta2 * m2;
   const double dg_tip_y_dtheta2 = -cos_theta2 * g_elbow_x - g_elbow_y * sin_theta2;
   const double dF_mass2_y_dtheta2 = dg_tip_y_dtheta2 * m2 - p_mass2_y * w_tip_1_z - dp_mass2_y_dot_dtheta2;
@@ -346,15 +338,15 @@ void dynamics_and_jacobians(const double* c, double t, const double* q, const do
   const double dwrench_tip_to_parent_m_z_dtheta2 = dr_tip_x_dtheta2 * wrench_tip_to_parent_f_y - dwrench_tip_to_parent_f_x_dtheta2 * r_tip_y + dwrench_tip_to_parent_f_y_dtheta2 * r_tip_x - r_tip_x * wrench_tip_to_parent_f_x + dT_mass2_z_dtheta2;
   const double df_0_dtheta2 = L1 * dwrench_tip_to_parent_f_x_dtheta2 + dwrench_tip_to_parent_m_z_dtheta2;
   const double dT_mass2_z_dtheta2_dot = Is_tip_dtheta2_f_x * v_tip_1_y - L2 * p_mass2_y;
-  const double dF_mass2_y_dtheta2_dot = -Is_tip_dtheta2_f_x * w_tip_1_z - dp_mass2_y_dtheta2 - p_mass2_x;
+  const double dp_mass2_y_dot_dtheta2_dot = -m2 * v_tip_1_x;
+  const double dF_mass2_y_dtheta2_dot = -Is_tip_dtheta2_f_x * w_tip_1_z - dp_mass2_y_dot_dtheta2_dot - p_mass2_x;
   const double dwrench_tip_to_parent_f_x_dtheta2_dot = -dF_mass2_y_dtheta2_dot * sin_theta2;
   const double dwrench_tip_to_parent_f_y_dtheta2_dot = cos_theta2 * dF_mass2_y_dtheta2_dot;
   const double dwrench_tip_to_parent_m_z_dtheta2_dot = -dwrench_tip_to_parent_f_x_dtheta2_dot * r_tip_y + dwrench_tip_to_parent_f_y_dtheta2_dot * r_tip_x + dT_mass2_z_dtheta2_dot;
   const double df_0_dtheta2_dot = L1 * dwrench_tip_to_parent_f_x_dtheta2_dot + dwrench_tip_to_parent_m_z_dtheta2_dot;
-  const double dIc_elbow_B_02_dtheta2 = -Ip_tip_A_00 * r_tip_x;
-  const double dIc_elbow_C_22_dtheta2 = 2.0 * Ip_tip_A_00 * dr_tip_x_dtheta2 * r_tip_x + 2.0 * Ip_tip_A_00 * r_tip_x * r_tip_y;
-  const double dIs_elbow_dtheta1_m_z_dtheta2 = L1 * dIc_elbow_B_02_dtheta2 + dIc_elbow_C_22_dtheta2;
-  const double dM_0_0_dtheta2 = L1 * dIc_elbow_B_02_dtheta2 + dIs_elbow_dtheta1_m_z_dtheta2;
+  const double dIc_elbow_C_22_dtheta2 = 2.0 * dr_tip_x_dtheta2 * m2 * r_tip_x + 2.0 * m2 * r_tip_x * r_tip_y;
+  const double dIs_elbow_dtheta1_m_z_dtheta2 = -Ic_elbow_h_x * L1 + dIc_elbow_C_22_dtheta2;
+  const double dM_0_0_dtheta2 = -Ic_elbow_h_x * L1 + dIs_elbow_dtheta1_m_z_dtheta2;
   const double dIs_tip_dtheta2_1_f_x_dtheta2 = -Is_tip_dtheta2_f_x * sin_theta2;
   const double dIs_tip_dtheta2_1_m_z_dtheta2 = Is_tip_dtheta2_1_f_y * dr_tip_x_dtheta2 - dIs_tip_dtheta2_1_f_x_dtheta2 * r_tip_y;
   const double dM_0_1_dtheta2 = L1 * dIs_tip_dtheta2_1_f_x_dtheta2 + dIs_tip_dtheta2_1_m_z_dtheta2;
@@ -442,11 +434,11 @@ void outputs(const double* c, double t, const double* q, const double* qd, doubl
   const double w_tip_1_z = theta1_dot + theta2_dot;
   const double p_tip_x = -L2 * R_tip_1_01 + p_elbow_x;
   const double p_tip_y = -L2 * R_tip_1_00 + p_elbow_y;
-  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
-  const double sin_theta2_dot = cos_theta2 * theta2_dot;
   const double sin_theta1_dot = cos_theta1 * theta1_dot;
   const double p_elbow_x_dot = L1 * sin_theta1_dot;
   const double cos_theta1_dot = -sin_theta1 * theta1_dot;
+  const double cos_theta2_dot = -sin_theta2 * theta2_dot;
+  const double sin_theta2_dot = cos_theta2 * theta2_dot;
   const double R_tip_1_01_dot = -cos_theta1 * sin_theta2_dot - cos_theta1_dot * sin_theta2 - cos_theta2 * sin_theta1_dot - cos_theta2_dot * sin_theta1;
   const double p_tip_x_dot = -L2 * R_tip_1_01_dot + p_elbow_x_dot;
   const double p_elbow_y_dot = -L1 * cos_theta1_dot;

@@ -129,10 +129,15 @@ void Builder::build_links() {
       Vec3 w = times_transposed(Re, L.w), wl = times_transposed(Re, L.wl);
       w[a] += rate;
       wl[a] += rate;
+      const Vec3 v_before = L.v, w_before = L.w;
       L.v = define3(times_transposed(Re, L.v), "v_" + tag);
       L.vl = define3(times_transposed(Re, L.vl), "vrel_" + tag);
       L.w = define3(w, "w_" + tag);
       L.wl = define3(wl, "wrel_" + tag);
+      if (!rate.is_zero()) {
+        rotated_derivative_rules(Re, a, rate, v_before, L.v);
+        rotated_derivative_rules(Re, a, rate, w_before, L.w);
+      }
     }
     for (int j = 0; j < eq_.n; ++j) {
       Vec6 s;
@@ -147,6 +152,26 @@ void Builder::build_links() {
     L.f = L.m = {0, 0, 0};
     L.A = L.B = L.C = zero3();
     links_[name] = L;
+  }
+}
+
+// The time derivatives of y = Re' x (plus rate e_a for an angular velocity), Re the rotation by
+// the angle about axis a: y' = Re' x' - rate e_a x y off the axis, since d(Re')/dt = -[rate e_a]x Re'
+// and e_a x e_a = 0. Three products a component where the chain rule through cos and sin takes four
+// and the derivatives of cos and sin themselves.
+void Builder::rotated_derivative_rules(const Mat3& Re, int a, const ex& rate, const Vec3& x, const Vec3& y) {
+  for (int i = 0; i < 3; ++i) {
+    if (i == a) continue;  // y_a = x_a (+ rate): the chain rule is as cheap, and y_a may be x_a's node
+    g_.set_time_derivative_rule(y[i], [this, Re, a, rate, x, y, i]() {
+      ex d = 0;
+      for (int k = 0; k < 3; ++k)
+        if (!Re[k][i].is_zero()) d += Re[k][i] * g_.time_derivative(x[k]);
+      // -(e_a x y)_i, where (e_a x y)_{a+1} = -y_{a+2} and (e_a x y)_{a+2} = y_{a+1} (indices mod 3)
+      const int next = (a + 1) % 3, previous = (a + 2) % 3;
+      if (i == next) d += rate * y[previous];
+      if (i == previous) d -= rate * y[next];
+      return d;
+    });
   }
 }
 
@@ -250,10 +275,14 @@ void Builder::recursive_bodies() {
       L.m[i] += Mm[i];
     }
     const Mat3 cx = skew(c), cxcx = mul(cx, cx);
+    // B = -[m c]x from the first moment's nodes, so that its skew form stays visible (rigid_form)
+    Vec3 first_moment;
+    for (int i = 0; i < 3; ++i) first_moment[i] = m * c[i];
+    const Mat3 hx = skew(define3(first_moment, "IB_" + b.name));
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
         L.A[i][j] += g_.define(i == j ? m : ex(0), "IA_" + b.name);
-        L.B[i][j] += g_.define(-m * cx[i][j], "IB_" + b.name);
+        L.B[i][j] -= hx[i][j];
         L.C[i][j] += g_.define(Phi[i][j] - m * cxcx[i][j], "IC_" + b.name);
       }
     kinetic_ += m * dot(vc, vc) / 2 + dot(L.w, Pw) / 2;
@@ -366,6 +395,7 @@ void Builder::recursive_beams() {
         }
         Vec3 f, m;
         frame_wrench(times_mass(col, "MV_" + tag + "_" + std::to_string(c)), f, m);
+        L1.rigid_inertia = false;
         for (int i = 0; i < 3; ++i) {
           if (c < 3) {
             L1.A[i][c] += f[i];
@@ -464,8 +494,20 @@ void Builder::recursive_pass() {
     Link& L = links_.at(name);
     L.f = define3(L.f, "wrench_" + name + "_f");
     L.m = define3(L.m, "wrench_" + name + "_m");
-    L.A = define33(L.A, "Ic_" + name + "_A", true);
-    L.B = define33(L.B, "Ic_" + name + "_B", false);
+    L.rigid_inertia = L.rigid_inertia && rigid_form(L);
+    if (L.rigid_inertia) {
+      const ex a = g_.define(L.A[0][0], "Ic_" + name + "_mass");
+      const Vec3 h = define3({L.B[1][2], L.B[2][0], L.B[0][1]}, "Ic_" + name + "_h");
+      const Mat3 hx = skew(h);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          L.A[i][j] = i == j ? a : ex(0);
+          L.B[i][j] = -hx[i][j];
+        }
+    } else {
+      L.A = define33(L.A, "Ic_" + name + "_A", true);
+      L.B = define33(L.B, "Ic_" + name + "_B", false);
+    }
     L.C = define33(L.C, "Ic_" + name + "_C", true);
     for (const auto& [j, s] : L.S) force_[j] += dot6(s, L.f, L.m);
     for (const auto& [l, s] : L.S) {
@@ -482,6 +524,11 @@ void Builder::recursive_pass() {
       P.f[i] += f[i];
       P.m[i] += m[i];
     }
+    if (L.rigid_inertia) {
+      carry_rigid_inertia(name, L, P);
+      continue;
+    }
+    P.rigid_inertia = false;
     const Mat3 Rt = transposed(L.R);
     const Mat3 A1 = define33(mul(mul(L.R, L.A), Rt), "Ip_" + name + "_A", true);
     const Mat3 B1 = define33(mul(mul(L.R, L.B), Rt), "Ip_" + name + "_B", false);
@@ -496,6 +543,54 @@ void Builder::recursive_pass() {
         P.C[i][j] += C1[i][j] + rxB[i][j] + rxB[j][i] - rxArx[i][j];
       }
   }
+}
+
+// Whether a composite inertia has the rigid form A = a 1, B = -[h]x (checked on the expressions,
+// so a beam's or an unusual contribution falls back to the general 3 x 3 blocks).
+bool Builder::rigid_form(const Link& L) const {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      if (i != j && !L.A[i][j].is_zero()) return false;
+      if (!(L.B[i][j] + L.B[j][i]).expand().is_zero()) return false;
+    }
+  return (L.A[0][0] - L.A[1][1]).expand().is_zero() && (L.A[0][0] - L.A[2][2]).expand().is_zero();
+}
+
+// A rigid composite inertia (a, h, C) carried to the parent's axes and origin: R [h]x R' = [R h]x
+// and R (a 1) R' = a 1 (R a rotation), so only C needs the congruence R C R'; with g = R h,
+//   h_parent = g + a r,  C_parent = R C R' - (g r' + r g') + 2 (r.g) 1 - a (r r' - (r.r) 1),
+// what the general blocks give (the A and B products are the round-off of R R' = 1) at about half
+// the operations.
+void Builder::carry_rigid_inertia(const std::string& name, Link& L, Link& P) {
+  const Mat3& R = L.R;
+  const Vec3& r = L.r;
+  const ex a = L.A[0][0];
+  const Vec3 h = {L.B[1][2], L.B[2][0], L.B[0][1]};
+  const Vec3 g = define3(times(R, h), "Ip_" + name + "_h");
+  Mat3 RC;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      RC[i][j] = g_.define(R[i][0] * L.C[0][j] + R[i][1] * L.C[1][j] + R[i][2] * L.C[2][j],
+                           "Ip_" + name + "_RC_" + std::to_string(i) + std::to_string(j));
+  Mat3 C1;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      C1[i][j] = g_.define(RC[i][0] * R[j][0] + RC[i][1] * R[j][1] + RC[i][2] * R[j][2],
+                           "Ip_" + name + "_C_" + std::to_string(i) + std::to_string(j));
+      C1[j][i] = C1[i][j];
+    }
+  const ex rg = dot(r, g), rr = dot(r, r);
+  Vec3 hp;
+  for (int i = 0; i < 3; ++i) hp[i] = g[i] + a * r[i];
+  const Mat3 hpx = skew(hp);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      P.A[i][j] += i == j ? a : ex(0);
+      P.B[i][j] -= hpx[i][j];
+      ex c = C1[i][j] - (g[i] * r[j] + r[i] * g[j]) - a * r[i] * r[j];
+      if (i == j) c += 2 * rg + a * rr;
+      P.C[i][j] += c;
+    }
 }
 
 void Builder::recursive() {
