@@ -80,7 +80,7 @@ TEST_CASE("the predicted force's deflection compensation holds the joint-complia
   // ... and taking it off the set point leaves the force's own error, C (F - F_predicted), and the
   // slot's vibration about it: measured 0.2 % of the deflection
   CHECK(on.error.norm() < 0.05 * on.shift.norm());
-  // the whole run: within the target (sensed: 10.4 and 14.6 um)
+  // the whole run: within the target (sensed: 9.6 and 14.9 um)
   CHECK(on.summary.at("chatter") == 0);
   CHECK(on.summary.at("contour_error_line_rms_m") <= 20e-6);
   CHECK(on.summary.at("contour_error_arc_rms_m") <= 50e-6);
